@@ -1,0 +1,69 @@
+"""Obstacle primitives in the base frame {0}: ``Sphere`` and oriented ``Box``. Units: metres."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _vec3(value: object, name: str) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Sphere:
+    """A sphere: ``center`` (3,) [m], ``radius`` > 0 [m]."""
+
+    center: np.ndarray
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vec3(self.center, "center"))
+        r = float(self.radius)
+        if not (np.isfinite(r) and r > 0):
+            raise ValueError(f"radius must be a positive finite number, got {self.radius!r}")
+        object.__setattr__(self, "radius", r)
+
+    def moved_to(self, center: object) -> Sphere:
+        """The same sphere with its centre at ``center`` [m]."""
+        return Sphere(center=center, radius=self.radius)
+
+
+@dataclass(frozen=True, eq=False)
+class Box:
+    """An oriented box: ``center`` (3,) [m], ``half_extents`` (3,) > 0 [m], ``rotation`` (3, 3).
+
+    ``rotation`` maps box-frame vectors to the base frame (columns are the box axes).
+    """
+
+    center: np.ndarray
+    half_extents: np.ndarray
+    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _vec3(self.center, "center"))
+        he = _vec3(self.half_extents, "half_extents")
+        if not np.all(he > 0):
+            raise ValueError(f"half_extents must be positive, got {self.half_extents!r}")
+        object.__setattr__(self, "half_extents", he)
+        rot = np.asarray(self.rotation, dtype=np.float64)
+        if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
+            raise ValueError(f"rotation must be a finite 3x3 matrix, got shape {rot.shape}")
+        if not np.allclose(rot.T @ rot, np.eye(3), atol=1e-9) or np.linalg.det(rot) < 0:
+            raise ValueError("rotation must be a proper rotation matrix (orthonormal, det = +1)")
+        rot = rot.copy()
+        rot.setflags(write=False)
+        object.__setattr__(self, "rotation", rot)
+
+    def moved_to(self, center: object) -> Box:
+        """The same box with its centre at ``center`` [m]."""
+        return Box(center=center, half_extents=self.half_extents, rotation=self.rotation)
+
+
+Obstacle = Sphere | Box

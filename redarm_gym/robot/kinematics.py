@@ -1,0 +1,81 @@
+"""Forward kinematics: the modified-DH product of Eq. (1)-(2), batched and compiled.
+
+``link_frames(q)`` returns ^0_iT for i = 1..6 (the DH frames {1}..{6}); ^0_6T is the tool pose of
+Eq. (2) in metres. The kernel is a numba loop over configurations, one 3x3 product per joint,
+so a batch of configurations costs a few hundred flops each and no temporaries.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from redarm_gym.robot.spec import JOINTS, JointType
+
+N_JOINTS = len(JOINTS)
+N_FRAMES = N_JOINTS  # frames {1}..{6}; {0} is the identity
+
+# Per joint: a_{i-1}, alpha_{i-1}, constant d_i, constant theta_i, 1.0 if prismatic.
+DH_TABLE = np.array(
+    [[j.a_prev, j.alpha_prev, j.d, j.theta, float(j.type is JointType.PRISMATIC)] for j in JOINTS]
+)
+
+
+@numba.njit(cache=True, fastmath=False, nogil=True)
+def _frames_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
+    """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4)."""
+    n = q.shape[0]
+    for k in range(n):
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        px, py, pz = 0.0, 0.0, 0.0
+        for i in range(dh.shape[0]):
+            a = dh[i, 0]
+            ca = math.cos(dh[i, 1])
+            sa = math.sin(dh[i, 1])
+            if dh[i, 4] > 0.5:
+                d = q[k, i]
+                th = dh[i, 3]
+            else:
+                d = dh[i, 2]
+                th = q[k, i]
+            ct = math.cos(th)
+            st = math.sin(th)
+            # local A of Eq. (1)
+            l00, l01, l02 = ct, -st, 0.0
+            l10, l11, l12 = st * ca, ct * ca, -sa
+            l20, l21, l22 = st * sa, ct * sa, ca
+            lx, ly, lz = a, -sa * d, ca * d
+            n00 = r00 * l00 + r01 * l10 + r02 * l20
+            n01 = r00 * l01 + r01 * l11 + r02 * l21
+            n02 = r00 * l02 + r01 * l12 + r02 * l22
+            n10 = r10 * l00 + r11 * l10 + r12 * l20
+            n11 = r10 * l01 + r11 * l11 + r12 * l21
+            n12 = r10 * l02 + r11 * l12 + r12 * l22
+            n20 = r20 * l00 + r21 * l10 + r22 * l20
+            n21 = r20 * l01 + r21 * l11 + r22 * l21
+            n22 = r20 * l02 + r21 * l12 + r22 * l22
+            px, py, pz = (
+                px + r00 * lx + r01 * ly + r02 * lz,
+                py + r10 * lx + r11 * ly + r12 * lz,
+                pz + r20 * lx + r21 * ly + r22 * lz,
+            )
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = n00, n01, n02, n10, n11, n12, n20, n21, n22
+            o = out[k, i]
+            o[0, 0], o[0, 1], o[0, 2], o[0, 3] = r00, r01, r02, px
+            o[1, 0], o[1, 1], o[1, 2], o[1, 3] = r10, r11, r12, py
+            o[2, 0], o[2, 1], o[2, 2], o[2, 3] = r20, r21, r22, pz
+            o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+def link_frames(q2d: np.ndarray) -> np.ndarray:
+    """^0_iT for i = 1..6 of validated configurations q2d (N, 6) -> (N, 6, 4, 4)."""
+    out = np.empty((q2d.shape[0], N_FRAMES, 4, 4))
+    _frames_kernel(q2d, DH_TABLE, out)
+    return out
+
+
+def tool_pose(q2d: np.ndarray) -> np.ndarray:
+    """^0_6T of validated configurations q2d (N, 6) -> (N, 4, 4)."""
+    return link_frames(q2d)[:, -1]

@@ -1,0 +1,1 @@
+"""Generic trajectory post-processing: waypoints + limits -> timed, jerk-limited trajectory."""
