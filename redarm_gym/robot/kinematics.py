@@ -61,7 +61,9 @@ def _frames_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
                 py + r10 * lx + r11 * ly + r12 * lz,
                 pz + r20 * lx + r21 * ly + r22 * lz,
             )
-            r00, r01, r02, r10, r11, r12, r20, r21, r22 = n00, n01, n02, n10, n11, n12, n20, n21, n22
+            r00, r01, r02 = n00, n01, n02
+            r10, r11, r12 = n10, n11, n12
+            r20, r21, r22 = n20, n21, n22
             o = out[k, i]
             o[0, 0], o[0, 1], o[0, 2], o[0, 3] = r00, r01, r02, px
             o[1, 0], o[1, 1], o[1, 2], o[1, 3] = r10, r11, r12, py

@@ -95,7 +95,7 @@ JOINTS: tuple[JointSpec, ...] = (
               max_effort=3.0e5),  # ASSUMPTION: luffing cylinder, ~1.5x the worst static boom moment
     JointSpec("d3", JointType.PRISMATIC, 0.0, -90 * _DEG, 0.0, 0.0, 325 * _MM, 2625 * _MM,
               max_velocity=0.5, max_acceleration=0.8, max_jerk=4.0,
-              max_effort=4.0e4),  # ASSUMPTION: telescoping cylinder, lifts the outer sections at 45 deg
+              max_effort=4.0e4),  # ASSUMPTION: telescoping cylinder, lifts the sections at 45 deg
     JointSpec("d4", JointType.PRISMATIC, 0.0, 0.0, 0.0, 0.0, 2950 * _MM, 5700 * _MM,
               max_velocity=0.5, max_acceleration=0.8, max_jerk=4.0,
               max_effort=2.5e4),  # ASSUMPTION: second telescoping cylinder, lighter load
