@@ -1,1 +1,1 @@
-"""Policies for the redarm env (harmony search, the paper's baselines, OMPL, SB3), their evaluation."""
+"""Policies for the redarm env: harmony search, the paper's baselines, OMPL, SB3."""
