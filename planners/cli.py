@@ -1,24 +1,17 @@
-"""The ``redarm`` command line: one subcommand per job."""
+"""The ``redarm`` command line: each subcommand lives in its own module of ``planners.commands``.
+
+A command module defines ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``;
+it is listed in ``COMMANDS`` below and imported lazily, so ``redarm --help`` stays fast.
+"""
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Sequence
 
-
-def _kinematics_demo(args: argparse.Namespace) -> int:
-    import numpy as np
-
-    from redarm_gym.robot import RedArm
-
-    arm = RedArm()
-    rng = np.random.default_rng(args.seed)
-    q = rng.uniform(arm.lower, arm.upper)
-    pose = arm.fk(q)
-    print("q      =", np.array2string(q, precision=4))
-    print("tool p =", np.array2string(pose[:3, 3], precision=4), "m")
-    return 0
+COMMANDS: tuple[str, ...] = ("demo",)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,10 +19,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="redarm", description="Redundant boom manipulator: env, planners, trajectories."
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="run the demo on the default scenario")
-    demo.add_argument("--seed", type=int, default=0)
-    demo.add_argument("--out", default="out/demo")
-    demo.set_defaults(func=_kinematics_demo)
+    for name in COMMANDS:
+        module = importlib.import_module(f"planners.commands.{name}")
+        p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+        p.set_defaults(func=module.run)
     return parser
 
 

@@ -1,0 +1,1 @@
+"""Subcommands of the ``redarm`` CLI, one module each (see ``planners.cli``)."""
