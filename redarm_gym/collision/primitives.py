@@ -6,11 +6,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from redarm_gym.collision.errors import GeometryError
 
-def _vec3(value: object, name: str) -> np.ndarray:
+
+def vec3(value: object, name: str) -> np.ndarray:
+    """``value`` as a read-only float64 (3,) array; ``GeometryError`` names ``name`` if bad."""
     arr = np.asarray(value, dtype=np.float64)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
+        raise GeometryError(f"{name} must be 3 finite numbers, got {value!r}")
     arr = arr.copy()
     arr.setflags(write=False)
     return arr
@@ -24,10 +27,10 @@ class Sphere:
     radius: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _vec3(self.center, "center"))
+        object.__setattr__(self, "center", vec3(self.center, "center"))
         r = float(self.radius)
         if not (np.isfinite(r) and r > 0):
-            raise ValueError(f"radius must be a positive finite number, got {self.radius!r}")
+            raise GeometryError(f"radius must be a positive finite number, got {self.radius!r}")
         object.__setattr__(self, "radius", r)
 
     def moved_to(self, center: object) -> Sphere:
@@ -47,16 +50,16 @@ class Box:
     rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _vec3(self.center, "center"))
-        he = _vec3(self.half_extents, "half_extents")
+        object.__setattr__(self, "center", vec3(self.center, "center"))
+        he = vec3(self.half_extents, "half_extents")
         if not np.all(he > 0):
-            raise ValueError(f"half_extents must be positive, got {self.half_extents!r}")
+            raise GeometryError(f"half_extents must be positive, got {self.half_extents!r}")
         object.__setattr__(self, "half_extents", he)
         rot = np.asarray(self.rotation, dtype=np.float64)
         if rot.shape != (3, 3) or not np.all(np.isfinite(rot)):
-            raise ValueError(f"rotation must be a finite 3x3 matrix, got shape {rot.shape}")
+            raise GeometryError(f"rotation must be a finite 3x3 matrix, got shape {rot.shape}")
         if not np.allclose(rot.T @ rot, np.eye(3), atol=1e-9) or np.linalg.det(rot) < 0:
-            raise ValueError("rotation must be a proper rotation matrix (orthonormal, det = +1)")
+            raise GeometryError("rotation must be a proper rotation matrix (orthonormal, det = +1)")
         rot = rot.copy()
         rot.setflags(write=False)
         object.__setattr__(self, "rotation", rot)
