@@ -164,7 +164,7 @@ def inertial(link: LinkSpec) -> tuple[np.ndarray, np.ndarray]:
         inertias.append(i_trans * np.eye(3) + (i_axial - i_trans) * np.outer(u, u))  # per kg
     w = np.asarray(vols) / np.sum(vols)
     masses = link.mass * w
-    com = np.sum(masses[:, None] * np.asarray(coms), axis=0)
+    com = np.sum(w[:, None] * np.asarray(coms), axis=0)
     inertia = np.zeros((3, 3))
     for m, c_i, i_i in zip(masses, coms, inertias, strict=True):
         r = np.asarray(c_i) - com
