@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
+from redarm_gym.robot import ik as _ik
 from redarm_gym.robot import kinematics
 from redarm_gym.robot.spec import JOINTS, Q_HOME
-from redarm_gym.robot.validation import as_batch
+from redarm_gym.robot.validation import as_batch, as_target, broadcast_q
 
 
 class RedArm:
@@ -42,6 +44,30 @@ class RedArm:
         """DH frames ^0_iT, i = 1..6 [m]: (..., 6) -> (..., 6, 4, 4); the last is ``fk(q)``."""
         q2d, batch = as_batch(q, "q")
         return kinematics.link_frames(q2d).reshape((*batch, kinematics.N_FRAMES, 4, 4))
+
+    def ik(self, pose_or_position: object, q_prev: object = None, *,
+           split: _ik.Split = "eq9", errors: Literal["raise", "nan"] = "raise") -> np.ndarray:
+        """Closed-form IK of section 2.2 (Eqs. (4)-(9), corrected; see ``redarm_gym.robot.ik``).
+
+        ``pose_or_position``: tool poses (..., 4, 4) or tool positions (..., 3) [m] in the base
+        frame. ``q_prev`` (6,) or (..., 6): the previous configuration the redundancy rules stay
+        close to (default ``q_home``): with a position target theta5 and theta6 keep their
+        previous values when feasible, else theta5 moves the least. ``split``: how d3 + d4 is
+        shared ("eq9": Eq. (9) of the paper; "min_change": relative to ``q_prev``). Returns
+        q (..., 6). Unreachable targets raise ``UnreachableError`` naming the violated joint
+        range, or give NaN rows with ``errors="nan"``.
+        """
+        if errors not in ("raise", "nan"):
+            raise ValueError(f"errors must be 'raise' or 'nan', got {errors!r}")
+        if split not in ("eq9", "min_change"):
+            raise ValueError(f"split must be 'eq9' or 'min_change', got {split!r}")
+        target, batch = as_target(pose_or_position, "pose_or_position")
+        prev = broadcast_q(self.q_home if q_prev is None else q_prev, "q_prev", target.shape[0])
+        q, code = _ik.solve(target, prev, split)
+        if errors == "raise":
+            _ik.raise_unreachable(code, batch)
+        q[code != 0] = np.nan
+        return q.reshape((*batch, 6))
 
     def within_limits(self, q: object, tol: float = 0.0) -> np.ndarray:
         """True where every joint of q (..., 6) is inside [lower - tol, upper + tol]."""

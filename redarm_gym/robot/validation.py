@@ -20,3 +20,35 @@ def as_batch(x: object, name: str, trailing: tuple[int, ...] = (6,)) -> tuple[np
         raise ValueError(f"{name} contains NaN or inf values")
     batch_shape = arr.shape[: arr.ndim - nt]
     return np.ascontiguousarray(arr.reshape((-1, *trailing))), batch_shape
+
+
+def as_target(x: object, name: str = "target") -> tuple[np.ndarray, tuple]:
+    """A tool target as (N, 3) positions [m] or (N, 4, 4) homogeneous poses, and its batch shape.
+
+    Poses must be rigid transforms (orthonormal rotation, det +1, last row 0 0 0 1, to 1e-6).
+    """
+    arr = np.asarray(x, dtype=np.float64)
+    if arr.ndim >= 2 and arr.shape[-2:] == (4, 4):
+        poses, batch = as_batch(arr, name, (4, 4))
+        rot = poses[:, :3, :3]
+        ortho = np.abs(np.einsum("nij,nik->njk", rot, rot) - np.eye(3)).max(axis=(1, 2))
+        bottom = np.abs(poses[:, 3] - (0.0, 0.0, 0.0, 1.0)).max(axis=1)
+        if np.any(ortho > 1e-6) or np.any(bottom > 1e-12) or np.any(np.linalg.det(rot) < 0):
+            raise ValueError(f"{name} poses must be rigid transforms (orthonormal rotation with "
+                             "det +1, last row 0 0 0 1)")
+        return poses, batch
+    if arr.ndim >= 1 and arr.shape[-1] == 3:
+        return as_batch(arr, name, (3,))
+    raise ValueError(f"{name} must be a position (..., 3) [m] or a pose (..., 4, 4), "
+                     f"got shape {arr.shape}")
+
+
+def broadcast_q(q: object, name: str, n: int) -> np.ndarray:
+    """A configuration (6,) or a batch that flattens to (n, 6), as a float64 array (n, 6)."""
+    q2d, _ = as_batch(q, name)
+    if q2d.shape[0] == 1:
+        return np.repeat(q2d, n, axis=0)
+    if q2d.shape[0] != n:
+        raise ValueError(f"{name} must have shape (6,) or the target's batch shape + (6,), "
+                         f"got {np.shape(q)} for {n} targets")
+    return q2d
