@@ -9,6 +9,9 @@ import numpy as np
 
 from redarm_gym.robot import ik as _ik
 from redarm_gym.robot import kinematics
+from redarm_gym.robot.errors import UnreachableError
+from redarm_gym.robot.ik_numeric import solve_dls
+from redarm_gym.robot.jacobian import geometric_jacobian
 from redarm_gym.robot.spec import JOINTS, Q_HOME
 from redarm_gym.robot.validation import as_batch, as_target, broadcast_q
 
@@ -68,6 +71,42 @@ class RedArm:
             _ik.raise_unreachable(code, batch)
         q[code != 0] = np.nan
         return q.reshape((*batch, 6))
+
+    def ik_numeric(self, pose_or_position: object, q0: object = None, *, damping: float = 1e-3,
+                   tol: float = 1e-11, max_iterations: int = 200, max_step: float = 0.3,
+                   errors: Literal["raise", "nan"] = "raise") -> np.ndarray:
+        """Damped-least-squares IK from ``q0`` (default ``q_home``): (..., 3) or (..., 4, 4).
+
+        Converged when the error norm (position [m] + orientation [rad]) is below ``tol``; else
+        ``UnreachableError`` (or NaN rows with ``errors="nan"``). The d3/d4 split and, for
+        positions, theta5 are whatever the iteration lands on (no redundancy rule).
+        """
+        if errors not in ("raise", "nan"):
+            raise ValueError(f"errors must be 'raise' or 'nan', got {errors!r}")
+        for name, v in (("damping", damping), ("tol", tol), ("max_step", max_step)):
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a finite positive number, got {v!r}")
+        if int(max_iterations) < 1:
+            raise ValueError(f"max_iterations must be >= 1, got {max_iterations!r}")
+        target, batch = as_target(pose_or_position, "pose_or_position")
+        start = broadcast_q(self.q_home if q0 is None else q0, "q0", target.shape[0])
+        q, ok = solve_dls(target, start, self.lower, self.upper, damping=damping, tol=tol,
+                          max_iterations=int(max_iterations), max_step=max_step)
+        if errors == "raise" and not np.all(ok):
+            raise UnreachableError(f"ik_numeric did not converge to tol={tol} within "
+                                   f"{max_iterations} iterations for {np.sum(~ok)} of "
+                                   f"{ok.size} targets")
+        q[~ok] = np.nan
+        return q.reshape((*batch, 6))
+
+    def jacobian(self, q: object) -> np.ndarray:
+        """Geometric Jacobian of the tool frame (..., 6) -> (..., 6, 6).
+
+        Rows: linear velocity of the tool origin [m/s] then angular velocity [rad/s], in the
+        base frame; columns: joints (revolute [rad/s], prismatic [m/s]).
+        """
+        q2d, batch = as_batch(q, "q")
+        return geometric_jacobian(q2d).reshape((*batch, 6, 6))
 
     def within_limits(self, q: object, tol: float = 0.0) -> np.ndarray:
         """True where every joint of q (..., 6) is inside [lower - tol, upper + tol]."""
