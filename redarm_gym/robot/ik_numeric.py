@@ -3,7 +3,7 @@
 Each iteration solves (J W J^T + lambda^2 I) y = e, dq = W J^T y, where e is the position error
 [m] (and, for a pose target, the orientation error 1/2 sum_k r_k x r_k^target [rad]); the step is
 limited to ``max_step`` [rad or m]; joints at a limit that the step would push outward
-are frozen for that step (their Jacobian column zeroed) and the rest re-solved. Batched over targets.
+are frozen for that step (their Jacobian column zeroed) and the rest re-solved. Batched.
 """
 
 from __future__ import annotations
