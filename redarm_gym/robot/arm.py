@@ -7,8 +7,8 @@ from typing import Literal
 
 import numpy as np
 
+from redarm_gym.robot import dynamics, kinematics
 from redarm_gym.robot import ik as _ik
-from redarm_gym.robot import kinematics
 from redarm_gym.robot.errors import UnreachableError
 from redarm_gym.robot.ik_numeric import solve_dls
 from redarm_gym.robot.jacobian import geometric_jacobian
@@ -108,6 +108,35 @@ class RedArm:
         q2d, batch = as_batch(q, "q")
         return geometric_jacobian(q2d).reshape((*batch, 6, 6))
 
+    def inverse_dynamics(self, q: object, qd: object, qdd: object) -> np.ndarray:
+        """Joint forces tau [N m | N] of Eqs. (10)-(12) (Newton-Euler), gravity included.
+
+        q [rad | m], qd [rad/s | m/s], qdd [rad/s^2 | m/s^2]: (..., 6) each, broadcast together.
+        """
+        (q2d, qd2d, qdd2d), batch = _batches(q=q, qd=qd, qdd=qdd)
+        return dynamics.rnea(q2d, qd2d, qdd2d).reshape((*batch, 6))
+
+    def mass_matrix(self, q: object) -> np.ndarray:
+        """Joint-space inertia matrix M(q) [kg | kg m | kg m^2]: (..., 6) -> (..., 6, 6)."""
+        q2d, batch = as_batch(q, "q")
+        return dynamics.mass_matrix(q2d).reshape((*batch, 6, 6))
+
+    def gravity(self, q: object) -> np.ndarray:
+        """Gravity load g(q) [N m | N]: the joint forces that hold q still, (..., 6)."""
+        q2d, batch = as_batch(q, "q")
+        zeros = np.zeros_like(q2d)
+        return dynamics.rnea(q2d, zeros, zeros).reshape((*batch, 6))
+
+    def coriolis(self, q: object, qd: object) -> np.ndarray:
+        """Centrifugal and Coriolis forces C(q, qd) qd [N m | N], (..., 6), without gravity."""
+        (q2d, qd2d), batch = _batches(q=q, qd=qd)
+        return dynamics.rnea(q2d, qd2d, np.zeros_like(q2d), np.zeros(3)).reshape((*batch, 6))
+
+    def bias(self, q: object, qd: object) -> np.ndarray:
+        """h(q, qd) = C(q, qd) qd + g(q) [N m | N], so that tau = M(q) qdd + h(q, qd)."""
+        (q2d, qd2d), batch = _batches(q=q, qd=qd)
+        return dynamics.rnea(q2d, qd2d, np.zeros_like(q2d)).reshape((*batch, 6))
+
     def within_limits(self, q: object, tol: float = 0.0) -> np.ndarray:
         """True where every joint of q (..., 6) is inside [lower - tol, upper + tol]."""
         q2d, batch = as_batch(q, "q")
@@ -118,3 +147,17 @@ class RedArm:
     def urdf_path() -> Path:
         """Path of the URDF written from the spec (``redarm_gym/robot/assets/redarm.urdf``)."""
         return Path(__file__).parent / "assets" / "redarm.urdf"
+
+
+def _batches(**arrays: object) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
+    """Validate named (..., 6) arrays, broadcast their batch shapes; return (N, 6) arrays."""
+    checked = {name: np.asarray(as_batch(a, name)[0].reshape(np.shape(a))) for name, a in
+               arrays.items()}
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in checked.values()))
+    except ValueError:
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in checked.items())
+        raise ValueError(f"batch shapes do not broadcast: {shapes}") from None
+    flat = tuple(np.ascontiguousarray(np.broadcast_to(a, shape).reshape(-1, 6))
+                 for a in checked.values())
+    return flat, shape[:-1]
