@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from redarm_gym.collision.errors import GeometryError
-from redarm_gym.collision.primitives import Box, Sphere, vec3
+from redarm_gym.collision.primitives import Box, Sphere, random_rotation, vec3
 
 Shape = Sphere | Box
 
@@ -256,15 +256,8 @@ def random_obstacles(
         if rng.random() < 0.5:
             shape: Shape = Sphere(center=center, radius=0.5 * size)
         else:
-            q = rng.normal(size=4)
-            w, x, y, z = q / np.linalg.norm(q)
-            rot = np.array([
-                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-            ])
             shape = Box(center=center, half_extents=0.5 * size * rng.uniform(0.5, 1.0, 3),
-                        rotation=rot)
+                        rotation=random_rotation(rng))
         kind = kinds[int(rng.integers(len(kinds)))]
         speed = rng.uniform(0.2, 1.0) * max_speed
         direction = rng.normal(size=3)

@@ -19,6 +19,17 @@ def vec3(value: object, name: str) -> np.ndarray:
     return arr
 
 
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    """A uniformly random rotation matrix (3, 3) from a unit quaternion drawn with ``rng``."""
+    q = rng.normal(size=4)
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
 @dataclass(frozen=True, eq=False)
 class Sphere:
     """A sphere: ``center`` (3,) [m], ``radius`` > 0 [m]."""

@@ -1,0 +1,204 @@
+"""``CollisionChecker``: batched collision and signed clearance of the arm among obstacles.
+
+Every query includes the floor (z = 0, links not in ``spec.FLOOR_EXCLUDED``) and self-collision
+(capsule pairs of links not in ``spec.SELF_COLLISION_EXCLUDED``). Obstacles are ``Sphere``/``Box``
+(static) or ``MovingObstacle`` (then ``times`` is required). A configuration is in collision when
+some pair of primitives is closer than ``margin`` [m]: ``clearance = min pair distance - margin``
+and ``in_collision = clearance < 0``. The obstacle pairs go through the AABB hierarchy of
+``bvh``/``kernel`` unless ``use_hierarchy=False`` (brute force, for comparisons).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from redarm_gym.collision import kernel
+from redarm_gym.collision.arm_geometry import arm_geometry
+from redarm_gym.collision.bvh import build_tree
+from redarm_gym.collision.edge import EdgeBound
+from redarm_gym.collision.errors import CollisionQueryError
+from redarm_gym.collision.primitives import Box, Sphere
+from redarm_gym.obstacles import MovingObstacle
+from redarm_gym.robot import RedArm
+from redarm_gym.robot.kinematics import DH_TABLE
+
+ObstacleLike = Sphere | Box | MovingObstacle
+_CACHE_SIZE = 8
+
+
+def _as_configs(q: object) -> tuple[np.ndarray, tuple[int, ...]]:
+    arr = np.asarray(q, dtype=np.float64)
+    if arr.ndim == 0 or arr.shape[-1] != 6:
+        raise CollisionQueryError(f"Q must have shape (..., 6), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise CollisionQueryError("Q contains NaN or inf values")
+    batch = arr.shape[:-1]
+    return np.ascontiguousarray(arr.reshape(-1, 6)), batch
+
+
+class _Packed:
+    """Obstacle arrays for the kernel; the geometry that does not move is built once."""
+
+    __slots__ = ("center0", "child", "ext", "half", "kind", "moving", "obstacles", "prim", "rot")
+
+    def __init__(self, obstacles: tuple[ObstacleLike, ...]) -> None:
+        m = len(obstacles)
+        self.obstacles = obstacles  # keeps the objects alive: the cache key is their ids
+        self.kind = np.empty(m, dtype=np.int64)
+        self.center0 = np.empty((1, m, 3))
+        self.rot = np.zeros((m, 3, 3))
+        self.half = np.zeros((m, 3))
+        self.ext = np.empty((m, 3))
+        self.moving: list[int] = []
+        for i, ob in enumerate(obstacles):
+            if isinstance(ob, MovingObstacle):
+                self.moving.append(i)
+                shape = ob.shape
+            elif isinstance(ob, Sphere | Box):
+                shape = ob
+            else:
+                raise CollisionQueryError(
+                    f"obstacle {i} must be a Sphere, Box or MovingObstacle, got {type(ob).__name__}"
+                )
+            self.center0[0, i] = shape.center
+            if isinstance(shape, Sphere):
+                self.kind[i] = kernel.SPHERE
+                self.half[i, 0] = shape.radius
+                self.ext[i] = shape.radius
+                self.rot[i] = np.eye(3)
+            else:
+                self.kind[i] = kernel.BOX
+                self.half[i] = shape.half_extents
+                self.rot[i] = shape.rotation
+                self.ext[i] = np.abs(shape.rotation) @ shape.half_extents
+        self.child, self.prim = build_tree(self.center0[0])
+
+    def centers(self, times: object, n: int, batch: tuple[int, ...]) -> np.ndarray:
+        """Obstacle centres (K, M, 3) at ``times``: K = 1 for one time, K = n per config."""
+        if not self.moving:
+            return self.center0
+        if times is None:
+            raise CollisionQueryError(
+                "times is required with MovingObstacle obstacles (a float or one per configuration)"
+            )
+        t = np.asarray(times, dtype=np.float64)
+        if not np.isfinite(t).all():
+            raise CollisionQueryError("times contains NaN or inf values")
+        if t.ndim == 0:
+            out = self.center0.copy()
+        elif t.shape == batch:
+            out = np.repeat(self.center0, n, axis=0)
+            t = t.reshape(n)
+        else:
+            raise CollisionQueryError(
+                f"times must be a float or have the batch shape {batch}, got shape {t.shape}"
+            )
+        for i in self.moving:
+            out[:, i] = self.obstacles[i].position_at(t)
+        return out
+
+
+class CollisionChecker:
+    """Collision queries of ``arm`` among obstacles, the floor and itself.
+
+    ``margin`` [m] >= 0 inflates every pair: a pair closer than ``margin`` counts as colliding.
+    ``n_checks`` counts the configurations evaluated; ``n_primitive_tests`` the exact
+    capsule-obstacle tests and ``n_box_tests`` the node-pair box tests of the hierarchy.
+    """
+
+    def __init__(self, arm: RedArm | None = None, margin: float = 0.0,
+                 use_hierarchy: bool = True) -> None:
+        margin = float(margin)
+        if not (np.isfinite(margin) and margin >= 0.0):
+            raise CollisionQueryError(f"margin must be a finite number >= 0 [m], got {margin!r}")
+        self.arm = RedArm() if arm is None else arm
+        self.margin = margin
+        self.use_hierarchy = bool(use_hierarchy)
+        self.geometry = arm_geometry()
+        g = self.geometry
+        self._cap_link = g.link
+        self._cap_local = np.ascontiguousarray(np.concatenate([g.p0, g.p1], axis=1))
+        self._cap_r = g.radius
+        self._floor = g.floor_capsules
+        self._self_pairs = g.self_pairs
+        self._dh = DH_TABLE
+        world = self.capsules_in_world(self.arm.q_home)
+        self._a_child, self._a_prim = build_tree(0.5 * (world[:, :3] + world[:, 3:]))
+        self._cache: dict[tuple[int, ...], _Packed] = {}
+        self._counters = np.zeros(2, dtype=np.int64)
+        self.n_checks = 0
+        self.edge_bound = EdgeBound.from_spec(self.arm)
+
+    # -- counters ----------------------------------------------------------------------------
+    @property
+    def n_primitive_tests(self) -> int:
+        """Exact capsule-obstacle tests run so far (the hierarchy's accurate stage)."""
+        return int(self._counters[0])
+
+    @property
+    def n_box_tests(self) -> int:
+        """Node-pair AABB tests run so far (the hierarchy's preliminary stage)."""
+        return int(self._counters[1])
+
+    # -- geometry ----------------------------------------------------------------------------
+    def capsules_in_world(self, q: object) -> np.ndarray:
+        """World capsule segments (..., C, 6) = (p0, p1) [m] for configurations (..., 6)."""
+        q2d, batch = _as_configs(q)
+        out = np.empty((q2d.shape[0], self.geometry.n_capsules, 6))
+        frames = np.empty((1, 6, 4, 4))
+        for k in range(q2d.shape[0]):
+            kernel.place_capsules(q2d[k:k + 1], self._dh, frames, self._cap_link,
+                                  self._cap_local, out[k])
+        return out.reshape((*batch, self.geometry.n_capsules, 6))
+
+    # -- queries -----------------------------------------------------------------------------
+    def _packed(self, obstacles: Sequence[ObstacleLike]) -> _Packed:
+        if isinstance(obstacles, Sphere | Box | MovingObstacle):
+            raise CollisionQueryError("obstacles must be a sequence of obstacles, not one obstacle")
+        key = tuple(map(id, obstacles))
+        packed = self._cache.get(key)
+        if packed is None:
+            packed = _Packed(tuple(obstacles))
+            if len(self._cache) >= _CACHE_SIZE:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = packed
+        return packed
+
+    def _run(self, q: object, obstacles: Sequence[ObstacleLike], times: object,
+             mode: int) -> tuple[np.ndarray, tuple[int, ...]]:
+        q2d, batch = _as_configs(q)
+        packed = self._packed(obstacles)
+        centers = packed.centers(times, q2d.shape[0], batch)
+        out = np.empty(q2d.shape[0])
+        kernel.query_kernel(
+            q2d, self._dh, self._cap_link, self._cap_local, self._cap_r, self._floor,
+            self._self_pairs, self._a_child, self._a_prim, packed.kind, centers, packed.rot,
+            packed.half, packed.ext, packed.child, packed.prim, self.margin, mode,
+            self.use_hierarchy, out, self._counters,
+        )
+        self.n_checks += q2d.shape[0]
+        return out, batch
+
+    def in_collision(self, Q: object, obstacles: Sequence[ObstacleLike] = (),
+                     times: object = None) -> np.ndarray:
+        """True where a configuration of Q (..., 6) collides (obstacles, floor, itself)."""
+        out, batch = self._run(Q, obstacles, times, kernel.MODE_ANY)
+        return (out > 0.5).reshape(batch)
+
+    def clearance(self, Q: object, obstacles: Sequence[ObstacleLike] = (),
+                  times: object = None) -> np.ndarray:
+        """Signed clearance [m] of Q (..., 6): min pair distance minus margin (< 0 = collision)."""
+        out, batch = self._run(Q, obstacles, times, kernel.MODE_MIN)
+        return out.reshape(batch)
+
+    def edge_in_collision(self, q_a: object, q_b: object,
+                          obstacles: Sequence[ObstacleLike] = (),
+                          times: tuple[float, float] | None = None) -> bool:
+        """Conservative check of the straight joint-space segment q_a -> q_b (see ``edge``).
+
+        False only if the whole segment is proven free; ``times`` = (t_a, t_b) [s] places moving
+        obstacles at a time linear along the segment.
+        """
+        return self.edge_bound.segment_in_collision(self, q_a, q_b, obstacles, times)

@@ -1,0 +1,204 @@
+"""Signed distances between primitives: compiled scalar kernels and batched numpy-facing wrappers.
+
+All distances are in metres; negative means penetration. Kinds that occur in the checker:
+
+- capsule-capsule: |closest points of the two segments| - r_a - r_b (exact while the segments
+  do not cross; when they cross it gives -(r_a + r_b), a penetration estimate);
+- capsule-sphere: |segment-point distance| - r_c - r_s (exact, same remark);
+- capsule-box: min over the segment of the box's signed distance function, minus r_c. The signed
+  distance to a convex set is convex, so along the segment it is a convex function of the segment
+  parameter s; golden-section search finds its minimum to within ``SEGMENT_TOLERANCE`` [m]
+  (the function is Lipschitz with the segment length). Outside the box this is the exact
+  distance; inside it is minus the depth of the deepest segment point below the box surface,
+  an estimate of the penetration depth of the capsule;
+- capsule-floor: min(z_0, z_1) - r (exact, the floor is the half-space z <= 0).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+SEGMENT_TOLERANCE = 1e-9  # [m] accuracy of the capsule-box minimisation
+_INV_PHI = 0.6180339887498949
+_EPS = 1e-14
+
+
+@numba.njit(cache=True, inline="always")
+def _clamp01(x: float) -> float:
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+@numba.njit(cache=True)
+def segment_segment_distance(a0: np.ndarray, a1: np.ndarray, b0: np.ndarray,
+                             b1: np.ndarray) -> float:
+    """Distance [m] between segments a0-a1 and b0-b1 (each (3,)); Ericson, RTCD 5.1.9."""
+    d1x, d1y, d1z = a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]
+    d2x, d2y, d2z = b1[0] - b0[0], b1[1] - b0[1], b1[2] - b0[2]
+    rx, ry, rz = a0[0] - b0[0], a0[1] - b0[1], a0[2] - b0[2]
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    if a <= _EPS and e <= _EPS:
+        s = 0.0
+        t = 0.0
+    elif a <= _EPS:
+        s = 0.0
+        t = _clamp01(f / e)
+    else:
+        c = d1x * rx + d1y * ry + d1z * rz
+        if e <= _EPS:
+            t = 0.0
+            s = _clamp01(-c / a)
+        else:
+            b = d1x * d2x + d1y * d2y + d1z * d2z
+            denom = a * e - b * b
+            s = _clamp01((b * f - c * e) / denom) if denom > _EPS * a * e else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = _clamp01(-c / a)
+            elif t > 1.0:
+                t = 1.0
+                s = _clamp01((b - c) / a)
+    dx = rx + d1x * s - d2x * t
+    dy = ry + d1y * s - d2y * t
+    dz = rz + d1z * s - d2z * t
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@numba.njit(cache=True)
+def segment_point_distance(a0: np.ndarray, a1: np.ndarray, p: np.ndarray) -> float:
+    """Distance [m] between segment a0-a1 and point p (each (3,))."""
+    dx, dy, dz = a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]
+    rx, ry, rz = p[0] - a0[0], p[1] - a0[1], p[2] - a0[2]
+    dd = dx * dx + dy * dy + dz * dz
+    s = _clamp01((rx * dx + ry * dy + rz * dz) / dd) if dd > _EPS else 0.0
+    ex, ey, ez = rx - s * dx, ry - s * dy, rz - s * dz
+    return math.sqrt(ex * ex + ey * ey + ez * ez)
+
+
+@numba.njit(cache=True, inline="always")
+def _box_sdf(x: float, y: float, z: float, hx: float, hy: float, hz: float) -> float:
+    """Signed distance [m] of a box-frame point to the box with half extents h (centred)."""
+    qx = abs(x) - hx
+    qy = abs(y) - hy
+    qz = abs(z) - hz
+    ox = qx if qx > 0.0 else 0.0
+    oy = qy if qy > 0.0 else 0.0
+    oz = qz if qz > 0.0 else 0.0
+    inside = max(qx, max(qy, qz))
+    return math.sqrt(ox * ox + oy * oy + oz * oz) + (inside if inside < 0.0 else 0.0)
+
+
+@numba.njit(cache=True)
+def segment_box_signed_distance(a0: np.ndarray, a1: np.ndarray, center: np.ndarray,
+                                rotation: np.ndarray, half: np.ndarray,
+                                stop_below: float) -> float:
+    """Min over the segment a0-a1 of the box's signed distance [m] (see module docstring).
+
+    Returns early with a value < ``stop_below`` as soon as one is found (use -inf for the exact
+    minimum). ``rotation`` (3, 3) maps box-frame vectors to the world frame.
+    """
+    ux, uy, uz = a0[0] - center[0], a0[1] - center[1], a0[2] - center[2]
+    vx, vy, vz = a1[0] - center[0], a1[1] - center[1], a1[2] - center[2]
+    # into the box frame: R^T (p - c)
+    px = rotation[0, 0] * ux + rotation[1, 0] * uy + rotation[2, 0] * uz
+    py = rotation[0, 1] * ux + rotation[1, 1] * uy + rotation[2, 1] * uz
+    pz = rotation[0, 2] * ux + rotation[1, 2] * uy + rotation[2, 2] * uz
+    qx = rotation[0, 0] * vx + rotation[1, 0] * vy + rotation[2, 0] * vz
+    qy = rotation[0, 1] * vx + rotation[1, 1] * vy + rotation[2, 1] * vz
+    qz = rotation[0, 2] * vx + rotation[1, 2] * vy + rotation[2, 2] * vz
+    hx, hy, hz = half[0], half[1], half[2]
+    dx, dy, dz = qx - px, qy - py, qz - pz
+    best = _box_sdf(px, py, pz, hx, hy, hz)
+    if best < stop_below:
+        return best
+    f1 = _box_sdf(qx, qy, qz, hx, hy, hz)
+    best = min(best, f1)
+    if best < stop_below:
+        return best
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if length <= SEGMENT_TOLERANCE:
+        return best
+    lo, hi = 0.0, 1.0
+    m1 = hi - _INV_PHI
+    m2 = lo + _INV_PHI
+    f_m1 = _box_sdf(px + m1 * dx, py + m1 * dy, pz + m1 * dz, hx, hy, hz)
+    f_m2 = _box_sdf(px + m2 * dx, py + m2 * dy, pz + m2 * dz, hx, hy, hz)
+    for _ in range(100):
+        best = min(best, min(f_m1, f_m2))
+        if best < stop_below or (hi - lo) * length <= SEGMENT_TOLERANCE:
+            break
+        if f_m1 <= f_m2:
+            hi = m2
+            m2 = m1
+            f_m2 = f_m1
+            m1 = hi - _INV_PHI * (hi - lo)
+            f_m1 = _box_sdf(px + m1 * dx, py + m1 * dy, pz + m1 * dz, hx, hy, hz)
+        else:
+            lo = m1
+            m1 = m2
+            f_m1 = f_m2
+            m2 = lo + _INV_PHI * (hi - lo)
+            f_m2 = _box_sdf(px + m2 * dx, py + m2 * dy, pz + m2 * dz, hx, hy, hz)
+    return best
+
+
+@numba.njit(cache=True)
+def _capsule_box_batch(a0, a1, r, center, rotation, half, out):  # pragma: no cover - compiled
+    for k in range(a0.shape[0]):
+        out[k] = segment_box_signed_distance(a0[k], a1[k], center[k], rotation[k], half[k],
+                                             -np.inf) - r[k]
+
+
+@numba.njit(cache=True)
+def _capsule_capsule_batch(a0, a1, ra, b0, b1, rb, out):  # pragma: no cover - compiled
+    for k in range(a0.shape[0]):
+        out[k] = segment_segment_distance(a0[k], a1[k], b0[k], b1[k]) - ra[k] - rb[k]
+
+
+@numba.njit(cache=True)
+def _capsule_sphere_batch(a0, a1, r, c, rs, out):  # pragma: no cover - compiled
+    for k in range(a0.shape[0]):
+        out[k] = segment_point_distance(a0[k], a1[k], c[k]) - r[k] - rs[k]
+
+
+def _broadcast(*arrays: object, trailing: tuple[tuple[int, ...], ...]) -> list[np.ndarray]:
+    arrs = [np.asarray(a, dtype=np.float64) for a in arrays]
+    batch = np.broadcast_shapes(*(a.shape[: a.ndim - len(t)] for a, t in zip(arrs, trailing,
+                                                                            strict=True)))
+    return [np.ascontiguousarray(np.broadcast_to(a, (*batch, *t)).reshape(-1, *t))
+            for a, t in zip(arrs, trailing, strict=True)] + [batch]
+
+
+def capsule_capsule(a0: object, a1: object, ra: object, b0: object, b1: object,
+                    rb: object) -> np.ndarray:
+    """Signed distance [m] of capsules (a0-a1, ra) and (b0-b1, rb); points (..., 3)."""
+    *arrs, batch = _broadcast(a0, a1, ra, b0, b1, rb,
+                              trailing=((3,), (3,), (), (3,), (3,), ()))
+    out = np.empty(arrs[0].shape[0])
+    _capsule_capsule_batch(arrs[0], arrs[1], arrs[2].ravel(), arrs[3], arrs[4], arrs[5].ravel(),
+                           out)
+    return out.reshape(batch)
+
+
+def capsule_sphere(a0: object, a1: object, r: object, center: object,
+                   radius: object) -> np.ndarray:
+    """Signed distance [m] of the capsule (a0-a1, r) and the sphere (center, radius)."""
+    *arrs, batch = _broadcast(a0, a1, r, center, radius, trailing=((3,), (3,), (), (3,), ()))
+    out = np.empty(arrs[0].shape[0])
+    _capsule_sphere_batch(arrs[0], arrs[1], arrs[2].ravel(), arrs[3], arrs[4].ravel(), out)
+    return out.reshape(batch)
+
+
+def capsule_box(a0: object, a1: object, r: object, center: object, rotation: object,
+                half_extents: object) -> np.ndarray:
+    """Signed distance [m] of the capsule (a0-a1, r) and the oriented box (see module doc)."""
+    *arrs, batch = _broadcast(a0, a1, r, center, rotation, half_extents,
+                              trailing=((3,), (3,), (), (3,), (3, 3), (3,)))
+    out = np.empty(arrs[0].shape[0])
+    _capsule_box_batch(arrs[0], arrs[1], arrs[2].ravel(), arrs[3], arrs[4], arrs[5], out)
+    return out.reshape(batch)

@@ -1,0 +1,218 @@
+"""The compiled per-configuration query: FK, capsule placement, floor, self, obstacles (BVH).
+
+For each configuration the kernel places the arm's capsules with the robot's FK kernel, checks the
+floor and the self-collision pairs (with a bounding-sphere pre-test), then the obstacles: with
+the hierarchy (``use_tree``) it refits the arm tree (and the obstacle tree when obstacles move per
+configuration) and descends both trees together, skipping node pairs whose boxes are farther
+apart than what can still matter (preliminary detection) and running the exact primitive test at
+leaf pairs (accurate intersection); without it, it tests every capsule-obstacle pair.
+
+Modes: ``MODE_ANY`` stops at the first pair closer than ``margin`` and writes 1.0/0.0;
+``MODE_MIN`` writes the minimum pair distance minus ``margin`` [m].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from redarm_gym.collision.bvh import box_gap, box_size, refit
+from redarm_gym.collision.distance import (
+    segment_box_signed_distance,
+    segment_point_distance,
+    segment_segment_distance,
+)
+from redarm_gym.robot.kinematics import _frames_kernel
+
+MODE_ANY = 0
+MODE_MIN = 1
+SPHERE = 0
+BOX = 1
+
+
+@numba.njit(cache=True)
+def place_capsules(q_row: np.ndarray, dh: np.ndarray, frames: np.ndarray, cap_link: np.ndarray,
+                   cap_local: np.ndarray, world: np.ndarray) -> None:
+    """World endpoints (C, 6) = (p0, p1) of the capsules for one configuration q_row (1, 6)."""
+    _frames_kernel(q_row, dh, frames)
+    for c in range(cap_link.shape[0]):
+        li = cap_link[c]
+        for e in range(2):
+            x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
+            if li == 0:
+                world[c, 3 * e], world[c, 3 * e + 1], world[c, 3 * e + 2] = x, y, z
+            else:
+                f = frames[0, li - 1]
+                for d in range(3):
+                    world[c, 3 * e + d] = f[d, 0] * x + f[d, 1] * y + f[d, 2] * z + f[d, 3]
+
+
+@numba.njit(cache=True, inline="always")
+def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np.ndarray,
+                      rot: np.ndarray, half: np.ndarray, stop_below: float) -> float:
+    a0 = world[c, 0:3]
+    a1 = world[c, 3:6]
+    if kind == SPHERE:
+        return segment_point_distance(a0, a1, center) - r - half[0]
+    return segment_box_signed_distance(a0, a1, center, rot, half, stop_below + r) - r
+
+
+@numba.njit(cache=True, inline="always")
+def _refit_obstacles(centers: np.ndarray, ext: np.ndarray, child: np.ndarray, prim: np.ndarray,
+                     prim_lo: np.ndarray, prim_hi: np.ndarray, lo: np.ndarray,
+                     hi: np.ndarray) -> None:
+    for m in range(centers.shape[0]):
+        for ax in range(3):
+            prim_lo[m, ax] = centers[m, ax] - ext[m, ax]
+            prim_hi[m, ax] = centers[m, ax] + ext[m, ax]
+    refit(child, prim, prim_lo, prim_hi, lo, hi)
+
+
+@numba.njit(cache=True)
+def query_kernel(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
+                 cap_r: np.ndarray, floor_caps: np.ndarray, self_pairs: np.ndarray,
+                 a_child: np.ndarray, a_prim: np.ndarray,
+                 ob_kind: np.ndarray, ob_center: np.ndarray, ob_rot: np.ndarray,
+                 ob_half: np.ndarray, ob_ext: np.ndarray, o_child: np.ndarray, o_prim: np.ndarray,
+                 margin: float, mode: int, use_tree: bool, out: np.ndarray,
+                 counters: np.ndarray) -> None:
+    """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
+
+    ob_center is (K, M, 3) with K = 1 (one time for all) or K = N (one time per configuration).
+    counters[0] += exact capsule-obstacle tests, counters[1] += node-pair box tests.
+    """
+    n = q.shape[0]
+    n_caps = cap_link.shape[0]
+    n_obs = ob_kind.shape[0]
+    frames = np.empty((1, dh.shape[0], 4, 4))
+    world = np.empty((n_caps, 6))
+    mid = np.empty((n_caps, 3))
+    reach = np.empty(n_caps)
+    cap_lo = np.empty((n_caps, 3))
+    cap_hi = np.empty((n_caps, 3))
+    na = a_child.shape[0]
+    a_lo = np.empty((na, 3))
+    a_hi = np.empty((na, 3))
+    no = o_child.shape[0]
+    o_lo = np.empty((max(no, 1), 3))
+    o_hi = np.empty((max(no, 1), 3))
+    prim_lo = np.empty((max(n_obs, 1), 3))
+    prim_hi = np.empty((max(n_obs, 1), 3))
+    stack_a = np.empty(na + no + 8, dtype=np.int64)
+    stack_o = np.empty(na + no + 8, dtype=np.int64)
+    n_exact = 0
+    n_boxes = 0
+    any_mode = mode == MODE_ANY
+    stop = margin if any_mode else -np.inf  # early exit of the capsule-box search
+    if use_tree and n_obs > 0 and ob_center.shape[0] == 1:
+        _refit_obstacles(ob_center[0], ob_ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+    for k in range(n):
+        place_capsules(q[k:k + 1], dh, frames, cap_link, cap_local, world)
+        best = np.inf
+        # floor z = 0
+        for i in range(floor_caps.shape[0]):
+            c = floor_caps[i]
+            d = min(world[c, 2], world[c, 5]) - cap_r[c]
+            if d < best:
+                best = d
+        hit = any_mode and best < margin
+        # self-collision, bounding spheres first
+        if not hit:
+            for c in range(n_caps):
+                hx = 0.5 * (world[c, 3] - world[c, 0])
+                hy = 0.5 * (world[c, 4] - world[c, 1])
+                hz = 0.5 * (world[c, 5] - world[c, 2])
+                mid[c, 0] = world[c, 0] + hx
+                mid[c, 1] = world[c, 1] + hy
+                mid[c, 2] = world[c, 2] + hz
+                reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c]
+            bound = margin if any_mode else best
+            for i in range(self_pairs.shape[0]):
+                a = self_pairs[i, 0]
+                b = self_pairs[i, 1]
+                dx = mid[a, 0] - mid[b, 0]
+                dy = mid[a, 1] - mid[b, 1]
+                dz = mid[a, 2] - mid[b, 2]
+                if math.sqrt(dx * dx + dy * dy + dz * dz) - reach[a] - reach[b] >= bound:
+                    continue
+                d = segment_segment_distance(world[a, 0:3], world[a, 3:6], world[b, 0:3],
+                                             world[b, 3:6]) - cap_r[a] - cap_r[b]
+                if d < best:
+                    best = d
+                    if any_mode:
+                        if d < margin:
+                            hit = True
+                            break
+                    else:
+                        bound = best
+        # obstacles
+        kk = k if ob_center.shape[0] > 1 else 0
+        if not hit and n_obs > 0:
+            centers = ob_center[kk]
+            if not use_tree:
+                for c in range(n_caps):
+                    for m in range(n_obs):
+                        n_exact += 1
+                        best = min(best, _capsule_obstacle(world, c, cap_r[c], ob_kind[m],
+                                                           centers[m], ob_rot[m], ob_half[m], stop))
+                        hit = any_mode and best < margin
+                        if hit:
+                            break
+                    if hit:
+                        break
+            else:
+                for c in range(n_caps):
+                    for ax in range(3):
+                        cap_lo[c, ax] = min(world[c, ax], world[c, 3 + ax]) - cap_r[c]
+                        cap_hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
+                refit(a_child, a_prim, cap_lo, cap_hi, a_lo, a_hi)
+                if ob_center.shape[0] > 1:
+                    _refit_obstacles(centers, ob_ext, o_child, o_prim, prim_lo, prim_hi, o_lo,
+                                     o_hi)
+                top = 0
+                stack_a[0] = 0
+                stack_o[0] = 0
+                while top >= 0:
+                    i = stack_a[top]
+                    j = stack_o[top]
+                    top -= 1
+                    n_boxes += 1
+                    gap = box_gap(a_lo[i], a_hi[i], o_lo[j], o_hi[j])
+                    if any_mode:
+                        if gap > 0.0 and gap >= margin:
+                            continue
+                    elif gap > 0.0 and gap >= best:
+                        continue
+                    leaf_a = a_child[i, 0] < 0
+                    leaf_o = o_child[j, 0] < 0
+                    if leaf_a and leaf_o:
+                        c, m = a_prim[i], o_prim[j]
+                        n_exact += 1
+                        best = min(best, _capsule_obstacle(world, c, cap_r[c], ob_kind[m],
+                                                           centers[m], ob_rot[m], ob_half[m], stop))
+                        if any_mode and best < margin:
+                            hit = True
+                            break
+                    elif leaf_o or (not leaf_a and box_size(a_lo[i], a_hi[i])
+                                    >= box_size(o_lo[j], o_hi[j])):
+                        top += 1
+                        stack_a[top] = a_child[i, 1]
+                        stack_o[top] = j
+                        top += 1
+                        stack_a[top] = a_child[i, 0]
+                        stack_o[top] = j
+                    else:
+                        top += 1
+                        stack_a[top] = i
+                        stack_o[top] = o_child[j, 1]
+                        top += 1
+                        stack_a[top] = i
+                        stack_o[top] = o_child[j, 0]
+        if any_mode:
+            out[k] = 1.0 if (hit or best < margin) else 0.0
+        else:
+            out[k] = best - margin
+    counters[0] += n_exact
+    counters[1] += n_boxes

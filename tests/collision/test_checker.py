@@ -1,0 +1,159 @@
+"""CollisionChecker: against an independent numpy evaluation, hierarchy vs brute force, inputs."""
+
+import numpy as np
+import pytest
+
+from redarm_gym.collision import Box, CollisionChecker, CollisionQueryError, Sphere, distance
+from redarm_gym.obstacles import ConstantVelocity, MovingObstacle, Patrol
+from redarm_gym.robot import spec
+
+
+def reference_clearance(checker: CollisionChecker, q: np.ndarray, obstacles: list) -> np.ndarray:
+    """Every pair evaluated with the batched distance wrappers (no pruning, no early exit)."""
+    g = checker.geometry
+    w = checker.capsules_in_world(q)  # (N, C, 6)
+    p0, p1, r = w[..., :3], w[..., 3:], g.radius
+    cols = [np.minimum(p0[:, c, 2], p1[:, c, 2]) - r[c] for c in g.floor_capsules]
+    for a, b in g.self_pairs:
+        cols.append(distance.capsule_capsule(p0[:, a], p1[:, a], r[a], p0[:, b], p1[:, b], r[b]))
+    for ob in obstacles:
+        for c in range(g.n_capsules):
+            if isinstance(ob, Sphere):
+                cols.append(distance.capsule_sphere(p0[:, c], p1[:, c], r[c], ob.center, ob.radius))
+            else:
+                cols.append(distance.capsule_box(p0[:, c], p1[:, c], r[c], ob.center,
+                                                 ob.rotation, ob.half_extents))
+    return np.min(cols, axis=0) - checker.margin
+
+
+def test_geometry_follows_spec(checker: CollisionChecker) -> None:
+    g = checker.geometry
+    assert g.n_capsules == sum(len(li.capsules) for li in (spec.BASE, *spec.LINKS))
+    assert all(g.link[c] not in spec.FLOOR_EXCLUDED for c in g.floor_capsules)
+    pairs = {(int(g.link[a]), int(g.link[b])) for a, b in g.self_pairs}
+    assert not pairs & spec.SELF_COLLISION_EXCLUDED
+    assert len(pairs) == 21 - len(spec.SELF_COLLISION_EXCLUDED)
+
+
+def test_capsules_follow_link_poses(arm, checker: CollisionChecker) -> None:
+    q = np.random.default_rng(3).uniform(arm.lower, arm.upper, (50, 6))
+    w = checker.capsules_in_world(q)
+    frames = arm.link_poses(q)
+    g = checker.geometry
+    for c in range(g.n_capsules):
+        T = np.broadcast_to(np.eye(4), (50, 4, 4)) if g.link[c] == 0 else frames[:, g.link[c] - 1]
+        np.testing.assert_allclose(w[:, c, :3], T[:, :3, :3] @ g.p0[c] + T[:, :3, 3], atol=1e-12)
+        np.testing.assert_allclose(w[:, c, 3:], T[:, :3, :3] @ g.p1[c] + T[:, :3, 3], atol=1e-12)
+
+
+def test_clearance_matches_reference_and_in_collision(arm, checker, make_scene) -> None:
+    rng = np.random.default_rng(4)
+    for n_obs in (0, 1, 3, 12):
+        obs = make_scene(rng, n_obs)
+        q = rng.uniform(arm.lower, arm.upper, (3000, 6))
+        c = checker.clearance(q, obs)
+        np.testing.assert_allclose(c, reference_clearance(checker, q, obs), atol=1e-9)
+        np.testing.assert_array_equal(checker.in_collision(q, obs), c < 0)
+    assert 0.05 < (c < 0).mean() < 0.95
+
+
+def test_hierarchy_prunes_with_identical_answers(arm, make_scene) -> None:
+    rng = np.random.default_rng(5)
+    obs = make_scene(rng, 60)
+    q = rng.uniform(arm.lower, arm.upper, (2000, 6))
+    tree, brute = CollisionChecker(arm), CollisionChecker(arm, use_hierarchy=False)
+    for query in ("in_collision", "clearance"):
+        t0, b0 = tree.n_primitive_tests, brute.n_primitive_tests
+        a = getattr(tree, query)(q, obs)
+        b = getattr(brute, query)(q, obs)
+        np.testing.assert_array_equal(a, b)
+        n_tree, n_brute = tree.n_primitive_tests - t0, brute.n_primitive_tests - b0
+        assert n_tree <= n_brute / 4, (query, n_tree, n_brute)
+    assert tree.n_box_tests > 0 and brute.n_box_tests == 0
+    assert tree.n_checks == brute.n_checks == 4000
+
+
+def test_margin_inflates_every_pair(arm, make_scene) -> None:
+    rng = np.random.default_rng(6)
+    obs = make_scene(rng, 4)
+    q = rng.uniform(arm.lower, arm.upper, (2000, 6))
+    c0 = CollisionChecker(arm).clearance(q, obs)
+    inflated = CollisionChecker(arm, margin=0.1)
+    np.testing.assert_allclose(inflated.clearance(q, obs), c0 - 0.1, atol=1e-12)
+    np.testing.assert_array_equal(inflated.in_collision(q, obs), c0 < 0.1)
+
+
+def test_shapes_and_single_configuration(arm, checker) -> None:
+    obs = [Sphere(center=(3, 0, 2), radius=1.0)]
+    assert checker.in_collision(arm.q_home, obs).shape == ()
+    assert checker.clearance(arm.q_home, obs).shape == ()
+    q = np.broadcast_to(arm.q_home, (4, 5, 6))
+    assert checker.clearance(q, obs).shape == (4, 5)
+    assert not checker.in_collision(arm.q_home, [])  # the home posture is free
+    assert checker.clearance(arm.q_home) > 0
+
+
+def test_floor_and_self_collision_detected(arm, checker) -> None:
+    q = arm.q_home.copy()
+    q[1] = -135 * np.pi / 180  # boom low: the wrist and tool reach down
+    q[2], q[3], q[4] = arm.upper[2], arm.upper[3], 0.0
+    tool_z = arm.fk(q)[2, 3]
+    assert checker.in_collision(q) == (tool_z - 0.18 < 0 or checker.clearance(q) < 0)
+    # a sphere at the tool flange collides, one far away does not
+    tool = arm.fk(arm.q_home)[:3, 3]
+    assert checker.in_collision(arm.q_home, [Sphere(center=tool, radius=0.05)])
+    assert not checker.in_collision(arm.q_home, [Box(center=(-20, 0, 5), half_extents=(1, 1, 1))])
+
+
+def test_moving_obstacles_need_times_and_match_snapshots(arm, checker) -> None:
+    lo, hi = np.array([-12.0, -12, 0]), np.array([12.0, 12, 12])
+    tool = arm.fk(arm.q_home)[:3, 3]
+    obs = [
+        MovingObstacle(Sphere(center=tool + np.array([2.0, 0, 0]), radius=0.5),
+                       ConstantVelocity((-0.5, 0, 0), lo, hi)),
+        MovingObstacle(Box(center=(0, 3, 1), half_extents=(0.3, 0.3, 0.3)),
+                       Patrol([[0, 3, 1], [0, 6, 1]], 0.4)),
+        Sphere(center=(-3, 0, 1), radius=0.4),
+    ]
+    rng = np.random.default_rng(7)
+    q = rng.uniform(arm.lower, arm.upper, (300, 6))
+    q[:100] = arm.q_home
+    t = rng.uniform(0, 10, 300)
+    with pytest.raises(CollisionQueryError, match="times is required"):
+        checker.in_collision(q, obs)
+    got = checker.clearance(q, obs, times=t)
+    snap = np.array([
+        checker.clearance(q[i], [o.state_at(t[i]) if isinstance(o, MovingObstacle) else o
+                                 for o in obs]) for i in range(len(q))
+    ])
+    np.testing.assert_allclose(got, snap, atol=1e-12)
+    np.testing.assert_array_equal(checker.in_collision(q, obs, times=t), got < 0)
+    one = checker.clearance(q, obs, times=4.0)
+    np.testing.assert_allclose(one, checker.clearance(q, [o.state_at(4.0) if
+                                                            isinstance(o, MovingObstacle) else o
+                                                            for o in obs]))
+    assert checker.in_collision(arm.q_home, obs, times=4.0)  # the sphere reached the tool
+    assert not checker.in_collision(arm.q_home, obs[:1], times=0.0)
+
+
+def test_bad_input(arm, checker) -> None:
+    obs = [Sphere(center=(3, 0, 2), radius=1.0)]
+    q = arm.q_home.copy()
+    q[2] = np.nan
+    with pytest.raises(CollisionQueryError, match="NaN"):
+        checker.in_collision(q, obs)
+    with pytest.raises(CollisionQueryError, match=r"shape \(\.\.\., 6\)"):
+        checker.clearance(np.zeros((3, 5)), obs)
+    with pytest.raises(CollisionQueryError, match="sequence of obstacles"):
+        checker.in_collision(arm.q_home, obs[0])
+    with pytest.raises(CollisionQueryError, match="Sphere, Box or MovingObstacle"):
+        checker.in_collision(arm.q_home, ["sphere"])
+    with pytest.raises(CollisionQueryError, match="margin"):
+        CollisionChecker(arm, margin=-0.1)
+    moving = [MovingObstacle(obs[0])]
+    with pytest.raises(CollisionQueryError, match="batch shape"):
+        checker.in_collision(np.zeros((4, 6)) + arm.q_home, moving, times=np.zeros(3))
+    with pytest.raises(ValueError, match="radius"):
+        Sphere(center=(0, 0, 0), radius=-0.5)
+    with pytest.raises(ValueError, match="half_extents"):
+        Box(center=(0, 0, 0), half_extents=(1, -1, 1))

@@ -1,0 +1,72 @@
+"""edge_in_collision: a 'free' answer must survive dense sampling; the displacement bound holds."""
+
+import numpy as np
+import pytest
+
+from redarm_gym.collision import CollisionQueryError, Sphere
+from redarm_gym.collision.edge import joint_displacement_weights
+from redarm_gym.obstacles import ConstantVelocity, MovingObstacle
+
+
+def test_displacement_weights_bound_capsule_motion(arm, checker) -> None:
+    """Max endpoint displacement over small random joint steps <= sum_j w_j |dq_j|."""
+    w = joint_displacement_weights(np.asarray(arm.lower), np.asarray(arm.upper))
+    rng = np.random.default_rng(8)
+    q = rng.uniform(arm.lower, arm.upper, (5000, 6))
+    dq = rng.normal(scale=1e-4, size=(5000, 6))
+    a, b = checker.capsules_in_world(q), checker.capsules_in_world(q + dq)
+    moved = np.maximum(np.linalg.norm(a[..., :3] - b[..., :3], axis=-1),
+                       np.linalg.norm(a[..., 3:] - b[..., 3:], axis=-1))
+    bound = np.abs(dq) @ w
+    assert np.all(moved.max(axis=1) <= bound)
+    assert np.median(moved.max(axis=1) / bound) > 0.2  # and the bound is not absurdly loose
+
+
+def test_free_edges_are_free_under_dense_sampling(arm, checker, make_scene) -> None:
+    rng = np.random.default_rng(9)
+    n_free = n_edges = 0
+    for _ in range(6):
+        obs = make_scene(rng, 3, (0.2, 0.8))
+        for _ in range(10):
+            qa = rng.uniform(arm.lower, arm.upper)
+            qb = np.clip(qa + rng.normal(scale=0.15, size=6) * (arm.upper - arm.lower),
+                         arm.lower, arm.upper)
+            s = np.linspace(0, 1, 1001)
+            dense = checker.in_collision(qa + s[:, None] * (qb - qa), obs)
+            verdict = checker.edge_in_collision(qa, qb, obs)
+            n_edges += 1
+            if not verdict:
+                n_free += 1
+                assert not dense.any()
+            elif not dense.any():
+                pass  # conservative: allowed
+    assert n_free >= 5, (n_free, n_edges)
+
+
+def test_moving_obstacle_crossing_the_edge(arm, checker) -> None:
+    q = arm.q_home
+    tool = arm.fk(q)[:3, 3]
+    lo, hi = np.array([-12.0, -12, 0]), np.array([12.0, 12, 12])
+    # a sphere that crosses the tool between t = 4 s and t = 6 s, far at both ends
+    ob = MovingObstacle(Sphere(center=tool + np.array([0, -5.0, 0]), radius=0.2),
+                        ConstantVelocity((0, 1.0, 0), lo, hi))
+    assert not checker.in_collision(q, [ob], times=0.0)
+    assert not checker.in_collision(q, [ob], times=10.0)
+    assert checker.edge_in_collision(q, q, [ob], times=(0.0, 10.0))
+    assert not checker.edge_in_collision(q, q, [ob], times=(0.0, 3.0))
+    with pytest.raises(CollisionQueryError, match="times"):
+        checker.edge_in_collision(q, q, [ob])
+    with pytest.raises(CollisionQueryError, match="shape"):
+        checker.edge_in_collision(q[:5], q, [])
+    with pytest.raises(CollisionQueryError, match="NaN"):
+        checker.edge_in_collision(q * np.nan, q, [])
+
+
+def test_static_edge_blocked_in_the_middle(arm, checker) -> None:
+    qa, qb = arm.q_home.copy(), arm.q_home.copy()
+    qa[0], qb[0] = -0.6, 0.6
+    tool = arm.fk(arm.q_home)[:3, 3]
+    obs = [Sphere(center=tool, radius=0.15)]
+    assert not checker.in_collision(np.stack([qa, qb]), obs).any()
+    assert checker.edge_in_collision(qa, qb, obs)
+    assert not checker.edge_in_collision(qa, qb, [])
