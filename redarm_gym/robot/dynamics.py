@@ -17,13 +17,12 @@ centre of mass, inertia about it, in the DH frame of the link) come from ``spec.
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
 from redarm_gym.robot.kinematics import DH_TABLE
 from redarm_gym.robot.spec import GRAVITY, LINKS, inertial
+from redarm_gym.robot.vec3 import cross, cross_cross, dh_local, mat_t_vec, mat_vec
 
 MASS = np.array([link.mass for link in LINKS])
 COM = np.array([inertial(link)[0] for link in LINKS])  # (6, 3) [m] in the link's DH frame
@@ -38,110 +37,55 @@ def _rnea_kernel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: np.nda
     nj = dh.shape[0]
     rot = np.empty((nj, 3, 3))  # ^{i}_{i+1}R (columns = child axes in the parent)
     pos = np.empty((nj, 3))  # ^{i}P_{i+1}
-    w = np.empty((nj, 3))
     fc = np.empty((nj, 3))  # F at the CoM, link frame
     nc = np.empty((nj, 3))  # N at the CoM, link frame
     for k in range(q.shape[0]):
-        wx, wy, wz = 0.0, 0.0, 0.0
+        wx, wy, wz = 0.0, 0.0, 0.0  # angular velocity
         ax, ay, az = 0.0, 0.0, 0.0  # angular acceleration
         vx, vy, vz = -gravity[0], -gravity[1], -gravity[2]  # linear acceleration of the origin
         for i in range(nj):
-            prismatic = dh[i, 4] > 0.5
-            ca, sa = math.cos(dh[i, 1]), math.sin(dh[i, 1])
-            if prismatic:
-                d, th = q[k, i], dh[i, 3]
-            else:
-                d, th = dh[i, 2], q[k, i]
-            ct, st = math.cos(th), math.sin(th)
-            # ^{i}_{i+1}R = RotX(alpha) RotZ(theta); rows of R^T give the child components
-            r00, r01, r02 = ct, -st, 0.0
-            r10, r11, r12 = st * ca, ct * ca, -sa
-            r20, r21, r22 = st * sa, ct * sa, ca
-            rot[i, 0, 0], rot[i, 0, 1], rot[i, 0, 2] = r00, r01, r02
-            rot[i, 1, 0], rot[i, 1, 1], rot[i, 1, 2] = r10, r11, r12
-            rot[i, 2, 0], rot[i, 2, 1], rot[i, 2, 2] = r20, r21, r22
-            px, py, pz = dh[i, 0], -sa * d, ca * d
+            r = rot[i]
+            px, py, pz = dh_local(dh[i], q[k, i], r)
             pos[i, 0], pos[i, 1], pos[i, 2] = px, py, pz
-            # a_i x P + w_i x (w_i x P) + vd_i, in the parent frame
-            cx = ay * pz - az * py
-            cy = az * px - ax * pz
-            cz = ax * py - ay * px
-            wpx = wy * pz - wz * py
-            wpy = wz * px - wx * pz
-            wpz = wx * py - wy * px
-            tx = cx + (wy * wpz - wz * wpy) + vx
-            ty = cy + (wz * wpx - wx * wpz) + vy
-            tz = cz + (wx * wpy - wy * wpx) + vz
-            # rotate into the child: R^T t
-            nvx = r00 * tx + r10 * ty + r20 * tz
-            nvy = r01 * tx + r11 * ty + r21 * tz
-            nvz = r02 * tx + r12 * ty + r22 * tz
-            rwx = r00 * wx + r10 * wy + r20 * wz
-            rwy = r01 * wx + r11 * wy + r21 * wz
-            rwz = r02 * wx + r12 * wy + r22 * wz
-            rax = r00 * ax + r10 * ay + r20 * az
-            ray = r01 * ax + r11 * ay + r21 * az
-            raz = r02 * ax + r12 * ay + r22 * az
+            # R^T (wd_i x P + w_i x (w_i x P) + vd_i)
+            cx, cy, cz = cross(ax, ay, az, px, py, pz)
+            ex, ey, ez = cross_cross(wx, wy, wz, px, py, pz)
+            vx, vy, vz = mat_t_vec(r, cx + ex + vx, cy + ey + vy, cz + ez + vz)
+            wx, wy, wz = mat_t_vec(r, wx, wy, wz)
+            ax, ay, az = mat_t_vec(r, ax, ay, az)
             qdi, qddi = qd[k, i], qdd[k, i]
-            if prismatic:
-                wx, wy, wz = rwx, rwy, rwz
-                ax, ay, az = rax, ray, raz
-                # + 2 w x (qd z) + qdd z
-                vx = nvx + 2.0 * wy * qdi
-                vy = nvy - 2.0 * wx * qdi
-                vz = nvz + qddi
-            else:
-                wx, wy, wz = rwx, rwy, rwz + qdi
-                # + (R w_i) x (qd z) + qdd z
-                ax = rax + rwy * qdi
-                ay = ray - rwx * qdi
-                az = raz + qddi
-                vx, vy, vz = nvx, nvy, nvz
-            w[i, 0], w[i, 1], w[i, 2] = wx, wy, wz
+            if dh[i, 4] > 0.5:  # prismatic: + 2 w x (qd z) + qdd z
+                vx, vy, vz = vx + 2.0 * wy * qdi, vy - 2.0 * wx * qdi, vz + qddi
+            else:  # revolute: + (R w_i) x (qd z) + qdd z, then w += qd z
+                ax, ay, az = ax + wy * qdi, ay - wx * qdi, az + qddi
+                wz = wz + qdi
             # acceleration of the CoM and the inertial force / moment
             gx, gy, gz = com[i, 0], com[i, 1], com[i, 2]
-            wgx = wy * gz - wz * gy
-            wgy = wz * gx - wx * gz
-            wgz = wx * gy - wy * gx
-            vcx = (ay * gz - az * gy) + (wy * wgz - wz * wgy) + vx
-            vcy = (az * gx - ax * gz) + (wz * wgx - wx * wgz) + vy
-            vcz = (ax * gy - ay * gx) + (wx * wgy - wy * wgx) + vz
+            cx, cy, cz = cross(ax, ay, az, gx, gy, gz)
+            ex, ey, ez = cross_cross(wx, wy, wz, gx, gy, gz)
             m = mass[i]
-            fc[i, 0], fc[i, 1], fc[i, 2] = m * vcx, m * vcy, m * vcz
+            fc[i, 0] = m * (cx + ex + vx)
+            fc[i, 1] = m * (cy + ey + vy)
+            fc[i, 2] = m * (cz + ez + vz)
             ic = inertia[i]
-            iwx = ic[0, 0] * wx + ic[0, 1] * wy + ic[0, 2] * wz
-            iwy = ic[1, 0] * wx + ic[1, 1] * wy + ic[1, 2] * wz
-            iwz = ic[2, 0] * wx + ic[2, 1] * wy + ic[2, 2] * wz
-            nc[i, 0] = ic[0, 0] * ax + ic[0, 1] * ay + ic[0, 2] * az + (wy * iwz - wz * iwy)
-            nc[i, 1] = ic[1, 0] * ax + ic[1, 1] * ay + ic[1, 2] * az + (wz * iwx - wx * iwz)
-            nc[i, 2] = ic[2, 0] * ax + ic[2, 1] * ay + ic[2, 2] * az + (wx * iwy - wy * iwx)
-        # inward recursion: force / moment exerted on link i by link i-1, link frame
+            iax, iay, iaz = mat_vec(ic, ax, ay, az)
+            iwx, iwy, iwz = mat_vec(ic, wx, wy, wz)
+            gyx, gyy, gyz = cross(wx, wy, wz, iwx, iwy, iwz)
+            nc[i, 0], nc[i, 1], nc[i, 2] = iax + gyx, iay + gyy, iaz + gyz
+        # inward recursion: force f / moment n exerted on link i by link i-1, link frame
         fx, fy, fz = 0.0, 0.0, 0.0
-        mx, my, mz = 0.0, 0.0, 0.0
+        nx, ny, nz = 0.0, 0.0, 0.0
         for i in range(nj - 1, -1, -1):
-            if i < nj - 1:
-                # child quantities in this frame: ^{i}_{i+1}R f_{i+1}, P_{i+1} x (...)
+            if i < nj - 1:  # the child's f, n in this frame: R f, R n + P x R f
                 rr = rot[i + 1]
-                cfx = rr[0, 0] * fx + rr[0, 1] * fy + rr[0, 2] * fz
-                cfy = rr[1, 0] * fx + rr[1, 1] * fy + rr[1, 2] * fz
-                cfz = rr[2, 0] * fx + rr[2, 1] * fy + rr[2, 2] * fz
-                cmx = rr[0, 0] * mx + rr[0, 1] * my + rr[0, 2] * mz
-                cmy = rr[1, 0] * mx + rr[1, 1] * my + rr[1, 2] * mz
-                cmz = rr[2, 0] * mx + rr[2, 1] * my + rr[2, 2] * mz
-                ppx, ppy, ppz = pos[i + 1, 0], pos[i + 1, 1], pos[i + 1, 2]
-                cmx += ppy * cfz - ppz * cfy
-                cmy += ppz * cfx - ppx * cfz
-                cmz += ppx * cfy - ppy * cfx
-            else:
-                cfx = cfy = cfz = cmx = cmy = cmz = 0.0
-            gx, gy, gz = com[i, 0], com[i, 1], com[i, 2]
-            fx = cfx + fc[i, 0]
-            fy = cfy + fc[i, 1]
-            fz = cfz + fc[i, 2]
-            mx = nc[i, 0] + cmx + (gy * fc[i, 2] - gz * fc[i, 1])
-            my = nc[i, 1] + cmy + (gz * fc[i, 0] - gx * fc[i, 2])
-            mz = nc[i, 2] + cmz + (gx * fc[i, 1] - gy * fc[i, 0])
-            out[k, i] = fz if dh[i, 4] > 0.5 else mz
+                fx, fy, fz = mat_vec(rr, fx, fy, fz)
+                nx, ny, nz = mat_vec(rr, nx, ny, nz)
+                tx, ty, tz = cross(pos[i + 1, 0], pos[i + 1, 1], pos[i + 1, 2], fx, fy, fz)
+                nx, ny, nz = nx + tx, ny + ty, nz + tz
+            tx, ty, tz = cross(com[i, 0], com[i, 1], com[i, 2], fc[i, 0], fc[i, 1], fc[i, 2])
+            nx, ny, nz = nx + nc[i, 0] + tx, ny + nc[i, 1] + ty, nz + nc[i, 2] + tz
+            fx, fy, fz = fx + fc[i, 0], fy + fc[i, 1], fz + fc[i, 2]
+            out[k, i] = fz if dh[i, 4] > 0.5 else nz
 
 
 def rnea(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,

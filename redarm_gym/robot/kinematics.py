@@ -7,12 +7,11 @@ so a batch of configurations costs a few hundred flops each and no temporaries.
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
 from redarm_gym.robot.spec import JOINTS, JointType
+from redarm_gym.robot.vec3 import dh_local
 
 N_JOINTS = len(JOINTS)
 N_FRAMES = N_JOINTS  # frames {1}..{6}; {0} is the identity
@@ -27,26 +26,15 @@ DH_TABLE = np.array(
 def _frames_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
     """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4)."""
     n = q.shape[0]
+    loc = np.empty((3, 3))
     for k in range(n):
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
         px, py, pz = 0.0, 0.0, 0.0
         for i in range(dh.shape[0]):
-            a = dh[i, 0]
-            ca = math.cos(dh[i, 1])
-            sa = math.sin(dh[i, 1])
-            if dh[i, 4] > 0.5:
-                d = q[k, i]
-                th = dh[i, 3]
-            else:
-                d = dh[i, 2]
-                th = q[k, i]
-            ct = math.cos(th)
-            st = math.sin(th)
-            # local A of Eq. (1)
-            l00, l01, l02 = ct, -st, 0.0
-            l10, l11, l12 = st * ca, ct * ca, -sa
-            l20, l21, l22 = st * sa, ct * sa, ca
-            lx, ly, lz = a, -sa * d, ca * d
+            lx, ly, lz = dh_local(dh[i], q[k, i], loc)  # local A of Eq. (1)
+            l00, l01, l02 = loc[0, 0], loc[0, 1], loc[0, 2]
+            l10, l11, l12 = loc[1, 0], loc[1, 1], loc[1, 2]
+            l20, l21, l22 = loc[2, 0], loc[2, 1], loc[2, 2]
             n00 = r00 * l00 + r01 * l10 + r02 * l20
             n01 = r00 * l01 + r01 * l11 + r02 * l21
             n02 = r00 * l02 + r01 * l12 + r02 * l22

@@ -1,7 +1,6 @@
 """Newton-Euler dynamics against PyBullet, the identity tau = M qdd + h, energy, effort margins."""
 
 import itertools
-from collections.abc import Iterator
 
 import numpy as np
 import pybullet
@@ -9,21 +8,6 @@ import pytest
 
 from redarm_gym.robot import RedArm
 from redarm_gym.robot.spec import GRAVITY
-
-
-@pytest.fixture(scope="module")
-def arm() -> RedArm:
-    return RedArm()
-
-
-@pytest.fixture(scope="module")
-def sim(arm: RedArm) -> Iterator[tuple[int, int]]:
-    cid = pybullet.connect(pybullet.DIRECT)
-    body = pybullet.loadURDF(str(arm.urdf_path()), useFixedBase=True,
-                             flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
-    pybullet.setGravity(*GRAVITY, physicsClientId=cid)
-    yield cid, body
-    pybullet.disconnect(cid)
 
 
 def _states(arm: RedArm, n: int, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

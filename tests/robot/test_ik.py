@@ -9,11 +9,6 @@ from redarm_gym.robot.spec import S_RULE_MAX, S_RULE_MIN
 
 
 @pytest.fixture(scope="module")
-def arm() -> RedArm:
-    return RedArm()
-
-
-@pytest.fixture(scope="module")
 def q_random(arm: RedArm) -> np.ndarray:
     return np.random.default_rng(0).uniform(arm.lower, arm.upper, (10_000, 6))
 

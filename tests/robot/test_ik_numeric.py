@@ -8,11 +8,6 @@ from redarm_gym.robot.ik_numeric import orientation_error
 
 
 @pytest.fixture(scope="module")
-def arm() -> RedArm:
-    return RedArm()
-
-
-@pytest.fixture(scope="module")
 def q_true(arm: RedArm) -> np.ndarray:
     return np.random.default_rng(7).uniform(arm.lower, arm.upper, (1000, 6))
 

@@ -7,11 +7,6 @@ import pytest
 from redarm_gym.robot import RedArm
 
 
-@pytest.fixture(scope="module")
-def arm() -> RedArm:
-    return RedArm()
-
-
 def _fd_jacobian(arm: RedArm, q: np.ndarray, h: float = 1e-6) -> np.ndarray:
     """(N, 6) -> (N, 6, 6): d p / d q_i and vee(dR/dq_i R^T) by central differences."""
     jac = np.zeros((len(q), 6, 6))
@@ -43,23 +38,18 @@ def test_jacobian_structure(arm: RedArm) -> None:
     np.testing.assert_allclose(arm.jacobian(q[3]), jac[3])
 
 
-def test_jacobian_equals_pybullet(arm: RedArm) -> None:
-    cid = pybullet.connect(pybullet.DIRECT)
-    try:
-        body = pybullet.loadURDF(str(arm.urdf_path()), useFixedBase=True,
-                                 flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
-        q = np.random.default_rng(2).uniform(arm.lower, arm.upper, (50, 6))
-        jac = arm.jacobian(q)
-        for k in range(len(q)):
-            for j in range(6):
-                pybullet.resetJointState(body, j, q[k, j], physicsClientId=cid)
-            # localPosition is in the URDF link frame (= DH frame {6}): the tool origin is 0
-            lin, ang = pybullet.calculateJacobian(body, 5, [0.0, 0.0, 0.0], q[k].tolist(),
-                                                  [0.0] * 6, [0.0] * 6, physicsClientId=cid)
-            np.testing.assert_allclose(np.asarray(lin), jac[k, :3], atol=1e-12)
-            np.testing.assert_allclose(np.asarray(ang), jac[k, 3:], atol=1e-12)
-    finally:
-        pybullet.disconnect(cid)
+def test_jacobian_equals_pybullet(arm: RedArm, sim: tuple[int, int]) -> None:
+    cid, body = sim
+    q = np.random.default_rng(2).uniform(arm.lower, arm.upper, (50, 6))
+    jac = arm.jacobian(q)
+    for k in range(len(q)):
+        for j in range(6):
+            pybullet.resetJointState(body, j, q[k, j], physicsClientId=cid)
+        # localPosition is in the URDF link frame (= DH frame {6}): the tool origin is 0
+        lin, ang = pybullet.calculateJacobian(body, 5, [0.0, 0.0, 0.0], q[k].tolist(),
+                                              [0.0] * 6, [0.0] * 6, physicsClientId=cid)
+        np.testing.assert_allclose(np.asarray(lin), jac[k, :3], atol=1e-12)
+        np.testing.assert_allclose(np.asarray(ang), jac[k, 3:], atol=1e-12)
 
 
 @pytest.mark.parametrize("bad", [np.zeros(5), np.zeros((3, 2)), np.array([0, 0, 0, np.inf, 0, 0])])

@@ -30,11 +30,6 @@ def eq3_pose(q: np.ndarray) -> np.ndarray:
     return T
 
 
-@pytest.fixture(scope="module")
-def arm() -> RedArm:
-    return RedArm()
-
-
 def test_fk_equals_eq3_corrected(arm: RedArm) -> None:
     q = np.random.default_rng(0).uniform(arm.lower, arm.upper, (2000, 6))
     np.testing.assert_allclose(arm.fk(q), eq3_pose(q), atol=1e-12)

@@ -1,6 +1,5 @@
 """The URDF written from the spec: committed file up to date, PyBullet loads it, frames agree."""
 
-from collections.abc import Iterator
 
 import numpy as np
 import pybullet
@@ -9,20 +8,6 @@ import pytest
 from redarm_gym.robot import RedArm
 from redarm_gym.robot.spec import BASE, JOINTS, LINKS, JointType
 from redarm_gym.robot.urdf import principal_inertial, rpy_from_matrix, urdf_string
-
-
-@pytest.fixture(scope="module")
-def arm() -> RedArm:
-    return RedArm()
-
-
-@pytest.fixture(scope="module")
-def sim(arm: RedArm) -> Iterator[tuple[int, int]]:
-    cid = pybullet.connect(pybullet.DIRECT)
-    body = pybullet.loadURDF(str(arm.urdf_path()), useFixedBase=True,
-                             flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
-    yield cid, body
-    pybullet.disconnect(cid)
 
 
 def _set(cid: int, body: int, q: np.ndarray) -> None:

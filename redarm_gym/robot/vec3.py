@@ -1,0 +1,58 @@
+"""Scalar 3-vector helpers for the numba kernels (inlined; no temporaries, no allocation)."""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+
+@numba.njit(inline="always", cache=True)
+def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float
+          ) -> tuple[float, float, float]:
+    """a x b."""
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@numba.njit(inline="always", cache=True)
+def mat_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """m @ (x, y, z) for a 3x3 array m."""
+    return (m[0, 0] * x + m[0, 1] * y + m[0, 2] * z,
+            m[1, 0] * x + m[1, 1] * y + m[1, 2] * z,
+            m[2, 0] * x + m[2, 1] * y + m[2, 2] * z)
+
+
+@numba.njit(inline="always", cache=True)
+def mat_t_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float, float]:
+    """m.T @ (x, y, z) for a 3x3 array m."""
+    return (m[0, 0] * x + m[1, 0] * y + m[2, 0] * z,
+            m[0, 1] * x + m[1, 1] * y + m[2, 1] * z,
+            m[0, 2] * x + m[1, 2] * y + m[2, 2] * z)
+
+
+@numba.njit(inline="always", cache=True)
+def dh_local(dh_row: np.ndarray, qi: float, rot: np.ndarray) -> tuple[float, float, float]:
+    """Write ^{i-1}_iR = RotX(alpha) RotZ(theta) into rot (3, 3); return ^{i-1}P_i [m].
+
+    ``dh_row`` = (a_{i-1}, alpha_{i-1}, d_i, theta_i, prismatic flag) of ``kinematics.DH_TABLE``;
+    ``qi`` is the joint variable (theta_i or d_i).
+    """
+    ca, sa = math.cos(dh_row[1]), math.sin(dh_row[1])
+    if dh_row[4] > 0.5:
+        d, th = qi, dh_row[3]
+    else:
+        d, th = dh_row[2], qi
+    ct, st = math.cos(th), math.sin(th)
+    rot[0, 0], rot[0, 1], rot[0, 2] = ct, -st, 0.0
+    rot[1, 0], rot[1, 1], rot[1, 2] = st * ca, ct * ca, -sa
+    rot[2, 0], rot[2, 1], rot[2, 2] = st * sa, ct * sa, ca
+    return dh_row[0], -sa * d, ca * d
+
+
+@numba.njit(inline="always", cache=True)
+def cross_cross(wx: float, wy: float, wz: float, px: float, py: float, pz: float
+                ) -> tuple[float, float, float]:
+    """w x (w x p): the centripetal term."""
+    tx, ty, tz = wy * pz - wz * py, wz * px - wx * pz, wx * py - wy * px
+    return wy * tz - wz * ty, wz * tx - wx * tz, wx * ty - wy * tx
