@@ -1,0 +1,64 @@
+"""Env construction for training and evaluation: ``gym.make`` + ``Monitor``, vectorised.
+
+Workers of a ``SubprocVecEnv`` ignore SIGINT so that Ctrl-C reaches only the training process,
+which then saves a checkpoint and closes the workers itself.
+"""
+
+from __future__ import annotations
+
+import signal
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
+
+from planners.rl.errors import RLError
+
+DEFAULT_ENV_ID = "redarm_gym/Avoid-v0"
+_INFO_KEYWORDS = ("is_success", "collision")
+
+
+def make_env(env_id: str = DEFAULT_ENV_ID, env_kwargs: dict[str, Any] | None = None) -> gym.Env:
+    """``gym.make(env_id, **env_kwargs)``, importing ``redarm_gym`` so its ids are registered."""
+    import redarm_gym  # noqa: F401  (registers redarm_gym/Avoid-v0)
+
+    try:
+        return gym.make(env_id, **(env_kwargs or {}))
+    except gym.error.Error as err:
+        raise RLError(f"cannot make env {env_id!r} with kwargs {env_kwargs}: {err}") from err
+
+
+def _env_factory(
+    env_id: str, env_kwargs: dict[str, Any], rank: int, seed: int, in_subprocess: bool
+) -> Callable[[], gym.Env]:
+    def factory() -> gym.Env:
+        if in_subprocess:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        env = Monitor(make_env(env_id, env_kwargs), info_keywords=_INFO_KEYWORDS)
+        env.reset(seed=seed + rank)
+        env.action_space.seed(seed + rank)
+        return env
+
+    return factory
+
+
+def make_vec_env(
+    env_id: str = DEFAULT_ENV_ID,
+    env_kwargs: dict[str, Any] | None = None,
+    n_envs: int = 1,
+    seed: int = 0,
+) -> VecEnv:
+    """``n_envs`` monitored copies; ``SubprocVecEnv`` when ``n_envs > 1``, else ``DummyVecEnv``.
+
+    Copy ``i`` is seeded with ``seed + i``.
+    """
+    if n_envs < 1:
+        raise RLError(f"n_envs must be >= 1, got {n_envs}")
+    kwargs = dict(env_kwargs or {})
+    sub = n_envs > 1
+    fns = [_env_factory(env_id, kwargs, i, seed, sub) for i in range(n_envs)]
+    vec: VecEnv = SubprocVecEnv(fns) if sub else DummyVecEnv(fns)
+    vec.seed(seed)
+    return vec

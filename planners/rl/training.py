@@ -1,0 +1,165 @@
+"""``train(config)``: one SB3 training run with checkpoints, evaluation, Ctrl-C and resume.
+
+What the agent is given: exactly the env's observation dict (``observation``,
+``achieved_goal``, ``desired_goal``) as any user of ``gym.make`` gets it; it never reads
+``env.unwrapped`` (no obstacle list, no goal configuration, no checker). The reward is the
+env's reward; HER relabels goals with the env's own ``compute_reward``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import torch
+from stable_baselines3.common.base_class import BaseAlgorithm
+
+from planners.rl.algorithms import Algorithm, build_model
+from planners.rl.callbacks import CheckpointEvery, StopOnSigint, SuccessEval
+from planners.rl.checkpoints import REPLAY_BUFFER, latest_checkpoint, save_checkpoint, save_model
+from planners.rl.envs import DEFAULT_ENV_ID, make_env, make_vec_env
+from planners.rl.errors import EnvMismatchError, RLError
+from planners.rl.metadata import ModelMetadata, command_line, jsonable
+from planners.rl.policy import model_zip
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """A training run; ``hyperparams`` override the SB3 defaults of ``algorithms``."""
+
+    algo: Algorithm
+    out_dir: Path
+    total_timesteps: int
+    env_id: str = DEFAULT_ENV_ID
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    her: bool = False
+    n_envs: int = 1
+    seed: int = 0
+    net_arch: tuple[int, ...] = (256, 256)
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+    eval_freq: int = 5_000  # env steps between evaluations (0: none)
+    eval_episodes: int = 20
+    eval_seed: int = 1_000_000  # evaluation episodes use seeds eval_seed, eval_seed + 1, ...
+    checkpoint_freq: int = 10_000  # env steps between checkpoints (0: none)
+    resume: bool = False
+    progress_bar: bool = True
+    tensorboard: bool = True
+    torch_threads: int = 1
+    verbose: int = 0
+
+    def validate(self) -> None:
+        if self.total_timesteps < 1:
+            raise RLError(f"timesteps must be >= 1, got {self.total_timesteps}")
+        if self.n_envs < 1:
+            raise RLError(f"n_envs must be >= 1, got {self.n_envs}")
+        if self.her and not self.algo.off_policy:
+            raise RLError(f"--her needs an off-policy algorithm (sac, td3), not {self.algo.value}")
+        if self.eval_freq > 0 and self.eval_episodes < 1:
+            raise RLError(f"eval_episodes must be >= 1, got {self.eval_episodes}")
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """Outcome of :func:`train`."""
+
+    model_path: Path  # final model, or the Ctrl-C checkpoint
+    num_timesteps: int
+    wall_time: float  # [s] of this invocation
+    steps_per_second: float  # env steps of this invocation / wall time
+    interrupted: bool
+    eval_history: list[dict[str, float]]
+    model: BaseAlgorithm  # the trained model, in memory
+
+
+def _run_json(config: TrainConfig) -> Path:
+    return Path(config.out_dir) / "run.json"
+
+
+def _check_resume_settings(config: TrainConfig) -> None:
+    path = _run_json(config)
+    if not path.is_file():
+        return
+    saved = json.loads(path.read_text())["config"]
+    for key in ("algo", "env_id", "env_kwargs", "her"):
+        now = jsonable(asdict(config)[key])
+        if saved.get(key) != now:
+            raise EnvMismatchError(
+                f"--resume: {key}={now!r} but the run in {config.out_dir} used {saved.get(key)!r}"
+            )
+
+
+def _write_run_json(config: TrainConfig, updates: dict[str, Any]) -> None:
+    path = _run_json(config)
+    data = json.loads(path.read_text()) if path.is_file() else {"invocations": []}
+    data["config"] = jsonable(asdict(config))
+    data["invocations"].append(jsonable(updates))
+    data["total_wall_time_s"] = sum(i.get("wall_time_s", 0.0) for i in data["invocations"])
+    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def train(config: TrainConfig) -> TrainResult:
+    """Train (or, with ``resume``, continue) until ``total_timesteps`` env steps in total."""
+    config.validate()
+    out = Path(config.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(config.torch_threads)
+    if config.resume:
+        _check_resume_settings(config)
+    probe = make_env(config.env_id, config.env_kwargs)
+    template = ModelMetadata.from_env(
+        probe, algo=config.algo.value, her=config.her, num_timesteps=0, seed=config.seed,
+        command_line=command_line(),
+    )
+    probe.close()
+    vec = make_vec_env(config.env_id, config.env_kwargs, config.n_envs, config.seed)
+    tb = out / "tb" if config.tensorboard else None
+    try:
+        if config.resume:
+            ckpt = model_zip(latest_checkpoint(out))
+            ModelMetadata.load(ckpt).check_env(make_env(config.env_id, config.env_kwargs))
+            model = config.algo.sb3_class.load(ckpt, env=vec, device="cpu",
+                tensorboard_log=None if tb is None else str(tb),
+            )
+            buffer = ckpt.parent / REPLAY_BUFFER
+            if config.algo.off_policy and buffer.is_file():
+                model.load_replay_buffer(buffer)
+        else:
+            model = build_model(
+                config.algo, vec, her=config.her, seed=config.seed, net_arch=config.net_arch,
+                hyperparams=config.hyperparams, tensorboard_log=tb, verbose=config.verbose,
+            )
+        start_steps = int(model.num_timesteps)
+        remaining = max(config.total_timesteps - start_steps, 0)
+        stopper = StopOnSigint()
+        evaluator = SuccessEval(
+            lambda: make_env(config.env_id, config.env_kwargs), config.eval_freq,
+            config.eval_episodes, config.eval_seed, out, template,
+        )
+        callbacks = [stopper, CheckpointEvery(config.checkpoint_freq, out, template), evaluator]
+        t0 = time.perf_counter()
+        if remaining > 0:
+            model.learn(
+                remaining, callback=callbacks, reset_num_timesteps=not config.resume,
+                progress_bar=config.progress_bar, tb_log_name="run",
+            )
+        wall = time.perf_counter() - t0
+        steps = int(model.num_timesteps) - start_steps
+        if stopper.interrupted:
+            path = save_checkpoint(model, out, template)
+        else:
+            path = save_model(model, out / "model.zip", template)
+            save_checkpoint(model, out, template)
+        rate = steps / wall if wall > 0 else 0.0
+        _write_run_json(config, {
+            "command_line": template.command_line, "start_timesteps": start_steps,
+            "end_timesteps": int(model.num_timesteps), "wall_time_s": wall,
+            "env_steps_per_s": rate, "interrupted": stopper.interrupted,
+            "versions": template.versions, "git_commit": template.git_commit,
+        })
+        return TrainResult(path, int(model.num_timesteps), wall, rate, stopper.interrupted,
+                           evaluator.history, model)
+    finally:
+        vec.close()

@@ -1,0 +1,148 @@
+"""Short SB3 training runs: learning on an easy variant, checkpoints, resume, Ctrl-C."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from planners.rl import (
+    Algorithm,
+    CheckpointNotFoundError,
+    EnvMismatchError,
+    TrainConfig,
+    load_sb3_policy,
+    train,
+)
+from planners.rl.point_env import ENV_ID
+
+EASY = {"reward_type": "dense"}
+FAST = {"learning_starts": 200, "ent_coef": 0.01}
+
+
+def _config(out: Path, steps: int, **kw) -> TrainConfig:
+    base = dict(
+        algo=Algorithm.SAC, out_dir=out, total_timesteps=steps, env_id=ENV_ID,
+        env_kwargs=EASY, her=True, net_arch=(64, 64), hyperparams=FAST, eval_freq=1000,
+        eval_episodes=10, checkpoint_freq=1000, progress_bar=False, seed=0,
+    )
+    base.update(kw)
+    return TrainConfig(**base)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory: pytest.TempPathFactory):
+    out = tmp_path_factory.mktemp("sac_her")
+    return out, train(_config(out, 2000))
+
+
+def test_short_training_improves_over_untrained(trained) -> None:
+    _, result = trained
+    first, last = result.eval_history[0], result.eval_history[-1]
+    assert first["timesteps"] == 0 and last["timesteps"] == 2000
+    # dense return = -sum of distances [m]: the trained policy gets clearly closer, sooner
+    assert last["mean_return"] > first["mean_return"] + 2.0
+
+
+def test_saved_files_and_metadata(trained) -> None:
+    out, _ = trained
+    for name in ("model.zip", "model.json", "best_model.zip", "eval.csv", "run.json",
+                 "checkpoints/step_1000.zip", "checkpoints/replay_buffer.pkl"):
+        assert (out / name).is_file(), name
+    assert any((out / "tb").rglob("events.out.tfevents*"))
+    meta = json.loads((out / "model.json").read_text())
+    assert meta["env_id"] == "PointGoal-v0" and meta["env_kwargs"]["reward_type"] == "dense"
+    assert meta["num_timesteps"] == 2000 and meta["her"] and meta["algo"] == "sac"
+    assert "stable-baselines3" in meta["versions"] and meta["command_line"]
+    run = json.loads((out / "run.json").read_text())
+    assert run["invocations"][0]["env_steps_per_s"] > 0
+    assert len((out / "eval.csv").read_text().splitlines()) == 1 + 3
+
+
+def test_save_load_round_trip_same_actions(trained) -> None:
+    out, result = trained
+    env = gym.make(ENV_ID, **EASY)
+    policy = load_sb3_policy(out / "model.zip", env)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        obs = {k: rng.uniform(-1, 1, 3).astype(np.float32) for k in env.observation_space}
+        a_mem, _ = result.model.predict(obs, deterministic=True)
+        a_disk, _ = policy.predict(obs, deterministic=True)
+        np.testing.assert_array_equal(a_mem, a_disk)
+
+
+def test_loading_with_other_env_settings_fails(trained) -> None:
+    out, _ = trained
+    with pytest.raises(EnvMismatchError, match=r"reward_type='sparse' \(trained with 'dense'\)"):
+        load_sb3_policy(out / "model.zip", gym.make(ENV_ID))
+
+
+def test_resume_continues_to_the_total(trained, tmp_path: Path) -> None:
+    out, _ = trained
+    import shutil
+
+    copy = tmp_path / "run"
+    shutil.copytree(out, copy)
+    result = train(_config(copy, 2300, resume=True, eval_freq=300))
+    assert result.num_timesteps == 2300 and not result.interrupted
+    run = json.loads((copy / "run.json").read_text())
+    assert [i["end_timesteps"] for i in run["invocations"]] == [2000, 2300]
+    assert (copy / "checkpoints/step_2300.zip").is_file()
+    with pytest.raises(EnvMismatchError, match="env_kwargs"):
+        train(_config(copy, 2400, resume=True, env_kwargs={}))
+
+
+def test_resume_without_checkpoint(tmp_path: Path) -> None:
+    with pytest.raises(CheckpointNotFoundError, match="no checkpoint"):
+        train(_config(tmp_path, 100, resume=True))
+
+
+def test_ctrl_c_saves_checkpoint_and_exits_cleanly(tmp_path: Path) -> None:
+    cmd = [sys.executable, "-m", "planners.cli", "train", "--algo", "td3", "--her",
+           "--timesteps", "1000000", "--env-id", ENV_ID, "--out", str(tmp_path),
+           "--checkpoint-freq", "300", "--eval-freq", "0", "--net-arch", "16",
+           "--no-progress-bar", "--hyperparams", '{"learning_starts": 100}']
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env={**os.environ, "OMP_NUM_THREADS": "1"})
+    deadline = time.monotonic() + 40
+    while not (tmp_path / "checkpoints" / "step_300.zip").exists():
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 130, out
+    assert "interrupted: checkpoint saved" in out and "Traceback" not in out
+    steps = max(int(p.stem.split("_")[1]) for p in (tmp_path / "checkpoints").glob("step_*.zip"))
+    assert 300 <= steps < 1_000_000
+    assert json.loads((tmp_path / "run.json").read_text())["invocations"][0]["interrupted"]
+
+
+def test_two_envs_in_subprocesses(tmp_path: Path) -> None:
+    result = train(_config(tmp_path, 400, n_envs=2, eval_freq=0, checkpoint_freq=0,
+                           hyperparams={"learning_starts": 100}))
+    assert result.num_timesteps == 400 and result.steps_per_second > 0
+
+
+def test_bad_configs(tmp_path: Path) -> None:
+    from planners.rl import RLError, UnknownAlgorithmError
+
+    with pytest.raises(RLError, match="off-policy"):
+        train(_config(tmp_path, 100, algo=Algorithm.PPO, her=True))
+    with pytest.raises(UnknownAlgorithmError, match="choose one of sac, td3, ppo"):
+        Algorithm.parse("dqn")
+    with pytest.raises(RLError, match="n_envs must be >= 1"):
+        train(_config(tmp_path, 100, n_envs=0))
+
+
+def test_ppo_runs(tmp_path: Path) -> None:
+    result = train(_config(tmp_path, 256, algo=Algorithm.PPO, her=False, eval_freq=0,
+                           hyperparams={"n_steps": 128, "batch_size": 64}))
+    assert result.num_timesteps >= 256
