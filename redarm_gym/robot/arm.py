@@ -138,7 +138,9 @@ class RedArm:
         return dynamics.rnea(q2d, qd2d, np.zeros_like(q2d)).reshape((*batch, 6))
 
     def within_limits(self, q: object, tol: float = 0.0) -> np.ndarray:
-        """True where every joint of q (..., 6) is inside [lower - tol, upper + tol]."""
+        """True where every joint of q (..., 6) is inside [lower - tol, upper + tol] (tol >= 0)."""
+        if not (np.isfinite(tol) and tol >= 0.0):
+            raise ValueError(f"tol must be a finite number >= 0, got {tol!r}")
         q2d, batch = as_batch(q, "q")
         ok = np.all((q2d >= self.lower - tol) & (q2d <= self.upper + tol), axis=-1)
         return ok.reshape(batch)

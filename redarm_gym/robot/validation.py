@@ -5,12 +5,20 @@ from __future__ import annotations
 import numpy as np
 
 
+def _float_array(x: object, name: str) -> np.ndarray:
+    """``x`` as a float64 array; ValueError naming ``name`` if it is not numeric."""
+    try:
+        return np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a numeric array, got {type(x).__name__}") from None
+
+
 def as_batch(x: object, name: str, trailing: tuple[int, ...] = (6,)) -> tuple[np.ndarray, tuple]:
     """Return ``x`` as a C-contiguous float64 array of shape (N, *trailing) and its batch shape.
 
     Raises ``ValueError`` naming ``name`` when the trailing shape is wrong or a value is NaN/inf.
     """
-    arr = np.asarray(x, dtype=np.float64)
+    arr = _float_array(x, name)
     nt = len(trailing)
     if arr.ndim < nt or arr.shape[arr.ndim - nt:] != trailing:
         raise ValueError(
@@ -27,7 +35,7 @@ def as_target(x: object, name: str = "target") -> tuple[np.ndarray, tuple]:
 
     Poses must be rigid transforms (orthonormal rotation, det +1, last row 0 0 0 1, to 1e-6).
     """
-    arr = np.asarray(x, dtype=np.float64)
+    arr = _float_array(x, name)
     if arr.ndim >= 2 and arr.shape[-2:] == (4, 4):
         poses, batch = as_batch(arr, name, (4, 4))
         rot = poses[:, :3, :3]

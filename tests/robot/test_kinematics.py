@@ -43,7 +43,30 @@ def test_fk_batches_over_leading_dimensions(arm: RedArm) -> None:
     np.testing.assert_allclose(arm.fk(q[1, 2]), arm.fk(q)[1, 2])
 
 
-@pytest.mark.parametrize("bad", [np.zeros(5), np.zeros((2, 7)), np.full(6, np.nan)])
-def test_fk_rejects_bad_input(arm: RedArm, bad: np.ndarray) -> None:
-    with pytest.raises(ValueError, match="q "):
-        arm.fk(bad)
+@pytest.mark.parametrize(("bad", "match"), [
+    (np.zeros(5), r"q must have shape \(\.\.\., 6\), got \(5,\)"),
+    (np.zeros((2, 7)), r"q must have shape \(\.\.\., 6\), got \(2, 7\)"),
+    (np.float64(1.0), r"q must have shape \(\.\.\., 6\), got \(\)"),
+    (np.full(6, np.nan), "q contains NaN or inf"),
+    (np.array([0, 0, 1, 3, 0, -np.inf]), "q contains NaN or inf"),
+    ("abc", "q must be a numeric array, got str"),
+    ([[1, 2], [3]], "q must be a numeric array, got list"),
+])
+@pytest.mark.parametrize("method", ["fk", "link_poses", "within_limits"])
+def test_kinematics_reject_bad_input(arm: RedArm, method: str, bad: object, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        getattr(arm, method)(bad)
+
+
+def test_within_limits(arm: RedArm) -> None:
+    q = np.stack([arm.q_home, arm.upper + 1e-9, arm.lower])
+    np.testing.assert_array_equal(arm.within_limits(q), [True, False, True])
+    np.testing.assert_array_equal(arm.within_limits(q, tol=1e-8), [True, True, True])
+    for tol in (-1.0, np.nan):
+        with pytest.raises(ValueError, match="tol must be"):
+            arm.within_limits(q, tol=tol)
+
+
+def test_limits_are_read_only(arm: RedArm) -> None:
+    with pytest.raises(ValueError, match="read-only"):
+        arm.lower[0] = 0.0
