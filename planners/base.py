@@ -1,0 +1,120 @@
+"""``Planner``: the common ``plan`` entry point (argument checks, timing, final verification)."""
+
+from __future__ import annotations
+
+import math
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planners.errors import PlannerParameterError
+from planners.paths import path_is_free
+from planners.problem import Problem
+from planners.result import PlanResult, path_cost
+
+
+@dataclass
+class Clock:
+    """Wall-clock budget of one ``plan`` call and the best-cost history it records."""
+
+    budget: float
+    max_iterations: int | None
+    t0: float = field(default_factory=time.perf_counter)
+    history: list[tuple[float, float]] = field(default_factory=list)
+
+    def elapsed(self) -> float:
+        """Seconds since the call started."""
+        return time.perf_counter() - self.t0
+
+    def out_of_time(self) -> bool:
+        """True once the time budget is spent."""
+        return self.elapsed() >= self.budget
+
+    def done(self, iteration: int) -> bool:
+        """True when the budget or the iteration limit is exhausted."""
+        return self.out_of_time() or (
+            self.max_iterations is not None and iteration >= self.max_iterations)
+
+    def record(self, cost: float) -> None:
+        """Note a new best cost (only improvements are kept)."""
+        if not self.history or cost < self.history[-1][1] - 1e-12:
+            self.history.append((self.elapsed(), float(cost)))
+
+
+def check_unit_interval(name: str, value: float) -> float:
+    """``value`` as a float in [0, 1] or a ``PlannerParameterError``."""
+    v = float(value)
+    if not (0.0 <= v <= 1.0):
+        raise PlannerParameterError(f"{name} must be in [0, 1], got {value!r}")
+    return v
+
+
+def check_positive(name: str, value: float, integer: bool = False) -> float:
+    """``value`` as a positive finite number (int if ``integer``) or a ``PlannerParameterError``."""
+    if integer and (isinstance(value, bool) or int(value) != value):
+        raise PlannerParameterError(f"{name} must be a positive integer, got {value!r}")
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise PlannerParameterError(f"{name} must be positive and finite, got {value!r}")
+    return int(v) if integer else v
+
+
+class Planner(ABC):
+    """A joint-space planner. Subclasses implement ``_solve``; ``plan`` is shared.
+
+    The geometric planners plan against the obstacles at ``problem.start_time``
+    (``problem.frozen()``); time-aware execution is the scripted policy's job.
+    """
+
+    name: str = ""
+
+    def plan(self, problem: Problem, time_budget: float = 1.0,
+             max_iterations: int | None = None, seed: int | None = None) -> PlanResult:
+        """Plan from ``problem.start`` to ``problem.goal`` within ``time_budget`` [s].
+
+        Every returned waypoint and segment is verified with ``checker.edge_in_collision``;
+        a path that fails the check is reported as a failure, never returned as a success.
+        """
+        if not isinstance(problem, Problem):
+            raise PlannerParameterError(f"problem must be a planners.Problem, got {problem!r}")
+        budget = check_positive("time_budget", time_budget)
+        if max_iterations is not None:
+            max_iterations = int(check_positive("max_iterations", max_iterations, integer=True))
+        rng = np.random.default_rng(seed)
+        static = problem.frozen()
+        checker = static.checker
+        n0 = checker.n_checks
+        clock = Clock(budget, max_iterations)
+        ends = np.stack([static.start, static.goal])
+        if np.any(checker.in_collision(ends, static.obstacles)):
+            return self._result(False, None, clock, checker, n0, "start or goal in collision")
+        path = self._solve(static, clock, rng)
+        if path is None:
+            return self._result(False, None, clock, checker, n0, "no path within the budget")
+        path = np.asarray(path, dtype=np.float64)
+        ok = (np.allclose(path[0], static.start) and np.allclose(path[-1], static.goal)
+              and path_is_free(checker, path, static.obstacles))
+        if not ok:
+            return self._result(False, None, clock, checker, n0, "path failed verification")
+        return self._result(True, path, clock, checker, n0, "")
+
+    def _result(self, success: bool, path: np.ndarray | None, clock: Clock, checker: object,
+                n0: int, message: str) -> PlanResult:
+        t = clock.elapsed()
+        if path is None:
+            return PlanResult(False, np.zeros((0, 6)), math.inf, tuple(clock.history), t,
+                              int(checker.n_checks - n0), self.name, message)
+        cost = path_cost(path)
+        history = list(clock.history)
+        if not history or abs(history[-1][1] - cost) > 1e-9:
+            history.append((t, cost))
+        path.setflags(write=False)
+        return PlanResult(True, path, cost, tuple(history), t, int(checker.n_checks - n0),
+                          self.name, message)
+
+    @abstractmethod
+    def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator
+               ) -> np.ndarray | None:
+        """A candidate (K, 6) path from start to goal, or None if none was found in time."""

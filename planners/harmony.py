@@ -1,0 +1,76 @@
+"""Harmony memory (Eq. (13)) and improvisation (Eqs. (14)-(15)) shared by both HS planners."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class HarmonyMemory:
+    """The HMS best feasible harmonies found so far and their objective values (minimised).
+
+    HM = [X^1 f(X^1); ...; X^HMS f(X^HMS)] of Eq. (13). Infeasible harmonies are never stored.
+    """
+
+    def __init__(self, hms: int, dim: int) -> None:
+        self.hms = int(hms)
+        self.harmonies = np.zeros((0, dim))
+        self.fitness = np.zeros(0)
+
+    def __len__(self) -> int:
+        return len(self.fitness)
+
+    @property
+    def best_index(self) -> int:
+        return int(np.argmin(self.fitness))
+
+    @property
+    def best(self) -> np.ndarray:
+        """The best harmony (lowest objective)."""
+        return self.harmonies[self.best_index]
+
+    @property
+    def best_fitness(self) -> float:
+        return float(self.fitness[self.best_index]) if len(self) else np.inf
+
+    def consider(self, harmony: np.ndarray, fitness: float, feasible: bool = True) -> bool:
+        """Step (4): store ``harmony`` if feasible and better than the worst (or memory not full).
+
+        Returns True when the harmony was stored.
+        """
+        if not feasible or not np.isfinite(fitness):
+            return False
+        harmony = np.asarray(harmony, dtype=np.float64)
+        if len(self) < self.hms:
+            self.harmonies = np.vstack([self.harmonies, harmony])
+            self.fitness = np.append(self.fitness, fitness)
+            return True
+        worst = int(np.argmax(self.fitness))
+        if fitness < self.fitness[worst]:
+            self.harmonies[worst] = harmony
+            self.fitness[worst] = fitness
+            return True
+        return False
+
+    def improvise(self, rng: np.random.Generator, low: np.ndarray, high: np.ndarray,
+                  hmcr: float, par: float, bw: np.ndarray | float, n: int = 1,
+                  global_best: float = 0.0) -> np.ndarray:
+        """Step (3): ``n`` new harmonies (n, dim) inside [low, high].
+
+        Each component is learnt from memory with probability HMCR (Eq. (14); with probability
+        ``global_best`` from the best harmony instead of a random member, as in global-best HS)
+        and then pitch-adjusted by +- rand * bw with probability PAR (Eq. (15)); otherwise it is
+        drawn uniformly from [low, high].
+        """
+        dim = self.harmonies.shape[1]
+        low = np.broadcast_to(low, (n, dim))
+        high = np.broadcast_to(high, (n, dim))
+        members = rng.integers(len(self), size=(n, dim))
+        x = self.harmonies[members, np.arange(dim)]
+        if global_best > 0:
+            use_best = rng.random((n, dim)) < global_best
+            x = np.where(use_best, self.best, x)
+        adjust = rng.random((n, dim)) < par
+        x = x + adjust * rng.uniform(-1.0, 1.0, (n, dim)) * bw
+        random = rng.random((n, dim)) >= hmcr
+        x = np.where(random, rng.uniform(low, high), x)
+        return np.clip(x, low, high)

@@ -1,0 +1,172 @@
+"""``hs``: the project's improved harmony search planner (harmony search at its core).
+
+What it adds to the paper's greedy step-wise search (each earns its place in
+``benchmarks/bench_planners.py``):
+
+1. Direct edge first: if the straight joint-space motion start -> goal is free, it is optimal.
+2. Whole-path harmonies: a harmony is K via points (K x 6 numbers) of the path
+   start -> v_1 .. v_K -> goal, so the search is global instead of greedy.
+3. Clearance-aware objective: f = path_cost + penalty * sum_s max(0, margin - clearance(s))
+   over points s sampled along the path (``checker.clearance``), a smooth measure of how far a
+   harmony is from feasibility instead of a flat "collides" flag.
+4. IHS dynamic parameters (Mahdavi et al. 2007): PAR grows linearly and bw shrinks
+   exponentially over each run; global-best pitch adjustment (Omran & Mahdavi 2008).
+5. Restarts with more via points (K = 1, 2, 3, ...) when the search stalls.
+6. Shortcutting of the verified path (greedy vertex skipping + random shortcuts).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from planners.base import Clock, Planner, check_positive, check_unit_interval
+from planners.harmony import HarmonyMemory
+from planners.paths import SWEEP_WEIGHTS, shortcut
+from planners.problem import Problem
+from planners.result import COST_WEIGHTS
+
+
+class ImprovedHarmonySearch(Planner):
+    """Harmony search over via-point paths with a clearance-aware objective (see module doc)."""
+
+    name = "hs"
+
+    def __init__(self, hms: int = 16, hmcr: float = 0.9, par_min: float = 0.3,
+                 par_max: float = 0.9, bw_max: float = 0.15, bw_min: float = 0.005,
+                 global_best: float = 0.3, batch: int = 8, iterations_per_run: int = 60,
+                 stall: int = 15, max_via: int = 3, penalty: float = 50.0,
+                 margin: float = 0.05, resolution: float = 0.5, polish: int = 0,
+                 shortcuts: int = 5, direct_edge: bool = True) -> None:
+        self.hms = int(check_positive("hms", hms, integer=True))
+        self.hmcr = check_unit_interval("hmcr", hmcr)
+        self.par_min = check_unit_interval("par_min", par_min)
+        self.par_max = check_unit_interval("par_max", par_max)
+        self.bw_max = check_positive("bw_max", bw_max)
+        self.bw_min = check_positive("bw_min", bw_min)
+        self.global_best = check_unit_interval("global_best", global_best)
+        self.batch = int(check_positive("batch", batch, integer=True))
+        self.iterations_per_run = int(check_positive("iterations_per_run", iterations_per_run,
+                                                     integer=True))
+        self.stall = int(check_positive("stall", stall, integer=True))
+        self.max_via = int(check_positive("max_via", max_via, integer=True))
+        self.penalty = check_positive("penalty", penalty)
+        self.margin = float(margin)
+        self.resolution = check_positive("resolution", resolution)
+        self.polish = int(polish)
+        self.shortcuts = int(shortcuts)
+        self.direct_edge = bool(direct_edge)
+
+    # -- objective -------------------------------------------------------------------------
+    def _evaluate(self, problem: Problem, harmonies: np.ndarray, n_via: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+        """Objective and "all samples free" flag of each harmony (n, 6 K)."""
+        n = len(harmonies)
+        via = harmonies.reshape(n, n_via, 6)
+        start = np.broadcast_to(problem.start, (n, 1, 6))
+        goal = np.broadcast_to(problem.goal, (n, 1, 6))
+        paths = np.concatenate([start, via, goal], axis=1)  # (n, K + 2, 6)
+        seg = np.diff(paths, axis=1)  # (n, K + 1, 6)
+        cost = np.sum(np.linalg.norm(seg * COST_WEIGHTS, axis=2), axis=1)
+        sweep = np.sum(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
+        m = int(np.clip(np.ceil(sweep.max() / self.resolution), 2, 64))
+        s = (np.arange(m) + 0.5) / m  # interior samples of each segment
+        pts = paths[:, :-1, None, :] + s[None, None, :, None] * seg[:, :, None, :]
+        clear = problem.checker.clearance(pts.reshape(-1, 6), problem.obstacles)
+        clear = clear.reshape(n, -1)
+        vclear = problem.checker.clearance(via.reshape(-1, 6), problem.obstacles).reshape(n, -1)
+        clear = np.concatenate([clear, vclear], axis=1)
+        violation = np.sum(np.maximum(0.0, self.margin - clear), axis=1) / m
+        return cost + self.penalty * violation, np.all(clear > 0.0, axis=1)
+
+    # -- search ----------------------------------------------------------------------------
+    def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator
+               ) -> np.ndarray | None:
+        checker, obstacles = problem.checker, problem.obstacles
+
+        def edge_free(a: np.ndarray, b: np.ndarray) -> bool:
+            return not checker.edge_in_collision(a, b, obstacles)
+
+        if self.direct_edge and edge_free(problem.start, problem.goal):
+            return np.stack([problem.start, problem.goal])
+        best_path: np.ndarray | None = None
+        best_cost = np.inf
+        iteration = 0
+        run = 0
+        while not clock.done(iteration):
+            n_via = 1 + run % self.max_via
+            run += 1
+            found, iteration = self._run(problem, clock, rng, n_via, iteration, edge_free)
+            if found is not None:
+                path = shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
+                cost = float(np.sum(np.linalg.norm(np.diff(path, axis=0) * COST_WEIGHTS, 1)))
+                if cost < best_cost:
+                    best_path, best_cost = path, cost
+                    clock.record(cost)
+                return best_path
+        return best_path
+
+    def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
+             iteration: int, edge_free: object) -> tuple[np.ndarray | None, int]:
+        """One HS run with ``n_via`` via points; the verified path of its best feasible harmony."""
+        dim = 6 * n_via
+        low = np.tile(problem.lower, n_via)
+        high = np.tile(problem.upper, n_via)
+        span = high - low
+        memory = HarmonyMemory(self.hms, dim)
+        # Initial memory: via points scattered around the straight line and uniformly.
+        frac = (np.arange(1, n_via + 1) / (n_via + 1))[:, None]
+        line = (problem.start + frac * (problem.goal - problem.start)).ravel()
+        n_line = self.hms // 2
+        init = np.vstack([
+            line + rng.normal(0.0, 0.25, (n_line, dim)) * span,
+            rng.uniform(low, high, (self.hms - n_line, dim)),
+        ])
+        init = np.clip(init, low, high)
+        f, free = self._evaluate(problem, init, n_via)
+        for x, fx in zip(init, f, strict=True):
+            memory.consider(x, fx)
+        candidates = [(fx, x) for x, fx, ok in zip(init, f, free, strict=True) if ok]
+        best_seen = memory.best_fitness
+        stalled = 0
+        polish_left = None
+        verified: np.ndarray | None = None
+        verified_cost = np.inf
+        for k in range(self.iterations_per_run):
+            # Verify the feasible candidates found so far, best first.
+            for fx, x in sorted(candidates, key=lambda c: c[0]):
+                if fx >= verified_cost:
+                    break
+                path = np.vstack([problem.start, x.reshape(n_via, 6), problem.goal])
+                if all(edge_free(a, b) for a, b in itertools.pairwise(path)):
+                    verified, verified_cost = path, fx
+                    clock.record(float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1))))
+                    if polish_left is None:
+                        polish_left = self.polish
+                    break
+            candidates = []
+            if polish_left is not None:
+                if polish_left <= 0:
+                    break
+                polish_left -= 1
+            if clock.done(iteration):
+                break
+            iteration += 1
+            t = k / max(1, self.iterations_per_run - 1)
+            par = self.par_min + (self.par_max - self.par_min) * t
+            bw = self.bw_max * np.exp(np.log(self.bw_min / self.bw_max) * t) * span
+            new = memory.improvise(rng, low, high, self.hmcr, par, bw, self.batch,
+                                   self.global_best)
+            f, free = self._evaluate(problem, new, n_via)
+            for x, fx, ok in zip(new, f, free, strict=True):
+                memory.consider(x, fx)
+                if ok:
+                    candidates.append((fx, x))
+            if memory.best_fitness < best_seen - 1e-9:
+                best_seen, stalled = memory.best_fitness, 0
+            else:
+                stalled += 1
+                if stalled >= self.stall and verified is None:
+                    break
+        return verified, iteration

@@ -1,0 +1,92 @@
+"""Joint-space path utilities shared by the planners: checks, dense sampling, shortcutting."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+# Upper bound of the tool displacement [m] per unit of joint motion [rad or m]: the lever arm
+# of each joint over the whole workspace (boom ~7.5 m, wrist 1.6 m, tool 0.4 m). Used only to
+# choose how densely a segment is sampled for the planners' objective; feasibility is always
+# decided by the checker's own ``edge_in_collision``.
+SWEEP_WEIGHTS = np.array([7.5, 7.5, 1.0, 1.0, 1.6, 0.4])
+
+
+def segment_samples(q_a: np.ndarray, q_b: np.ndarray, resolution: float) -> int:
+    """Number of intervals so that no joint step moves the tool more than ``resolution`` [m]."""
+    sweep = float(np.sum(SWEEP_WEIGHTS * np.abs(np.asarray(q_b) - np.asarray(q_a))))
+    return max(1, int(np.ceil(sweep / resolution)))
+
+
+def densify(path: np.ndarray, resolution: float) -> np.ndarray:
+    """Points along a (K, 6) polyline, at most ``resolution`` [m] of tool sweep apart."""
+    path = np.asarray(path, dtype=np.float64)
+    parts = [path[:1]]
+    for a, b in itertools.pairwise(path):
+        n = segment_samples(a, b, resolution)
+        s = np.arange(1, n + 1)[:, None] / n
+        parts.append(a + s * (b - a))
+    return np.concatenate(parts, axis=0)
+
+
+def path_is_free(checker: object, path: np.ndarray, obstacles: Sequence[object]) -> bool:
+    """True when every waypoint and every straight segment is free by the checker."""
+    path = np.asarray(path, dtype=np.float64)
+    if path.ndim != 2 or len(path) == 0 or np.any(checker.in_collision(path, obstacles)):
+        return False
+    return not any(checker.edge_in_collision(a, b, obstacles)
+                   for a, b in itertools.pairwise(path))
+
+
+def shortcut(
+    path: np.ndarray,
+    edge_free: Callable[[np.ndarray, np.ndarray], bool],
+    rng: np.random.Generator,
+    n_random: int = 20,
+    out_of_time: Callable[[], bool] = lambda: False,
+) -> np.ndarray:
+    """Shorten a free path: greedy vertex skipping, then random shortcuts between segments.
+
+    ``edge_free(q_a, q_b)`` decides whether a straight segment may replace the path between
+    q_a and q_b. Never returns a longer path; the ends are kept.
+    """
+    path = np.asarray(path, dtype=np.float64)
+    # Greedy: from each kept vertex jump to the farthest vertex reachable directly.
+    out = [path[0]]
+    i = 0
+    while i < len(path) - 1 and not out_of_time():
+        j = len(path) - 1
+        while j > i + 1 and not edge_free(path[i], path[j]):
+            j -= 1
+        out.append(path[j])
+        i = j
+    if i < len(path) - 1:  # out of time: keep the rest as it is
+        out.extend(path[i + 1:])
+    path = np.asarray(out)
+    # Random shortcuts between points inside two segments (as OMPL's shortcutPath); the
+    # pieces kept on either side are parts of segments already known to be free.
+    for _ in range(n_random):
+        if len(path) < 3 or out_of_time():
+            break
+        i, j = sorted(rng.choice(len(path) - 1, size=2, replace=False))
+        if j == i:
+            continue
+        si, sj = rng.uniform(), rng.uniform()
+        a = path[i] + si * (path[i + 1] - path[i])
+        b = path[j] + sj * (path[j + 1] - path[j])
+        old = (np.linalg.norm(path[i + 1] - a) + np.sum(np.linalg.norm(
+            np.diff(path[i + 1:j + 1], axis=0), axis=1)) + np.linalg.norm(b - path[j]))
+        if np.linalg.norm(b - a) >= old - 1e-9 or not edge_free(a, b):
+            continue
+        path = np.concatenate([path[:i + 1], [a, b], path[j + 1:]])
+        path = _drop_duplicates(path)
+    return path
+
+
+def _drop_duplicates(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    keep = np.ones(len(path), dtype=bool)
+    keep[1:] = np.linalg.norm(np.diff(path, axis=0), axis=1) > tol
+    keep[-1] = True
+    return path[keep]
