@@ -1,4 +1,8 @@
-"""Scalar 3-vector helpers for the numba kernels (inlined; no temporaries, no allocation)."""
+"""Scalar 3-vector helpers for the numba kernels (inlined; no temporaries, no allocation).
+
+Numba caches a kernel by its own file: after editing this module, touch the kernels that
+inline it (``kinematics.py``, ``dynamics.py``) or clear ``__pycache__`` so they recompile.
+"""
 
 from __future__ import annotations
 
