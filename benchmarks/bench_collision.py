@@ -1,0 +1,167 @@
+"""Speed of the collision checker, printed as JSON.
+
+1. ``in_collision`` on 100,000 random configurations against 3 obstacles (configs/s), and
+   PyBullet's per-configuration check (resetJointStatesMultiDof + performCollisionDetection +
+   getContactPoints, same URDF, floor, obstacles and excluded pairs) in the same run: ratio.
+2. 50 obstacles: the AABB hierarchy against brute force (time and exact primitive tests).
+3. Single-configuration latency of ``in_collision`` / ``clearance`` (median of per-call times).
+
+Run: ``.venv/bin/python benchmarks/bench_collision.py [--seed 0] [--quick]``. numba kernels run
+on one core; the first call of each kernel (compilation / cache load) is excluded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+
+import numpy as np
+import pybullet as pb
+
+from redarm_gym.collision import Box, CollisionChecker, Sphere
+from redarm_gym.collision.primitives import random_rotation
+from redarm_gym.envs.world import quaternion_from_matrix
+from redarm_gym.robot import RedArm, spec
+
+
+def scene(rng: np.random.Generator, arm: RedArm, n: int) -> list[Sphere | Box]:
+    """``n`` obstacles of size 0.2-1.5 m centred near random points of the arm's workspace."""
+    frames = arm.link_poses(rng.uniform(arm.lower, arm.upper, (n, 6)))
+    centers = frames[np.arange(n), rng.integers(1, 6, n), :3, 3] + rng.normal(0, 0.8, (n, 3))
+    centers[:, 2] = np.abs(centers[:, 2])
+    out: list[Sphere | Box] = []
+    for c in centers:
+        size = rng.uniform(0.2, 1.5)
+        if rng.random() < 0.5:
+            out.append(Sphere(center=c, radius=0.5 * size))
+        else:
+            out.append(Box(center=c, half_extents=0.5 * size * rng.uniform(0.4, 1, 3),
+                           rotation=random_rotation(rng)))
+    return out
+
+
+def best_rate(fn, n: int, repeats: int = 3) -> float:
+    """Best of ``repeats`` runs of fn() processing n items: items/s."""
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return n / best
+
+
+def pybullet_rate(arm: RedArm, obstacles: list, q: np.ndarray,
+                  ours: np.ndarray) -> tuple[float, int]:
+    """PyBullet configs/s of the contact check, and how many verdicts differ from ``ours``."""
+    cid = pb.connect(pb.DIRECT)
+    flags = pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
+    robot = pb.loadURDF(str(arm.urdf_path()), useFixedBase=True, flags=flags,
+                        physicsClientId=cid)
+    floor = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid),
+                               physicsClientId=cid)
+    for a, b in spec.SELF_COLLISION_EXCLUDED:
+        pb.setCollisionFilterPair(robot, robot, a - 1, b - 1, 0, physicsClientId=cid)
+    for a in spec.FLOOR_EXCLUDED:
+        pb.setCollisionFilterPair(robot, floor, a - 1, -1, 0, physicsClientId=cid)
+    for ob in obstacles:
+        if isinstance(ob, Sphere):
+            shape = pb.createCollisionShape(pb.GEOM_SPHERE, radius=ob.radius, physicsClientId=cid)
+            orn = (0.0, 0.0, 0.0, 1.0)
+        else:
+            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=ob.half_extents.tolist(),
+                                            physicsClientId=cid)
+            orn = quaternion_from_matrix(ob.rotation)
+        body = pb.createMultiBody(0, shape, basePosition=ob.center.tolist(), baseOrientation=orn,
+                                  physicsClientId=cid)
+        pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=cid)
+        pb.setCollisionFilterPair(floor, body, -1, -1, 0, physicsClientId=cid)
+    joints = list(range(6))
+    zeros = [[0.0]] * 6
+    targets = [[[float(x)] for x in row] for row in q]
+    verdict = np.empty(len(q), dtype=bool)
+    t0 = time.perf_counter()
+    for k, tgt in enumerate(targets):
+        pb.resetJointStatesMultiDof(robot, joints, tgt, zeros, physicsClientId=cid)
+        pb.performCollisionDetection(physicsClientId=cid)
+        verdict[k] = any(c[8] < 0.0 for c in pb.getContactPoints(bodyA=robot,
+                                                                 physicsClientId=cid))
+    rate = len(q) / (time.perf_counter() - t0)
+    pb.disconnect(cid)
+    return rate, int((verdict != ours).sum())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quick", action="store_true", help="10x fewer configurations")
+    args = parser.parse_args()
+    scale = 10 if args.quick else 1
+    rng = np.random.default_rng(args.seed)
+    arm = RedArm()
+    checker = CollisionChecker(arm)
+    brute = CollisionChecker(arm, use_hierarchy=False)
+    report: dict = {"seed": args.seed, "machine": platform.processor() or platform.machine(),
+                    "note": "numba kernels single-threaded; PyBullet in the same process"}
+
+    # 1. batch against 3 obstacles, and PyBullet
+    obs3 = scene(rng, arm, 3)
+    n = 100_000 // scale
+    q = rng.uniform(arm.lower, arm.upper, (n, 6))
+    checker.in_collision(q[:10], obs3)  # compile / load cache
+    checker.clearance(q[:10], obs3)
+    hits = checker.in_collision(q, obs3)
+    rate = best_rate(lambda: checker.in_collision(q, obs3), n)
+    n_pb = 20_000 // scale
+    pb_rate, pb_disagree = pybullet_rate(arm, obs3, q[:n_pb], hits[:n_pb])
+    report["batch_3_obstacles"] = {
+        "configurations": n, "collision_fraction": float(hits.mean()),
+        "in_collision_configs_per_s": rate,
+        "clearance_configs_per_s": best_rate(lambda: checker.clearance(q, obs3), n),
+        "pybullet_configs_per_s": pb_rate, "pybullet_configurations": n_pb,
+        "ratio_to_pybullet": rate / pb_rate, "verdicts_differing_from_pybullet": pb_disagree,
+    }
+
+    # 2. 50 obstacles: hierarchy vs brute force
+    obs50 = scene(rng, arm, 50)
+    n50 = 20_000 // scale
+    q50 = rng.uniform(arm.lower, arm.upper, (n50, 6))
+    big: dict = {"configurations": n50, "obstacles": 50}
+    for query in ("in_collision", "clearance"):
+        a, b = getattr(checker, query), getattr(brute, query)
+        a(q50[:10], obs50)
+        b(q50[:10], obs50)
+        t_prim, b_prim = checker.n_primitive_tests, brute.n_primitive_tests
+        same = bool(np.array_equal(a(q50, obs50), b(q50, obs50)))
+        tests_tree = checker.n_primitive_tests - t_prim
+        tests_brute = brute.n_primitive_tests - b_prim
+        r_tree = best_rate(lambda a=a: a(q50, obs50), n50)
+        r_brute = best_rate(lambda b=b: b(q50, obs50), n50)
+        big[query] = {
+            "hierarchy_configs_per_s": r_tree, "brute_force_configs_per_s": r_brute,
+            "speed_up": r_tree / r_brute, "primitive_tests_hierarchy": tests_tree,
+            "primitive_tests_brute_force": tests_brute,
+            "pruning_ratio": tests_tree / tests_brute, "identical_answers": same,
+        }
+    report["hierarchy_50_obstacles"] = big
+
+    # 3. single-configuration latency
+    lat: dict = {}
+    m = 20_000 // scale
+    for query in ("in_collision", "clearance"):
+        fn = getattr(checker, query)
+        times = np.empty(m)
+        for k in range(m):
+            qk = q[k]
+            t0 = time.perf_counter()
+            fn(qk, obs3)
+            times[k] = time.perf_counter() - t0
+        lat[query] = {"median_us": float(np.median(times) * 1e6),
+                      "p90_us": float(np.percentile(times, 90) * 1e6)}
+    report["single_configuration_3_obstacles"] = lat
+    print(json.dumps(report, indent=2))
+
+
+if __name__ == "__main__":
+    main()
