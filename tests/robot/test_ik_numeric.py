@@ -60,3 +60,19 @@ def test_orientation_error_is_the_rotation_vector_for_small_angles() -> None:
 def test_numeric_ik_rejects_bad_arguments(arm: RedArm, kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         arm.ik_numeric(arm.fk(arm.q_home), **kwargs)
+
+
+def test_closed_form_rejects_only_truly_unreachable_positions(arm: RedArm) -> None:
+    """Random points around the workspace: where ``ik`` says unreachable, DLS from 3 random
+    starts never converges either; where it says reachable, DLS from home converges too."""
+    rng = np.random.default_rng(11)
+    p = rng.uniform([-2.0, -6.0, -4.0], [10.0, 6.0, 10.0], (600, 3))
+    q = arm.ik(p, errors="nan")
+    ok = ~np.isnan(q[:, 0])
+    assert 0.1 < ok.mean() < 0.5
+    np.testing.assert_allclose(arm.fk(q[ok])[:, :3, 3], p[ok], atol=1e-9)
+    for _ in range(3):
+        start = rng.uniform(arm.lower, arm.upper, (int(np.sum(~ok)), 6))
+        qn = arm.ik_numeric(p[~ok], q0=start, errors="nan", max_iterations=200)
+        assert np.all(np.isnan(qn[:, 0]))
+    assert not np.any(np.isnan(arm.ik_numeric(p[ok], errors="nan")))
