@@ -49,7 +49,7 @@ def _make_policy(name: str, env: object, params: dict) -> object:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from planners.rl import RLError, evaluate, format_table, summarize
+    from planners.rl import evaluate, format_table, summarize
     from planners.rl.envs import make_env
 
     if args.episodes < 1:
@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             env = make_env(args.env_id, args.env_kwargs)
             policy = _make_policy(name, env, args.policy_params)
-        except RLError as err:
+        except ValueError as err:  # RLError, planner and env errors are ValueErrors
             print(f"redarm eval: error: {name}: {err}")
             if env is not None:
                 env.close()

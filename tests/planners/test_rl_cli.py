@@ -1,0 +1,57 @@
+"""``redarm train`` / ``redarm eval`` end to end: the table and the JSON for each policy kind."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from planners.cli import main
+from planners.commands.eval import SCRIPTED
+from planners.rl.point_env import ENV_ID
+
+MODELS = Path(__file__).resolve().parents[2] / "planners" / "models"
+
+
+@pytest.fixture(scope="module")
+def toy_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("toy")
+    rc = main(["train", "--algo", "sac", "--her", "--timesteps", "300", "--env-id", ENV_ID,
+               "--out", str(out), "--eval-freq", "0", "--checkpoint-freq", "0",
+               "--net-arch", "16", "--no-progress-bar", "--no-tensorboard",
+               "--hyperparams", '{"learning_starts": 100}'])
+    assert rc == 0
+    return out / "model.zip"
+
+
+def test_eval_sb3_table_and_json(toy_model: Path, tmp_path: Path, capsys) -> None:
+    out = tmp_path / "eval.json"
+    rc = main(["eval", "--policy", f"sb3:{toy_model}", "--episodes", "3", "--seed", "5",
+               "--env-id", ENV_ID, "--json", str(out)])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert "| policy" in text and f"sb3:{toy_model}" in text
+    report = json.loads(out.read_text())
+    (row,) = report["policies"]
+    assert report["episodes"] == 3 and [e["seed"] for e in row["per_episode"]] == [5, 6, 7]
+    assert 0.0 <= row["success_rate"] <= 1.0 and row["mean_length"] > 0
+
+
+def test_eval_refuses_model_trained_with_other_settings(toy_model: Path, tmp_path: Path,
+                                                         capsys) -> None:
+    rc = main(["eval", "--policy", f"sb3:{toy_model}", "--episodes", "1", "--env-id", ENV_ID,
+               "--env-kwargs", '{"goal_range": 0.5}', "--json", str(tmp_path / "e.json")])
+    assert rc == 2
+    assert "goal_range=0.5 (trained with 0.3)" in capsys.readouterr().out
+
+
+def test_eval_rejects_unknown_policy() -> None:
+    with pytest.raises(SystemExit):
+        main(["eval", "--policy", "dqn", "--episodes", "1"])
+
+
+def test_eval_missing_model(tmp_path: Path, capsys) -> None:
+    rc = main(["eval", "--policy", f"sb3:{tmp_path}/nope.zip", "--episodes", "1",
+               "--env-id", ENV_ID, "--json", str(tmp_path / "e.json")])
+    assert rc == 2 and "does not exist" in capsys.readouterr().out
