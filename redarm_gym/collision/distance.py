@@ -93,14 +93,37 @@ def _box_sdf(x: float, y: float, z: float, hx: float, hy: float, hz: float) -> f
     return math.sqrt(ox * ox + oy * oy + oz * oz) + (inside if inside < 0.0 else 0.0)
 
 
+@numba.njit(cache=True, inline="always")
+def _segment_hits_box(px: float, py: float, pz: float, dx: float, dy: float, dz: float,
+                      hx: float, hy: float, hz: float) -> bool:
+    """Slab test: does the box-frame segment p + s d, s in [0, 1], meet the box [-h, h]?"""
+    lo, hi = 0.0, 1.0
+    for p, d, h in ((px, dx, hx), (py, dy, hy), (pz, dz, hz)):
+        if abs(d) < _EPS:
+            if abs(p) > h:
+                return False
+        else:
+            t0 = (-h - p) / d
+            t1 = (h - p) / d
+            if t0 > t1:
+                t0, t1 = t1, t0
+            lo = max(lo, t0)
+            hi = min(hi, t1)
+            if lo > hi:
+                return False
+    return True
+
+
 @numba.njit(cache=True)
 def segment_box_signed_distance(a0: np.ndarray, a1: np.ndarray, center: np.ndarray,
                                 rotation: np.ndarray, half: np.ndarray,
-                                stop_below: float) -> float:
+                                stop_below: float, skip_above: float = np.inf) -> float:
     """Min over the segment a0-a1 of the box's signed distance [m] (see module docstring).
 
-    Returns early with a value < ``stop_below`` as soon as one is found (use -inf for the exact
-    minimum). ``rotation`` (3, 3) maps box-frame vectors to the world frame.
+    ``rotation`` (3, 3) maps box-frame vectors to the world frame. Shortcuts, which never change
+    a comparison against the two thresholds: returns a lower bound >= ``skip_above`` when the
+    minimum cannot be below ``skip_above``, and some value < ``stop_below`` as soon as the
+    minimum is known to be below it. The defaults (-inf, inf) give the exact minimum.
     """
     ux, uy, uz = a0[0] - center[0], a0[1] - center[1], a0[2] - center[2]
     vx, vy, vz = a1[0] - center[0], a1[1] - center[1], a1[2] - center[2]
@@ -113,6 +136,15 @@ def segment_box_signed_distance(a0: np.ndarray, a1: np.ndarray, center: np.ndarr
     qz = rotation[0, 2] * vx + rotation[1, 2] * vy + rotation[2, 2] * vz
     hx, hy, hz = half[0], half[1], half[2]
     dx, dy, dz = qx - px, qy - py, qz - pz
+    # lower bound: distance from the segment's box-frame AABB to the box
+    gx = max(min(px, qx) - hx, -hx - max(px, qx), 0.0)
+    gy = max(min(py, qy) - hy, -hy - max(py, qy), 0.0)
+    gz = max(min(pz, qz) - hz, -hz - max(pz, qz), 0.0)
+    bound = math.sqrt(gx * gx + gy * gy + gz * gz)
+    if bound >= skip_above and bound > 0.0:
+        return bound
+    if stop_below > 0.0 and _segment_hits_box(px, py, pz, dx, dy, dz, hx, hy, hz):
+        return min(0.0, _box_sdf(px, py, pz, hx, hy, hz))
     best = _box_sdf(px, py, pz, hx, hy, hz)
     if best < stop_below:
         return best

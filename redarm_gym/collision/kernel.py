@@ -26,6 +26,7 @@ from redarm_gym.collision.distance import (
 )
 from redarm_gym.robot.kinematics import _frames_kernel
 
+TREE_MIN_OBSTACLES = 8  # below this, a flat loop of per-pair AABB tests beats the traversal
 MODE_ANY = 0
 MODE_MIN = 1
 SPHERE = 0
@@ -51,12 +52,15 @@ def place_capsules(q_row: np.ndarray, dh: np.ndarray, frames: np.ndarray, cap_li
 
 @numba.njit(cache=True, inline="always")
 def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np.ndarray,
-                      rot: np.ndarray, half: np.ndarray, stop_below: float) -> float:
+                      rot: np.ndarray, half: np.ndarray, stop_below: float,
+                      skip_above: float) -> float:
+    """Signed distance of capsule c and an obstacle; thresholds as in the capsule-box search."""
     a0 = world[c, 0:3]
     a1 = world[c, 3:6]
     if kind == SPHERE:
         return segment_point_distance(a0, a1, center) - r - half[0]
-    return segment_box_signed_distance(a0, a1, center, rot, half, stop_below + r) - r
+    return segment_box_signed_distance(a0, a1, center, rot, half, stop_below + r,
+                                       skip_above + r) - r
 
 
 @numba.njit(cache=True, inline="always")
@@ -68,6 +72,15 @@ def _refit_obstacles(centers: np.ndarray, ext: np.ndarray, child: np.ndarray, pr
             prim_lo[m, ax] = centers[m, ax] - ext[m, ax]
             prim_hi[m, ax] = centers[m, ax] + ext[m, ax]
     refit(child, prim, prim_lo, prim_hi, lo, hi)
+
+
+@numba.njit(cache=True, inline="always")
+def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+    """AABBs (C, 3) of the placed capsules."""
+    for c in range(world.shape[0]):
+        for ax in range(3):
+            lo[c, ax] = min(world[c, ax], world[c, 3 + ax]) - cap_r[c]
+            hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
 
 
 @numba.njit(cache=True)
@@ -151,26 +164,32 @@ def query_kernel(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local:
         kk = k if ob_center.shape[0] > 1 else 0
         if not hit and n_obs > 0:
             centers = ob_center[kk]
-            if not use_tree:
+            if use_tree and ob_center.shape[0] > 1:
+                _refit_obstacles(centers, ob_ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+            if not use_tree or n_obs < TREE_MIN_OBSTACLES:
+                flat = use_tree  # few obstacles: one AABB test per pair, then the exact test
+                if flat:
+                    _capsule_boxes(world, cap_r, cap_lo, cap_hi)
                 for c in range(n_caps):
                     for m in range(n_obs):
+                        if flat:
+                            n_boxes += 1
+                            gap = box_gap(cap_lo[c], cap_hi[c], prim_lo[m], prim_hi[m])
+                            if gap > 0.0 and gap >= (margin if any_mode else best):
+                                continue
                         n_exact += 1
+                        skip = margin if any_mode else best
                         best = min(best, _capsule_obstacle(world, c, cap_r[c], ob_kind[m],
-                                                           centers[m], ob_rot[m], ob_half[m], stop))
+                                                           centers[m], ob_rot[m], ob_half[m], stop,
+                                                           skip))
                         hit = any_mode and best < margin
                         if hit:
                             break
                     if hit:
                         break
             else:
-                for c in range(n_caps):
-                    for ax in range(3):
-                        cap_lo[c, ax] = min(world[c, ax], world[c, 3 + ax]) - cap_r[c]
-                        cap_hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
+                _capsule_boxes(world, cap_r, cap_lo, cap_hi)
                 refit(a_child, a_prim, cap_lo, cap_hi, a_lo, a_hi)
-                if ob_center.shape[0] > 1:
-                    _refit_obstacles(centers, ob_ext, o_child, o_prim, prim_lo, prim_hi, o_lo,
-                                     o_hi)
                 top = 0
                 stack_a[0] = 0
                 stack_o[0] = 0
@@ -190,8 +209,10 @@ def query_kernel(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local:
                     if leaf_a and leaf_o:
                         c, m = a_prim[i], o_prim[j]
                         n_exact += 1
+                        skip = margin if any_mode else best
                         best = min(best, _capsule_obstacle(world, c, cap_r[c], ob_kind[m],
-                                                           centers[m], ob_rot[m], ob_half[m], stop))
+                                                           centers[m], ob_rot[m], ob_half[m], stop,
+                                                           skip))
                         if any_mode and best < margin:
                             hit = True
                             break

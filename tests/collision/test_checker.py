@@ -105,7 +105,8 @@ def test_floor_and_self_collision_detected(arm, checker) -> None:
     assert not checker.in_collision(arm.q_home, [Box(center=(-20, 0, 5), half_extents=(1, 1, 1))])
 
 
-def test_moving_obstacles_need_times_and_match_snapshots(arm, checker) -> None:
+@pytest.mark.parametrize("n_static", [1, 10])  # 10: enough obstacles for the tree path
+def test_moving_obstacles_need_times_and_match_snapshots(arm, checker, n_static) -> None:
     lo, hi = np.array([-12.0, -12, 0]), np.array([12.0, 12, 12])
     tool = arm.fk(arm.q_home)[:3, 3]
     obs = [
@@ -113,7 +114,7 @@ def test_moving_obstacles_need_times_and_match_snapshots(arm, checker) -> None:
                        ConstantVelocity((-0.5, 0, 0), lo, hi)),
         MovingObstacle(Box(center=(0, 3, 1), half_extents=(0.3, 0.3, 0.3)),
                        Patrol([[0, 3, 1], [0, 6, 1]], 0.4)),
-        Sphere(center=(-3, 0, 1), radius=0.4),
+        *[Sphere(center=(-3, 0.8 * k, 1), radius=0.4) for k in range(n_static)],
     ]
     rng = np.random.default_rng(7)
     q = rng.uniform(arm.lower, arm.upper, (300, 6))
@@ -134,6 +135,8 @@ def test_moving_obstacles_need_times_and_match_snapshots(arm, checker) -> None:
                                                             for o in obs]))
     assert checker.in_collision(arm.q_home, obs, times=4.0)  # the sphere reached the tool
     assert not checker.in_collision(arm.q_home, obs[:1], times=0.0)
+    brute = CollisionChecker(arm, use_hierarchy=False)
+    np.testing.assert_array_equal(brute.clearance(q, obs, times=t), got)
 
 
 def test_bad_input(arm, checker) -> None:
