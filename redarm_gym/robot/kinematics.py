@@ -7,6 +7,8 @@ so a batch of configurations costs a few hundred flops each and no temporaries.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -16,9 +18,13 @@ from redarm_gym.robot.vec3 import dh_local
 N_JOINTS = len(JOINTS)
 N_FRAMES = N_JOINTS  # frames {1}..{6}; {0} is the identity
 
-# Per joint: a_{i-1}, alpha_{i-1}, constant d_i, constant theta_i, 1.0 if prismatic.
+# Per joint: a_{i-1}, alpha_{i-1}, constant d_i, constant theta_i, 1.0 if prismatic, then the
+# precomputed cos/sin of alpha_{i-1} and of the constant theta_i (so the kernels only evaluate
+# trigonometry for the revolute joint variables).
 DH_TABLE = np.array(
-    [[j.a_prev, j.alpha_prev, j.d, j.theta, float(j.type is JointType.PRISMATIC)] for j in JOINTS]
+    [[j.a_prev, j.alpha_prev, j.d, j.theta, float(j.type is JointType.PRISMATIC),
+      math.cos(j.alpha_prev), math.sin(j.alpha_prev), math.cos(j.theta), math.sin(j.theta)]
+     for j in JOINTS]
 )
 
 

@@ -39,15 +39,14 @@ def mat_t_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float
 def dh_local(dh_row: np.ndarray, qi: float, rot: np.ndarray) -> tuple[float, float, float]:
     """Write ^{i-1}_iR = RotX(alpha) RotZ(theta) into rot (3, 3); return ^{i-1}P_i [m].
 
-    ``dh_row`` = (a_{i-1}, alpha_{i-1}, d_i, theta_i, prismatic flag) of ``kinematics.DH_TABLE``;
-    ``qi`` is the joint variable (theta_i or d_i).
+    ``dh_row`` is a row of ``kinematics.DH_TABLE`` (a_{i-1}, alpha_{i-1}, d_i, theta_i,
+    prismatic flag, cos/sin alpha_{i-1}, cos/sin theta_i); ``qi`` is the joint variable.
     """
-    ca, sa = math.cos(dh_row[1]), math.sin(dh_row[1])
+    ca, sa = dh_row[5], dh_row[6]
     if dh_row[4] > 0.5:
-        d, th = qi, dh_row[3]
+        d, ct, st = qi, dh_row[7], dh_row[8]
     else:
-        d, th = dh_row[2], qi
-    ct, st = math.cos(th), math.sin(th)
+        d, ct, st = dh_row[2], math.cos(qi), math.sin(qi)
     rot[0, 0], rot[0, 1], rot[0, 2] = ct, -st, 0.0
     rot[1, 0], rot[1, 1], rot[1, 2] = st * ca, ct * ca, -sa
     rot[2, 0], rot[2, 1], rot[2, 2] = st * sa, ct * sa, ca
