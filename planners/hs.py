@@ -38,7 +38,21 @@ class ImprovedHarmonySearch(Planner):
                  global_best: float = 0.3, batch: int = 8, iterations_per_run: int = 60,
                  stall: int = 15, max_via: int = 3, penalty: float = 50.0,
                  margin: float = 0.05, resolution: float = 0.5, polish: int = 0,
-                 shortcuts: int = 5, direct_edge: bool = True) -> None:
+                 shortcuts: int = 5, direct_edge: bool = True, shortcut: bool = True,
+                 clearance_objective: bool = True) -> None:
+        """Parameters (defaults tuned on seeded env scenarios, see the benchmark):
+
+        hms, hmcr: memory size and memory-considering rate; par_min..par_max and
+        bw_max..bw_min [x joint range]: IHS schedules over ``iterations_per_run`` iterations
+        of ``batch`` new harmonies each; global_best: probability of taking a component from
+        the best harmony; stall: iterations without improvement before a restart with one more
+        via point (up to ``max_via``); penalty [1/m] and margin [m]: clearance penalty
+        weight and the clearance below which it starts; resolution [m]: tool sweep between
+        objective samples; polish: extra iterations after the first verified path; shortcuts:
+        random shortcut attempts; direct_edge, shortcut, clearance_objective: switch the
+        corresponding improvement off for ablations (the latter falls back to the share of
+        colliding samples, the paper's flat constraint).
+        """
         self.hms = int(check_positive("hms", hms, integer=True))
         self.hmcr = check_unit_interval("hmcr", hmcr)
         self.par_min = check_unit_interval("par_min", par_min)
@@ -57,6 +71,8 @@ class ImprovedHarmonySearch(Planner):
         self.polish = int(polish)
         self.shortcuts = int(shortcuts)
         self.direct_edge = bool(direct_edge)
+        self.do_shortcut = bool(shortcut)
+        self.clearance_objective = bool(clearance_objective)
 
     # -- objective -------------------------------------------------------------------------
     def _evaluate(self, problem: Problem, harmonies: np.ndarray, n_via: int
@@ -77,7 +93,10 @@ class ImprovedHarmonySearch(Planner):
         clear = clear.reshape(n, -1)
         vclear = problem.checker.clearance(via.reshape(-1, 6), problem.obstacles).reshape(n, -1)
         clear = np.concatenate([clear, vclear], axis=1)
-        violation = np.sum(np.maximum(0.0, self.margin - clear), axis=1) / m
+        if self.clearance_objective:
+            violation = np.sum(np.maximum(0.0, self.margin - clear), axis=1) / m
+        else:
+            violation = np.mean(clear <= 0.0, axis=1)
         return cost + self.penalty * violation, np.all(clear > 0.0, axis=1)
 
     # -- search ----------------------------------------------------------------------------
@@ -99,7 +118,8 @@ class ImprovedHarmonySearch(Planner):
             run += 1
             found, iteration = self._run(problem, clock, rng, n_via, iteration, edge_free)
             if found is not None:
-                path = shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
+                path = (shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
+                        if self.do_shortcut else found)
                 cost = float(np.sum(np.linalg.norm(np.diff(path, axis=0) * COST_WEIGHTS, 1)))
                 if cost < best_cost:
                     best_path, best_cost = path, cost
