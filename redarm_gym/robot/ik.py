@@ -115,7 +115,10 @@ def _theta5_interval(r: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.nd
     # phi = beta - theta2 = asin(L6 s5 / r) increases with theta5, up to phi_max = asin(L6 / r).
     phi_max = np.arcsin(np.clip(L6 / r, 0.0, 1.0))
     phi_lo, phi_hi = beta - UPPER[1], beta - LOWER[1]
-    sin_to_t5 = lambda phi: np.arcsin(np.clip(r * np.sin(phi) / L6, 0.0, 1.0))  # noqa: E731
+
+    def sin_to_t5(phi: np.ndarray) -> np.ndarray:  # theta5 at which beta - theta2 = phi
+        return np.arcsin(np.clip(r * np.sin(phi) / L6, 0.0, 1.0))
+
     lo_2 = np.where(phi_lo <= 0.0, 0.0, np.where(phi_lo > phi_max, inf, sin_to_t5(phi_lo)))
     hi_2 = np.where(phi_hi < 0.0, -inf, np.where(phi_hi >= phi_max, np.pi / 2, sin_to_t5(phi_hi)))
     lo = np.maximum(np.maximum(lo_s, lo_2), LOWER[4])
