@@ -55,3 +55,28 @@ def test_eval_missing_model(tmp_path: Path, capsys) -> None:
     rc = main(["eval", "--policy", f"sb3:{tmp_path}/nope.zip", "--episodes", "1",
                "--env-id", ENV_ID, "--json", str(tmp_path / "e.json")])
     assert rc == 2 and "does not exist" in capsys.readouterr().out
+
+
+def _real_env_or_skip(env_id: str) -> None:
+    from planners.rl.envs import make_env
+
+    try:
+        make_env(env_id).reset(seed=0)
+    except Exception as err:  # the env is built concurrently by another engineer
+        pytest.skip(f"{env_id} not usable yet: {err!r}")
+
+
+@pytest.mark.slow
+def test_eval_scripted_policies_table(tmp_path: Path, capsys) -> None:
+    _real_env_or_skip("redarm_gym/Reach-v0")
+    out = tmp_path / "eval.json"
+    argv = ["eval", "--episodes", "1", "--env-id", "redarm_gym/Reach-v0", "--json", str(out),
+            "--policy-params", '{"plan_budget": 0.05}']
+    for name in SCRIPTED:
+        argv += ["--policy", name]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    names = [row["policy"] for row in json.loads(out.read_text())["policies"]]
+    assert names == list(SCRIPTED)
+    for name in SCRIPTED:
+        assert f"| {name} " in text
