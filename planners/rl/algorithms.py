@@ -20,6 +20,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.her import HerReplayBuffer
 
 from planners.rl.errors import RLError, UnknownAlgorithmError
+from planners.rl.features import GoalFeatures, is_goal_space
 
 
 class Algorithm(str, Enum):
@@ -76,13 +77,17 @@ def build_model(
     """A fresh SB3 model of ``algo`` on ``env`` (``MultiInputPolicy`` for the Dict observation).
 
     ``hyperparams`` override :func:`default_hyperparams`; ``her`` selects ``HerReplayBuffer``
-    (future strategy, 4 sampled goals) and needs an off-policy algorithm.
+    (future strategy, 4 sampled goals) and needs an off-policy algorithm. Goal envs get the
+    :class:`GoalFeatures` extractor (computed from the observation only).
     """
     if her and not algo.off_policy:
         raise RLError(f"--her needs an off-policy algorithm (sac, td3), not {algo.value}")
     kwargs = default_hyperparams(algo)
     kwargs.update(hyperparams or {})
-    kwargs["policy_kwargs"] = {"net_arch": list(net_arch), **kwargs.get("policy_kwargs", {})}
+    policy_kwargs: dict[str, Any] = {"net_arch": list(net_arch)}
+    if is_goal_space(env.observation_space):
+        policy_kwargs["features_extractor_class"] = GoalFeatures
+    kwargs["policy_kwargs"] = {**policy_kwargs, **kwargs.get("policy_kwargs", {})}
     if her:
         kwargs["replay_buffer_class"] = HerReplayBuffer
         kwargs["replay_buffer_kwargs"] = {
