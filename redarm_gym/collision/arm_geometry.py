@@ -27,6 +27,7 @@ class ArmGeometry:
     radius: np.ndarray  # (C,) [m]
     floor_capsules: np.ndarray  # (F,) int64, capsules checked against the floor
     self_pairs: np.ndarray  # (P, 2) int64, capsule pairs checked for self-collision
+    joint_table: np.ndarray  # (6, 7): a, cos alpha, sin alpha, d, cos theta, sin theta, prismatic
 
     @property
     def n_capsules(self) -> int:
@@ -35,7 +36,7 @@ class ArmGeometry:
 
 def arm_geometry() -> ArmGeometry:
     """Collect the capsules and pair lists of ``spec`` (the single source of truth)."""
-    links, p0, p1, radius = [], [], [], []
+    links, p0, p1, radius = [], [], [], []  # sorted by link, as the kernel requires
     for index, link in enumerate((spec.BASE, *spec.LINKS)):
         for cap in link.capsules:
             links.append(index)
@@ -56,4 +57,9 @@ def arm_geometry() -> ArmGeometry:
         radius=np.array(radius, dtype=np.float64),
         floor_capsules=np.array(floor, dtype=np.int64),
         self_pairs=np.array(pairs, dtype=np.int64).reshape(-1, 2),
+        joint_table=np.array([
+            [j.a_prev, np.cos(j.alpha_prev), np.sin(j.alpha_prev), j.d, np.cos(j.theta),
+             np.sin(j.theta), float(j.type is spec.JointType.PRISMATIC)]
+            for j in spec.JOINTS
+        ]),
     )

@@ -22,7 +22,6 @@ from redarm_gym.collision.errors import CollisionQueryError
 from redarm_gym.collision.primitives import Box, Sphere
 from redarm_gym.obstacles import MovingObstacle
 from redarm_gym.robot import RedArm
-from redarm_gym.robot.kinematics import DH_TABLE
 
 ObstacleLike = Sphere | Box | MovingObstacle
 _CACHE_SIZE = 8
@@ -123,7 +122,7 @@ class CollisionChecker:
         self._cap_r = g.radius
         self._floor = g.floor_capsules
         self._self_pairs = g.self_pairs
-        self._dh = DH_TABLE
+        self._joints = g.joint_table
         world = self.capsules_in_world(self.arm.q_home)
         self._a_child, self._a_prim = build_tree(0.5 * (world[:, :3] + world[:, 3:]))
         self._cache: dict[tuple[int, ...], _Packed] = {}
@@ -147,10 +146,8 @@ class CollisionChecker:
         """World capsule segments (..., C, 6) = (p0, p1) [m] for configurations (..., 6)."""
         q2d, batch = _as_configs(q)
         out = np.empty((q2d.shape[0], self.geometry.n_capsules, 6))
-        frames = np.empty((1, 6, 4, 4))
         for k in range(q2d.shape[0]):
-            kernel.place_capsules(q2d[k:k + 1], self._dh, frames, self._cap_link,
-                                  self._cap_local, out[k])
+            kernel.place_capsules(q2d, k, self._joints, self._cap_link, self._cap_local, out[k])
         return out.reshape((*batch, self.geometry.n_capsules, 6))
 
     # -- queries -----------------------------------------------------------------------------
@@ -173,7 +170,7 @@ class CollisionChecker:
         centers = packed.centers(times, q2d.shape[0], batch)
         out = np.empty(q2d.shape[0])
         kernel.query_kernel(
-            q2d, self._dh, self._cap_link, self._cap_local, self._cap_r, self._floor,
+            q2d, self._joints, self._cap_link, self._cap_local, self._cap_r, self._floor,
             self._self_pairs, self._a_child, self._a_prim, packed.kind, centers, packed.rot,
             packed.half, packed.ext, packed.child, packed.prim, self.margin, mode,
             self.use_hierarchy, out, self._counters,

@@ -5,12 +5,13 @@ All distances are in metres; negative means penetration. Kinds that occur in the
 - capsule-capsule: |closest points of the two segments| - r_a - r_b (exact while the segments
   do not cross; when they cross it gives -(r_a + r_b), a penetration estimate);
 - capsule-sphere: |segment-point distance| - r_c - r_s (exact, same remark);
-- capsule-box: min over the segment of the box's signed distance function, minus r_c. The signed
-  distance to a convex set is convex, so along the segment it is a convex function of the segment
-  parameter s; golden-section search finds its minimum to within ``SEGMENT_TOLERANCE`` [m]
-  (the function is Lipschitz with the segment length). Outside the box this is the exact
-  distance; inside it is minus the depth of the deepest segment point below the box surface,
-  an estimate of the penetration depth of the capsule;
+- capsule-box: min over the segment of the box's signed distance function, minus r_c, in closed
+  form in the box frame. Outside the box the squared distance along the segment is a convex
+  piecewise quadratic in the segment parameter s whose pieces end where the segment crosses a
+  slab face; each piece is minimised exactly (exact distance). When the segment meets the box,
+  the value is minus the depth of the deepest segment point below the box surface (min of a
+  max of six linear functions, solved at their crossings), an estimate of the capsule's
+  penetration depth;
 - capsule-floor: min(z_0, z_1) - r (exact, the floor is the half-space z <= 0).
 """
 
@@ -21,8 +22,6 @@ import math
 import numba
 import numpy as np
 
-SEGMENT_TOLERANCE = 1e-9  # [m] accuracy of the capsule-box minimisation
-_INV_PHI = 0.6180339887498949
 _EPS = 1e-14
 
 
@@ -114,6 +113,51 @@ def _segment_hits_box(px: float, py: float, pz: float, dx: float, dy: float, dz:
     return True
 
 
+@numba.njit(cache=True, inline="always")
+def _piece_min(ta: float, tb: float, px: float, py: float, pz: float, dx: float, dy: float,
+               dz: float, hx: float, hy: float, hz: float) -> float:
+    """Min over s in [ta, tb] of the squared distance of p + s d to the box, on a piece where
+    the set of axes outside the slab |x_i| <= h_i (and their side) does not change."""
+    sm = 0.5 * (ta + tb)
+    a = 0.0
+    b = 0.0
+    c = 0.0
+    for p, d, h in ((px, dx, hx), (py, dy, hy), (pz, dz, hz)):
+        v = p + sm * d
+        if v > h:
+            off = p - h
+        elif v < -h:
+            off = p + h
+        else:
+            continue
+        a += d * d
+        b += off * d
+        c += off * off
+    s = ta
+    if a > _EPS:
+        s = min(max(-b / a, ta), tb)
+    return max(a * s * s + 2.0 * b * s + c, 0.0)
+
+
+@numba.njit(cache=True, inline="always")
+def _deepest(px: float, py: float, pz: float, dx: float, dy: float, dz: float, hx: float,
+             hy: float, hz: float) -> float:
+    """Min over s in [0, 1] of max_i (|p_i + s d_i| - h_i): convex, piecewise linear, so the
+    minimum is at s = 0, s = 1 or where two of the six lines +-(p_i + s d_i) - h_i cross."""
+    best = min(_box_sdf(px, py, pz, hx, hy, hz), _box_sdf(px + dx, py + dy, pz + dz, hx, hy, hz))
+    offs = (px - hx, -px - hx, py - hy, -py - hy, pz - hz, -pz - hz)
+    slopes = (dx, -dx, dy, -dy, dz, -dz)
+    for i in range(6):
+        for j in range(i + 1, 6):
+            ds = slopes[i] - slopes[j]
+            if abs(ds) < _EPS:
+                continue
+            s = (offs[j] - offs[i]) / ds
+            if 0.0 < s < 1.0:
+                best = min(best, _box_sdf(px + s * dx, py + s * dy, pz + s * dz, hx, hy, hz))
+    return best
+
+
 @numba.njit(cache=True)
 def segment_box_signed_distance(a0: np.ndarray, a1: np.ndarray, center: np.ndarray,
                                 rotation: np.ndarray, half: np.ndarray,
@@ -122,8 +166,8 @@ def segment_box_signed_distance(a0: np.ndarray, a1: np.ndarray, center: np.ndarr
 
     ``rotation`` (3, 3) maps box-frame vectors to the world frame. Shortcuts, which never change
     a comparison against the two thresholds: returns a lower bound >= ``skip_above`` when the
-    minimum cannot be below ``skip_above``, and some value < ``stop_below`` as soon as the
-    minimum is known to be below it. The defaults (-inf, inf) give the exact minimum.
+    minimum cannot be below ``skip_above``, and some value < ``stop_below`` (> 0) when the
+    segment meets the box. The defaults (-inf, inf) give the exact minimum.
     """
     ux, uy, uz = a0[0] - center[0], a0[1] - center[1], a0[2] - center[2]
     vx, vy, vz = a1[0] - center[0], a1[1] - center[1], a1[2] - center[2]
@@ -143,40 +187,27 @@ def segment_box_signed_distance(a0: np.ndarray, a1: np.ndarray, center: np.ndarr
     bound = math.sqrt(gx * gx + gy * gy + gz * gz)
     if bound >= skip_above and bound > 0.0:
         return bound
-    if stop_below > 0.0 and _segment_hits_box(px, py, pz, dx, dy, dz, hx, hy, hz):
-        return min(0.0, _box_sdf(px, py, pz, hx, hy, hz))
-    best = _box_sdf(px, py, pz, hx, hy, hz)
-    if best < stop_below:
-        return best
-    f1 = _box_sdf(qx, qy, qz, hx, hy, hz)
-    best = min(best, f1)
-    if best < stop_below:
-        return best
-    length = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if length <= SEGMENT_TOLERANCE:
-        return best
-    lo, hi = 0.0, 1.0
-    m1 = hi - _INV_PHI
-    m2 = lo + _INV_PHI
-    f_m1 = _box_sdf(px + m1 * dx, py + m1 * dy, pz + m1 * dz, hx, hy, hz)
-    f_m2 = _box_sdf(px + m2 * dx, py + m2 * dy, pz + m2 * dz, hx, hy, hz)
-    for _ in range(100):
-        best = min(best, min(f_m1, f_m2))
-        if best < stop_below or (hi - lo) * length <= SEGMENT_TOLERANCE:
-            break
-        if f_m1 <= f_m2:
-            hi = m2
-            m2 = m1
-            f_m2 = f_m1
-            m1 = hi - _INV_PHI * (hi - lo)
-            f_m1 = _box_sdf(px + m1 * dx, py + m1 * dy, pz + m1 * dz, hx, hy, hz)
-        else:
-            lo = m1
-            m1 = m2
-            f_m1 = f_m2
-            m2 = lo + _INV_PHI * (hi - lo)
-            f_m2 = _box_sdf(px + m2 * dx, py + m2 * dy, pz + m2 * dz, hx, hy, hz)
-    return best
+    if _segment_hits_box(px, py, pz, dx, dy, dz, hx, hy, hz):
+        if stop_below > 0.0:
+            return 0.0
+        return _deepest(px, py, pz, dx, dy, dz, hx, hy, hz)
+    # outside: the squared distance is convex and piecewise quadratic in s, with its pieces
+    # separated by the (at most 6) parameters where the segment crosses a slab face
+    cuts = (
+        (hx - px) / dx if abs(dx) > _EPS else 2.0, (-hx - px) / dx if abs(dx) > _EPS else 2.0,
+        (hy - py) / dy if abs(dy) > _EPS else 2.0, (-hy - py) / dy if abs(dy) > _EPS else 2.0,
+        (hz - pz) / dz if abs(dz) > _EPS else 2.0, (-hz - pz) / dz if abs(dz) > _EPS else 2.0,
+    )
+    best = np.inf
+    ta = 0.0
+    while ta < 1.0:  # walk the pieces left to right: next cut above ta, or 1
+        tb = 1.0
+        for t in cuts:
+            if ta < t < tb:
+                tb = t
+        best = min(best, _piece_min(ta, tb, px, py, pz, dx, dy, dz, hx, hy, hz))
+        ta = tb
+    return math.sqrt(best)
 
 
 @numba.njit(cache=True)

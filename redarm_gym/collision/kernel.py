@@ -14,6 +14,8 @@ Modes: ``MODE_ANY`` stops at the first pair closer than ``margin`` and writes 1.
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -24,7 +26,22 @@ from redarm_gym.collision.distance import (
     segment_point_distance,
     segment_segment_distance,
 )
-from redarm_gym.robot.kinematics import _frames_kernel
+
+
+def _invalidate_stale_cache() -> None:
+    """numba's on-disk cache of this module's kernels is keyed by this file's mtime only, but
+    the kernels inline functions of ``distance`` and ``bvh``: when one of those is newer, touch
+    this file so that numba recompiles instead of loading stale machine code."""
+    here = Path(__file__)
+    try:
+        newest = max((here.parent / f).stat().st_mtime for f in ("distance.py", "bvh.py"))
+        if here.stat().st_mtime < newest:
+            os.utime(here)
+    except OSError:  # read-only install: the sources do not change there
+        pass
+
+
+_invalidate_stale_cache()
 
 TREE_MIN_OBSTACLES = 8  # below this, a flat loop of per-pair AABB tests beats the traversal
 MODE_ANY = 0
@@ -34,20 +51,47 @@ BOX = 1
 
 
 @numba.njit(cache=True)
-def place_capsules(q_row: np.ndarray, dh: np.ndarray, frames: np.ndarray, cap_link: np.ndarray,
+def place_capsules(q: np.ndarray, k: int, joints: np.ndarray, cap_link: np.ndarray,
                    cap_local: np.ndarray, world: np.ndarray) -> None:
-    """World endpoints (C, 6) = (p0, p1) of the capsules for one configuration q_row (1, 6)."""
-    _frames_kernel(q_row, dh, frames)
-    for c in range(cap_link.shape[0]):
-        li = cap_link[c]
-        for e in range(2):
-            x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
-            if li == 0:
-                world[c, 3 * e], world[c, 3 * e + 1], world[c, 3 * e + 2] = x, y, z
+    """World endpoints (C, 6) = (p0, p1) of the capsules for configuration q[k].
+
+    The modified-DH product of Eq. (1) with the constants precomputed (``arm_geometry`` joint
+    table: a, cos alpha, sin alpha, d, cos theta, sin theta, prismatic); only the revolute
+    joints cost a cos/sin. Kept here rather than calling the robot's FK kernel because numba's
+    on-disk cache does not notice changes in functions of other modules. Tested against
+    ``RedArm.link_poses``. Capsules must be sorted by link.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0
+    n_caps = cap_link.shape[0]
+    c = 0
+    for link in range(joints.shape[0] + 1):
+        if link > 0:
+            i = link - 1
+            a, ca, sa = joints[i, 0], joints[i, 1], joints[i, 2]
+            if joints[i, 6] > 0.5:
+                d, ct, st = q[k, i], joints[i, 4], joints[i, 5]
             else:
-                f = frames[0, li - 1]
-                for d in range(3):
-                    world[c, 3 * e + d] = f[d, 0] * x + f[d, 1] * y + f[d, 2] * z + f[d, 3]
+                d, ct, st = joints[i, 3], math.cos(q[k, i]), math.sin(q[k, i])
+            l10, l11 = st * ca, ct * ca
+            l20, l21 = st * sa, ct * sa
+            ly, lz = -sa * d, ca * d
+            px, py, pz = (px + r00 * a + r01 * ly + r02 * lz,
+                          py + r10 * a + r11 * ly + r12 * lz,
+                          pz + r20 * a + r21 * ly + r22 * lz)
+            r00, r01, r02 = (r00 * ct + r01 * l10 + r02 * l20, -r00 * st + r01 * l11 + r02 * l21,
+                             -r01 * sa + r02 * ca)
+            r10, r11, r12 = (r10 * ct + r11 * l10 + r12 * l20, -r10 * st + r11 * l11 + r12 * l21,
+                             -r11 * sa + r12 * ca)
+            r20, r21, r22 = (r20 * ct + r21 * l10 + r22 * l20, -r20 * st + r21 * l11 + r22 * l21,
+                             -r21 * sa + r22 * ca)
+        while c < n_caps and cap_link[c] == link:
+            for e in range(2):
+                x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
+                world[c, 3 * e] = r00 * x + r01 * y + r02 * z + px
+                world[c, 3 * e + 1] = r10 * x + r11 * y + r12 * z + py
+                world[c, 3 * e + 2] = r20 * x + r21 * y + r22 * z + pz
+            c += 1
 
 
 @numba.njit(cache=True, inline="always")
@@ -84,7 +128,7 @@ def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.
 
 
 @numba.njit(cache=True)
-def query_kernel(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
+def query_kernel(q: np.ndarray, joints: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
                  cap_r: np.ndarray, floor_caps: np.ndarray, self_pairs: np.ndarray,
                  a_child: np.ndarray, a_prim: np.ndarray,
                  ob_kind: np.ndarray, ob_center: np.ndarray, ob_rot: np.ndarray,
@@ -99,7 +143,6 @@ def query_kernel(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local:
     n = q.shape[0]
     n_caps = cap_link.shape[0]
     n_obs = ob_kind.shape[0]
-    frames = np.empty((1, dh.shape[0], 4, 4))
     world = np.empty((n_caps, 6))
     mid = np.empty((n_caps, 3))
     reach = np.empty(n_caps)
@@ -122,7 +165,7 @@ def query_kernel(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local:
     if use_tree and n_obs > 0 and ob_center.shape[0] == 1:
         _refit_obstacles(ob_center[0], ob_ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
     for k in range(n):
-        place_capsules(q[k:k + 1], dh, frames, cap_link, cap_local, world)
+        place_capsules(q, k, joints, cap_link, cap_local, world)
         best = np.inf
         # floor z = 0
         for i in range(floor_caps.shape[0]):
