@@ -3,8 +3,10 @@
 1. ``in_collision`` on 100,000 random configurations against 3 obstacles (configs/s), and
    PyBullet's per-configuration check (resetJointStatesMultiDof + performCollisionDetection +
    getContactPoints, same URDF, floor, obstacles and excluded pairs) in the same run: ratio.
-2. 50 obstacles: the AABB hierarchy against brute force (time and exact primitive tests).
+2. 50 obstacles: the AABB hierarchy against brute force (time and exact primitive tests), for
+   obstacles near the arm (dense, most configurations collide) and spread out (sparse).
 3. Single-configuration latency of ``in_collision`` / ``clearance`` (median of per-call times).
+4. ``edge_in_collision`` on random short joint-space segments (time per edge).
 
 Run: ``.venv/bin/python benchmarks/bench_collision.py [--seed 0] [--quick]``. numba kernels run
 on one core; the first call of each kernel (compilation / cache load) is excluded.
@@ -92,6 +94,43 @@ def pybullet_rate(arm: RedArm, obstacles: list, q: np.ndarray,
     return rate, int((verdict != ours).sum())
 
 
+def sparse_scene(rng: np.random.Generator, n: int) -> list[Sphere | Box]:
+    """``n`` spheres/boxes of size 0.2-0.6 m spread uniformly over [-9, 9] x [-9, 9] x [0, 9] m."""
+    out: list[Sphere | Box] = []
+    for c in rng.uniform((-9.0, -9.0, 0.0), (9.0, 9.0, 9.0), (n, 3)):
+        size = rng.uniform(0.2, 0.6)
+        if rng.random() < 0.5:
+            out.append(Sphere(center=c, radius=0.5 * size))
+        else:
+            out.append(Box(center=c, half_extents=0.5 * size * rng.uniform(0.4, 1, 3),
+                           rotation=random_rotation(rng)))
+    return out
+
+
+def hierarchy_vs_brute(checker: CollisionChecker, brute: CollisionChecker, obstacles: list,
+                       q: np.ndarray) -> dict:
+    """Rates, exact-test counts and agreement of the hierarchy and brute force on ``q``."""
+    n = len(q)
+    out: dict = {"configurations": n, "obstacles": len(obstacles),
+                 "collision_fraction": float(checker.in_collision(q, obstacles).mean())}
+    for query in ("in_collision", "clearance"):
+        a, b = getattr(checker, query), getattr(brute, query)
+        b(q[:10], obstacles)
+        t_prim, b_prim = checker.n_primitive_tests, brute.n_primitive_tests
+        same = bool(np.array_equal(a(q, obstacles), b(q, obstacles)))
+        tests_tree = checker.n_primitive_tests - t_prim
+        tests_brute = brute.n_primitive_tests - b_prim
+        r_tree = best_rate(lambda a=a: a(q, obstacles), n)
+        r_brute = best_rate(lambda b=b: b(q, obstacles), n)
+        out[query] = {
+            "hierarchy_configs_per_s": r_tree, "brute_force_configs_per_s": r_brute,
+            "speed_up": r_tree / r_brute, "primitive_tests_hierarchy": tests_tree,
+            "primitive_tests_brute_force": tests_brute,
+            "pruning_ratio": tests_tree / tests_brute, "identical_answers": same,
+        }
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=0)
@@ -113,38 +152,26 @@ def main() -> None:
     checker.clearance(q[:10], obs3)
     hits = checker.in_collision(q, obs3)
     rate = best_rate(lambda: checker.in_collision(q, obs3), n)
+    t_cpu = time.process_time()
+    checker.in_collision(q, obs3)
+    cpu_rate = n / (time.process_time() - t_cpu)  # less sensitive to a busy machine
     n_pb = 20_000 // scale
     pb_rate, pb_disagree = pybullet_rate(arm, obs3, q[:n_pb], hits[:n_pb])
     report["batch_3_obstacles"] = {
         "configurations": n, "collision_fraction": float(hits.mean()),
-        "in_collision_configs_per_s": rate,
+        "in_collision_configs_per_s": rate, "in_collision_configs_per_cpu_s": cpu_rate,
         "clearance_configs_per_s": best_rate(lambda: checker.clearance(q, obs3), n),
         "pybullet_configs_per_s": pb_rate, "pybullet_configurations": n_pb,
         "ratio_to_pybullet": rate / pb_rate, "verdicts_differing_from_pybullet": pb_disagree,
     }
 
-    # 2. 50 obstacles: hierarchy vs brute force
-    obs50 = scene(rng, arm, 50)
+    # 2. 50 obstacles: hierarchy vs brute force, near the arm (dense) and spread out (sparse)
     n50 = 20_000 // scale
     q50 = rng.uniform(arm.lower, arm.upper, (n50, 6))
-    big: dict = {"configurations": n50, "obstacles": 50}
-    for query in ("in_collision", "clearance"):
-        a, b = getattr(checker, query), getattr(brute, query)
-        a(q50[:10], obs50)
-        b(q50[:10], obs50)
-        t_prim, b_prim = checker.n_primitive_tests, brute.n_primitive_tests
-        same = bool(np.array_equal(a(q50, obs50), b(q50, obs50)))
-        tests_tree = checker.n_primitive_tests - t_prim
-        tests_brute = brute.n_primitive_tests - b_prim
-        r_tree = best_rate(lambda a=a: a(q50, obs50), n50)
-        r_brute = best_rate(lambda b=b: b(q50, obs50), n50)
-        big[query] = {
-            "hierarchy_configs_per_s": r_tree, "brute_force_configs_per_s": r_brute,
-            "speed_up": r_tree / r_brute, "primitive_tests_hierarchy": tests_tree,
-            "primitive_tests_brute_force": tests_brute,
-            "pruning_ratio": tests_tree / tests_brute, "identical_answers": same,
-        }
-    report["hierarchy_50_obstacles"] = big
+    report["hierarchy_50_obstacles"] = hierarchy_vs_brute(checker, brute, scene(rng, arm, 50),
+                                                          q50)
+    report["hierarchy_50_obstacles_sparse"] = hierarchy_vs_brute(
+        checker, brute, sparse_scene(rng, 50), q50)
 
     # 3. single-configuration latency
     lat: dict = {}
@@ -160,6 +187,21 @@ def main() -> None:
         lat[query] = {"median_us": float(np.median(times) * 1e6),
                       "p90_us": float(np.percentile(times, 90) * 1e6)}
     report["single_configuration_3_obstacles"] = lat
+
+    # 4. conservative edge checks (random joint steps of 5 % of the range)
+    n_edges = 500 // scale
+    steps = rng.normal(scale=0.05, size=(n_edges, 6)) * (arm.upper - arm.lower)
+    starts = q[:n_edges]
+    ends = np.clip(starts + steps, arm.lower, arm.upper)
+    checks0 = checker.n_checks
+    t0 = time.perf_counter()
+    blocked = [checker.edge_in_collision(a, b, obs3) for a, b in zip(starts, ends, strict=True)]
+    elapsed = time.perf_counter() - t0
+    report["edge_check_3_obstacles"] = {
+        "edges": n_edges, "us_per_edge": elapsed / n_edges * 1e6,
+        "configurations_per_edge": (checker.n_checks - checks0) / n_edges,
+        "blocked_fraction": float(np.mean(blocked)),
+    }
     print(json.dumps(report, indent=2))
 
 
