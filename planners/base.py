@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -61,6 +61,35 @@ def check_positive(name: str, value: float, integer: bool = False) -> float:
     return int(v) if integer else v
 
 
+class EdgeMemo:
+    """A checker proxy that remembers ``edge_in_collision`` answers for one static problem.
+
+    Planners and the final verification ask for the same segments (a path's edges were already
+    checked while it was built); the memo returns the checker's own earlier answer for an
+    identical segment (same end configurations, same obstacles). Everything else is forwarded.
+    """
+
+    def __init__(self, checker: object) -> None:
+        self._checker = checker
+        self._memo: dict[bytes, bool] = {}
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._checker, name)
+
+    def edge_in_collision(self, q_a: object, q_b: object, obstacles: object = (),
+                          times: object = None) -> bool:
+        if times is not None:
+            return self._checker.edge_in_collision(q_a, q_b, obstacles, times)
+        a = np.asarray(q_a, dtype=np.float64)
+        b = np.asarray(q_b, dtype=np.float64)
+        key = a.tobytes() + b.tobytes() + str(id(obstacles)).encode()
+        hit = self._memo.get(key)
+        if hit is None:
+            hit = bool(self._checker.edge_in_collision(a, b, obstacles))
+            self._memo[key] = hit
+        return hit
+
+
 class Planner(ABC):
     """A joint-space planner. Subclasses implement ``_solve``; ``plan`` is shared.
 
@@ -84,6 +113,7 @@ class Planner(ABC):
             max_iterations = int(check_positive("max_iterations", max_iterations, integer=True))
         rng = np.random.default_rng(seed)
         static = problem.frozen()
+        static = replace(static, checker=EdgeMemo(static.checker))
         checker = static.checker
         n0 = checker.n_checks
         clock = Clock(budget, max_iterations)
