@@ -23,25 +23,10 @@ import numpy as np
 import pybullet as pb
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
-from redarm_gym.collision.primitives import random_rotation
+from redarm_gym.collision.primitives import random_shape
 from redarm_gym.envs.world import quaternion_from_matrix
+from redarm_gym.obstacles import random_workspace_shapes
 from redarm_gym.robot import RedArm, spec
-
-
-def scene(rng: np.random.Generator, arm: RedArm, n: int) -> list[Sphere | Box]:
-    """``n`` obstacles of size 0.2-1.5 m centred near random points of the arm's workspace."""
-    frames = arm.link_poses(rng.uniform(arm.lower, arm.upper, (n, 6)))
-    centers = frames[np.arange(n), rng.integers(1, 6, n), :3, 3] + rng.normal(0, 0.8, (n, 3))
-    centers[:, 2] = np.abs(centers[:, 2])
-    out: list[Sphere | Box] = []
-    for c in centers:
-        size = rng.uniform(0.2, 1.5)
-        if rng.random() < 0.5:
-            out.append(Sphere(center=c, radius=0.5 * size))
-        else:
-            out.append(Box(center=c, half_extents=0.5 * size * rng.uniform(0.4, 1, 3),
-                           rotation=random_rotation(rng)))
-    return out
 
 
 def best_rate(fn, n: int, repeats: int = 3) -> float:
@@ -96,15 +81,8 @@ def pybullet_rate(arm: RedArm, obstacles: list, q: np.ndarray,
 
 def sparse_scene(rng: np.random.Generator, n: int) -> list[Sphere | Box]:
     """``n`` spheres/boxes of size 0.2-0.6 m spread uniformly over [-9, 9] x [-9, 9] x [0, 9] m."""
-    out: list[Sphere | Box] = []
-    for c in rng.uniform((-9.0, -9.0, 0.0), (9.0, 9.0, 9.0), (n, 3)):
-        size = rng.uniform(0.2, 0.6)
-        if rng.random() < 0.5:
-            out.append(Sphere(center=c, radius=0.5 * size))
-        else:
-            out.append(Box(center=c, half_extents=0.5 * size * rng.uniform(0.4, 1, 3),
-                           rotation=random_rotation(rng)))
-    return out
+    centers = rng.uniform((-9.0, -9.0, 0.0), (9.0, 9.0, 9.0), (n, 3))
+    return [random_shape(rng, c, rng.uniform(0.2, 0.6)) for c in centers]
 
 
 def hierarchy_vs_brute(checker: CollisionChecker, brute: CollisionChecker, obstacles: list,
@@ -145,7 +123,7 @@ def main() -> None:
                     "note": "numba kernels single-threaded; PyBullet in the same process"}
 
     # 1. batch against 3 obstacles, and PyBullet
-    obs3 = scene(rng, arm, 3)
+    obs3 = random_workspace_shapes(rng, arm, 3)
     n = 100_000 // scale
     q = rng.uniform(arm.lower, arm.upper, (n, 6))
     checker.in_collision(q[:10], obs3)  # compile / load cache
@@ -168,8 +146,8 @@ def main() -> None:
     # 2. 50 obstacles: hierarchy vs brute force, near the arm (dense) and spread out (sparse)
     n50 = 20_000 // scale
     q50 = rng.uniform(arm.lower, arm.upper, (n50, 6))
-    report["hierarchy_50_obstacles"] = hierarchy_vs_brute(checker, brute, scene(rng, arm, 50),
-                                                          q50)
+    dense = random_workspace_shapes(rng, arm, 50)
+    report["hierarchy_50_obstacles"] = hierarchy_vs_brute(checker, brute, dense, q50)
     report["hierarchy_50_obstacles_sparse"] = hierarchy_vs_brute(
         checker, brute, sparse_scene(rng, 50), q50)
 

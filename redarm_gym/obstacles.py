@@ -22,11 +22,15 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from redarm_gym.collision.errors import GeometryError
-from redarm_gym.collision.primitives import Box, Sphere, random_rotation, vec3
+from redarm_gym.collision.primitives import Box, Sphere, random_shape, vec3
+
+if TYPE_CHECKING:  # pragma: no cover
+    from redarm_gym.robot import RedArm
 
 Shape = Sphere | Box
 
@@ -238,8 +242,8 @@ def random_obstacles(
 ) -> list[MovingObstacle]:
     """``n`` random obstacles inside [bounds_low, bounds_high] [m], reproducible from ``rng``.
 
-    Sizes (sphere diameter, box edge) are uniform in ``size_range`` [m]; shapes are half spheres,
-    half boxes with a random rotation; speeds are uniform in [0.2, 1] * ``max_speed`` [m/s];
+    Sizes are uniform in ``size_range`` [m] (shapes from ``primitives.random_shape``); speeds
+    are uniform in [0.2, 1] * ``max_speed`` [m/s];
     the motion kind is drawn uniformly from ``kinds``.
     """
     lo = vec3(bounds_low, "bounds_low")
@@ -253,11 +257,7 @@ def random_obstacles(
     for _ in range(int(n)):
         size = rng.uniform(*size_range)
         center = rng.uniform(lo, hi)
-        if rng.random() < 0.5:
-            shape: Shape = Sphere(center=center, radius=0.5 * size)
-        else:
-            shape = Box(center=center, half_extents=0.5 * size * rng.uniform(0.5, 1.0, 3),
-                        rotation=random_rotation(rng))
+        shape = random_shape(rng, center, size)
         kind = kinds[int(rng.integers(len(kinds)))]
         speed = rng.uniform(0.2, 1.0) * max_speed
         direction = rng.normal(size=3)
@@ -272,3 +272,17 @@ def random_obstacles(
             motion = Patrol(np.stack([center, end]), speed)
         out.append(MovingObstacle(shape, motion))
     return out
+
+
+def random_workspace_shapes(rng: np.random.Generator, arm: RedArm, n: int,
+                            size_range: tuple[float, float] = (0.2, 1.5),
+                            spread: float = 0.8) -> list[Shape]:
+    """``n`` static shapes (``random_shape``, sizes uniform in ``size_range`` [m]) centred near
+    the arm: at the origin of a random DH frame {1}..{5} of a random in-range configuration,
+    plus Gaussian noise of std ``spread`` [m], reflected above the floor. With 3 shapes of
+    0.2-1.5 m about half of random configurations collide."""
+    frames = arm.link_poses(rng.uniform(arm.lower, arm.upper, (n, 6)))
+    centers = frames[np.arange(n), rng.integers(1, 6, n), :3, 3]
+    centers = centers + rng.normal(scale=spread, size=(n, 3))
+    centers[:, 2] = np.abs(centers[:, 2])
+    return [random_shape(rng, c, rng.uniform(*size_range)) for c in centers]

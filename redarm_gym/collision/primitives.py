@@ -81,3 +81,12 @@ class Box:
 
 
 Obstacle = Sphere | Box
+
+
+def random_shape(rng: np.random.Generator, center: object, size: float) -> Sphere | Box:
+    """A sphere of diameter ``size`` [m] or (probability 1/2) a randomly rotated box whose edges
+    are ``size`` times uniform factors in [0.4, 1], centred at ``center`` [m]."""
+    if rng.random() < 0.5:
+        return Sphere(center=center, radius=0.5 * size)
+    return Box(center=center, half_extents=0.5 * size * rng.uniform(0.4, 1.0, 3),
+               rotation=random_rotation(rng))
