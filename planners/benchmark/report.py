@@ -1,0 +1,71 @@
+"""Markdown tables of a benchmark result, the paper's numbers beside ours (labelled)."""
+
+from __future__ import annotations
+
+import math
+
+
+def _table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _f(x: object, fmt: str = "{:.3g}") -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    return fmt.format(x)
+
+
+def markdown_report(results: dict) -> str:
+    """The whole report: planner table, Fig. 7 table, Table 2, dynamic episodes."""
+    cfg = results["config"]
+    parts = [f"Scenarios: {cfg['n_scenarios']} (env seeds {cfg['seed']}.."
+             f"{cfg['seed'] + cfg['n_scenarios'] - 1}), largest budget {max(cfg['budgets'])} s, "
+             f"{cfg['workers']} worker(s); wall time {results['wall_time_s']['total']:.0f} s."]
+
+    pt = results["planner_table"]
+    parts.append(f"\n### Static planning, budget {pt['budget_s']} s\n")
+    parts.append(_table(
+        ["planner", "success", "time median [s]", "time p90 [s]", "first solution median [s]",
+         "cost median", "collision checks median"],
+        [[n, _f(r["success_rate"], "{:.0%}"), _f(r["planning_time_median_s"]),
+          _f(r["planning_time_p90_s"]), _f(r["first_solution_median_s"]), _f(r["cost_median"]),
+          _f(r["collision_checks_median"], "{:.0f}")] for n, r in pt["rows"].items()]))
+
+    f7 = results["fig7_success_vs_budget"]
+    parts.append("\n### Fig. 7: success rate against planning budget\n")
+    rows = [[n] + [_f(y, "{:.0%}") for y in ys] for n, ys in f7["success_rate"].items()]
+    rows += [[f"paper: {n}"] + [""] * (len(f7["budgets_s"]) - 1) + [_f(v, "{:.0%}")]
+             for n, v in results["paper"]["success_at_30s"].items()]
+    parts.append(_table(["planner"] + [f"{b:g} s" for b in f7["budgets_s"]], rows))
+    if max(f7["budgets_s"]) != 30.0:
+        parts.append("\n(the paper's figures are at 30 s; this run's largest budget is "
+                     f"{max(f7['budgets_s']):g} s)")
+
+    t2 = results["table2_motion_time"]
+    parts.append("\n### Table 2: Eq. (16) motion time [s] by number of joints N "
+                 "(mean over solved scenarios), TOPP-RA duration and planning time\n")
+    rows = []
+    for n, r in t2.items():
+        if not r.get("solved"):
+            rows.append([n, "0"] + ["n/a"] * 8)
+            continue
+        rows.append([n, str(r["solved"])] + [_f(x, "{:.1f}") for x in r["eq16_rows_s"]]
+                    + [_f(r["trajectory_duration_s"], "{:.1f}"),
+                       _f(r["planning_time_mean_s"])])
+    rows += [[f"paper: {n}", ""] + [f"{x:.1f}" for x in v] + ["", ""]
+             for n, v in results["paper"]["table2_s"].items()]
+    parts.append(_table(["planner", "solved"] + [f"N={k}" for k in range(1, 7)]
+                        + ["TOPP-RA [s]", "planning [s]"], rows))
+
+    dyn = results["dynamic_episodes"]
+    if dyn:
+        parts.append("\n### Dynamic episodes (moving obstacles, PyBullet ground truth)\n")
+        parts.append(_table(
+            ["policy", "episodes", "success", "collision", "mean sim time [s]",
+             "mean wall time [s]"],
+            [[n, str(r["episodes"]), _f(r["success_rate"], "{:.1%}"),
+              _f(r["collision_rate"], "{:.1%}"), _f(r["mean_sim_time_s"], "{:.1f}"),
+              _f(r["mean_wall_time_s"], "{:.2f}")] for n, r in dyn.items()]))
+    return "\n".join(parts) + "\n"
