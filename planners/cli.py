@@ -11,7 +11,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMANDS: tuple[str, ...] = ("demo", "train", "eval")
+COMMANDS: tuple[str, ...] = ("demo", "train", "eval", "bench")
 
 
 def build_parser() -> argparse.ArgumentParser:
