@@ -40,7 +40,8 @@ def _as_configs(q: object) -> tuple[np.ndarray, tuple[int, ...]]:
 class _Packed:
     """Obstacle arrays for the kernel; the geometry that does not move is built once."""
 
-    __slots__ = ("center0", "child", "ext", "half", "kind", "moving", "obstacles", "prim", "rot")
+    __slots__ = ("arrays", "center0", "child", "ext", "half", "kind", "moving", "obstacles",
+                 "prim", "rot")
 
     def __init__(self, obstacles: tuple[ObstacleLike, ...]) -> None:
         m = len(obstacles)
@@ -73,6 +74,7 @@ class _Packed:
                 self.rot[i] = shape.rotation
                 self.ext[i] = np.abs(shape.rotation) @ shape.half_extents
         self.child, self.prim = build_tree(self.center0[0])
+        self.arrays = (self.kind, self.rot, self.half, self.ext, self.child, self.prim)
 
     def centers(self, times: object, n: int, batch: tuple[int, ...]) -> np.ndarray:
         """Obstacle centres (K, M, 3) at ``times``: K = 1 for one time, K = n per config."""
@@ -125,6 +127,8 @@ class CollisionChecker:
         self._joints = g.joint_table
         world = self.capsules_in_world(self.arm.q_home)
         self._a_child, self._a_prim = build_tree(0.5 * (world[:, :3] + world[:, 3:]))
+        self._arm = (self._joints, self._cap_link, self._cap_local, self._cap_r, self._floor,
+                     self._self_pairs, self._a_child, self._a_prim)
         self._cache: dict[tuple[int, ...], _Packed] = {}
         self._counters = np.zeros(2, dtype=np.int64)
         self.n_checks = 0
@@ -169,14 +173,21 @@ class CollisionChecker:
         packed = self._packed(obstacles)
         centers = packed.centers(times, q2d.shape[0], batch)
         out = np.empty(q2d.shape[0])
-        kernel.query_kernel(
-            q2d, self._joints, self._cap_link, self._cap_local, self._cap_r, self._floor,
-            self._self_pairs, self._a_child, self._a_prim, packed.kind, centers, packed.rot,
-            packed.half, packed.ext, packed.child, packed.prim, self.margin, mode,
-            self.use_hierarchy, out, self._counters,
-        )
+        kernel.query_kernel(q2d, self._arm, packed.arrays, centers, self.margin, mode,
+                            self.use_hierarchy, out, self._counters)
         self.n_checks += q2d.shape[0]
         return out, batch
+
+    def static_edge_in_collision(self, q_a: np.ndarray, q_b: np.ndarray,
+                                 obstacles: Sequence[ObstacleLike], weights: np.ndarray,
+                                 resolution: float, max_samples: int) -> bool:
+        """The compiled bisection of ``edge`` for obstacles that do not move (validated input)."""
+        packed = self._packed(obstacles)
+        hit, samples = kernel.edge_kernel(q_a, q_b, weights, resolution, max_samples,
+                                          self._arm, packed.arrays, packed.center0[0],
+                                          self.margin, self.use_hierarchy, self._counters)
+        self.n_checks += samples
+        return bool(hit)
 
     def in_collision(self, Q: object, obstacles: Sequence[ObstacleLike] = (),
                      times: object = None) -> np.ndarray:

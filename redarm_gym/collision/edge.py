@@ -73,17 +73,25 @@ class EdgeBound:
 
     def segment_in_collision(self, checker: CollisionChecker, q_a: object, q_b: object,
                              obstacles: Sequence[ObstacleLike],
-                             times: tuple[float, float] | None) -> bool:
-        """See the module docstring."""
-        qa = np.asarray(q_a, dtype=np.float64)
-        qb = np.asarray(q_b, dtype=np.float64)
-        if qa.shape != (6,) or qb.shape != (6,):
+                             times: tuple[float, float] | None, compiled: bool = True) -> bool:
+        """See the module docstring. Without moving obstacles the bisection runs compiled
+        (depth first, ``kernel.edge_kernel``) unless ``compiled=False``; with them it runs here
+        breadth first, one batched clearance query per level. Both apply the same rule."""
+        try:
+            ends = np.array((q_a, q_b), dtype=np.float64)
+        except ValueError:
+            ends = np.empty(0)
+        if ends.shape != (2, 6):
             raise CollisionQueryError(
-                f"q_a and q_b must have shape (6,), got {qa.shape} and {qb.shape}"
+                f"q_a and q_b must have shape (6,), got {np.shape(q_a)} and {np.shape(q_b)}"
             )
-        if not (np.isfinite(qa).all() and np.isfinite(qb).all()):
+        if not np.isfinite(ends).all():
             raise CollisionQueryError("q_a or q_b contains NaN or inf values")
+        qa, qb = ends[0], ends[1]
         moving = any(isinstance(o, MovingObstacle) for o in obstacles)
+        if compiled and not moving:
+            return checker.static_edge_in_collision(qa, qb, obstacles, self.weights,
+                                                    self.resolution, self.max_samples)
         if times is None:
             if moving:
                 raise CollisionQueryError("times=(t_a, t_b) is required with MovingObstacle")

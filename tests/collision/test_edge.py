@@ -70,3 +70,17 @@ def test_static_edge_blocked_in_the_middle(arm, checker) -> None:
     assert not checker.in_collision(np.stack([qa, qb]), obs).any()
     assert checker.edge_in_collision(qa, qb, obs)
     assert not checker.edge_in_collision(qa, qb, [])
+
+
+def test_compiled_and_python_bisection_agree(arm, checker, make_scene) -> None:
+    rng = np.random.default_rng(11)
+    obs = make_scene(rng, 3, (0.2, 0.8))
+    agree = 0
+    for _ in range(80):
+        qa = rng.uniform(arm.lower, arm.upper)
+        qb = np.clip(qa + rng.normal(scale=0.1, size=6) * (arm.upper - arm.lower),
+                     arm.lower, arm.upper)
+        fast = checker.edge_in_collision(qa, qb, obs)
+        slow = checker.edge_bound.segment_in_collision(checker, qa, qb, obs, None, compiled=False)
+        agree += fast == slow
+    assert agree == 80
