@@ -1,0 +1,164 @@
+import numpy as np
+import pytest
+
+from trajectory import (
+    InfeasibleTrajectoryError,
+    InvalidLimitsError,
+    InvalidWaypointsError,
+    Limits,
+    TrajectoryError,
+    time_parameterize,
+    validate,
+)
+
+REL_TOL = 1e-6
+JERK_DURATION_FACTOR = 1.5  # stated bound: jerk-limited duration <= 1.5 x TOPP-RA duration
+CASES = [(2, 0), (3, 1), (8, 2), (20, 3), (35, 4), (60, 5)]
+
+
+@pytest.fixture(scope="module", params=CASES, ids=[f"{n}wp-seed{s}" for n, s in CASES])
+def case(request, arm, walk):
+    n, seed = request.param
+    w = walk(arm, n, seed)
+    topp = time_parameterize(w, arm.max_velocity, arm.max_acceleration, path_tolerance=5e-3)
+    jerk = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk,
+                             path_tolerance=5e-3)
+    return w, topp, jerk
+
+
+def _check(traj, w, limits):
+    rep = validate(traj, limits, waypoints=w)
+    assert rep.within_limits(REL_TOL), rep
+    assert rep.max_path_deviation <= traj.path_tolerance * (1 + 1e-9)
+    np.testing.assert_array_equal(traj.sample(0.0).positions, w[0])
+    np.testing.assert_array_equal(traj.sample(traj.duration).positions, w[-1])
+    for t in (0.0, traj.duration):
+        s = traj.sample(t)
+        assert np.all(s.velocities == 0.0) and np.all(s.accelerations == 0.0)
+    return rep
+
+
+def test_topp_ra_respects_limits_path_and_ends(case, arm):
+    w, topp, _ = case
+    rep = _check(topp, w, Limits(arm.max_velocity, arm.max_acceleration))
+    # time-optimal: some joint runs at (safety-scaled) velocity or acceleration limit
+    assert max(rep.velocity_ratio.max(), rep.acceleration_ratio.max()) > 0.97
+
+
+def test_jerk_limited_respects_limits_and_is_slower_than_topp_within_factor(case, arm):
+    w, topp, jerk = case
+    rep = _check(jerk, w, Limits(arm.max_velocity, arm.max_acceleration, arm.max_jerk))
+    assert rep.fd_jerk_ratio.max() <= 1 + REL_TOL
+    assert topp.duration <= jerk.duration <= JERK_DURATION_FACTOR * topp.duration
+
+
+def test_jerk_limited_flows_through_waypoints_without_stopping(arm):
+    offsets = np.array([[0.0] * 6, [0.2, 0.1, 0.3, 0.3, 0.2, 0.5],
+                        [0.4, -0.05, 0.6, 0.1, 0.4, 0.0]])
+    w = arm.q_home + offsets
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk)
+    t, s = traj.sample_uniform(1000)
+    speed = np.linalg.norm(s.velocities, axis=1)
+    inner = (t > 0.05 * traj.duration) & (t < 0.95 * traj.duration)
+    assert speed[inner].min() > 0.05
+
+
+def test_sample_is_vectorised_over_any_time_shape(case):
+    _, _, jerk = case
+    t = np.linspace(-1.0, jerk.duration + 1.0, 24).reshape(2, 3, 4)
+    s = jerk.sample(t)
+    assert s.positions.shape == s.jerks.shape == (2, 3, 4, 6)
+    flat = jerk.sample(t.ravel())
+    np.testing.assert_array_equal(flat.velocities.reshape(2, 3, 4, 6), s.velocities)
+
+
+@pytest.mark.parametrize("length", [0.05, 0.4, 2.0])
+def test_single_segment_matches_analytic_trapezoid_within_one_percent(arm, length):
+    direction = np.array([0.3, -0.2, 0.5, 0.6, -0.4, 0.3])
+    direction /= np.linalg.norm(direction)
+    a = np.array([0.0, -1.9, 1.0, 3.5, 0.6, 0.0])
+    w = np.stack([a, a + length * direction])
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, safety=1.0)
+    v = np.min(arm.max_velocity / np.abs(direction))
+    acc = np.min(arm.max_acceleration / np.abs(direction))
+    t_min = length / v + v / acc if length >= v * v / acc else 2.0 * np.sqrt(length / acc)
+    assert traj.duration == pytest.approx(t_min, rel=0.01)
+    assert traj.duration >= t_min * (1 - 1e-9)
+    assert validate(traj, Limits(arm.max_velocity, arm.max_acceleration)).within_limits(1e-6)
+
+
+def _effort_limit(dyn, traj, factor):
+    """``factor`` x the largest static gravity load along the path for the joints that carry
+    one; joints without gravity load get their full-acceleration inertial effort."""
+    _, s = traj.sample_uniform(200)
+    grav = np.abs(dyn.gravity(s.positions)).max(axis=0)
+    inertial = np.abs(dyn.M).sum(axis=1) * 2.0
+    return np.where(grav > 0.0, factor * grav, inertial)
+
+
+def test_effort_just_above_gravity_load_is_slower_and_within_limit(arm, walk, toy_dynamics):
+    dyn = toy_dynamics
+    w = walk(arm, 6, seed=7)
+    free = time_parameterize(w, arm.max_velocity, arm.max_acceleration)
+    limit = _effort_limit(dyn, free, 1.05)
+    slow = time_parameterize(w, arm.max_velocity, arm.max_acceleration, max_effort=limit,
+                             inverse_dynamics=dyn)
+    assert slow.duration > 1.05 * free.duration
+    rep = validate(slow, Limits(arm.max_velocity, arm.max_acceleration, max_effort=limit),
+                   inverse_dynamics=dyn)
+    assert rep.effort_ratio.max() <= 1 + REL_TOL
+    assert rep.effort_ratio.max() > 0.9  # the effort limit is what slows it down
+    jerk = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk,
+                             max_effort=limit, inverse_dynamics=dyn)
+    rep = validate(jerk, Limits(arm.max_velocity, arm.max_acceleration, arm.max_jerk, limit),
+                   inverse_dynamics=dyn)
+    assert rep.within_limits(REL_TOL), rep
+
+
+def test_effort_below_gravity_load_raises(arm, walk, toy_dynamics):
+    dyn = toy_dynamics
+    w = walk(arm, 6, seed=7)
+    free = time_parameterize(w, arm.max_velocity, arm.max_acceleration)
+    limit = _effort_limit(dyn, free, 0.9)
+    with pytest.raises(InfeasibleTrajectoryError, match="below the static load"):
+        time_parameterize(w, arm.max_velocity, arm.max_acceleration, max_effort=limit,
+                          inverse_dynamics=dyn)
+
+
+def test_effort_with_the_arms_newton_euler_model(arm, walk):
+    if not hasattr(arm, "inverse_dynamics"):
+        pytest.skip("RedArm.inverse_dynamics not landed yet")
+    w = walk(arm, 8, seed=11)
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk,
+                             max_effort=arm.max_effort, inverse_dynamics=arm.inverse_dynamics)
+    rep = validate(traj, Limits(arm.max_velocity, arm.max_acceleration, arm.max_jerk,
+                                arm.max_effort), inverse_dynamics=arm.inverse_dynamics)
+    assert rep.within_limits(REL_TOL), rep
+
+
+def test_repeated_waypoints_are_merged(arm):
+    w = np.array([arm.q_home, arm.q_home, arm.q_home + 0.1, arm.q_home + 0.1])
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk)
+    assert traj.waypoints.shape == (2, 6)
+    np.testing.assert_array_equal(traj.sample(traj.duration).positions, w[-1])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"waypoints": np.zeros((1, 6))}, InvalidWaypointsError, "at least 2"),
+        ({"waypoints": np.full((3, 6), np.nan)}, InvalidWaypointsError, "NaN"),
+        ({"waypoints": np.zeros((3, 5))}, InvalidWaypointsError, r"shape \(M, 6\)"),
+        ({"max_velocity": np.zeros(6)}, InvalidLimitsError, "max_velocity"),
+        ({"max_acceleration": -np.ones(6)}, InvalidLimitsError, "max_acceleration"),
+        ({"max_jerk": np.full(6, np.nan)}, InvalidLimitsError, "max_jerk"),
+        ({"max_effort": np.ones(6)}, InvalidLimitsError, "needs inverse_dynamics"),
+        ({"path_tolerance": 0.0}, TrajectoryError, "path_tolerance"),
+    ],
+)
+def test_bad_input_raises_clear_errors(arm, kwargs, error, message):
+    args = {"waypoints": np.stack([arm.q_home, arm.q_home + 0.1]),
+            "max_velocity": arm.max_velocity, "max_acceleration": arm.max_acceleration}
+    args.update(kwargs)
+    with pytest.raises(error, match=message):
+        time_parameterize(**args)

@@ -1,0 +1,181 @@
+"""Jerk limiting with Ruckig along the blended path: exact path following, no stops.
+
+The community Ruckig has no intermediate waypoints (and the pip build sends
+``intermediate_positions`` to a cloud service, so it is never used here). Scheme:
+
+1. The path is C2 (see :mod:`trajectory.path`): lines joined by polynomial blends whose
+   curvature is 0 at both ends.
+2. Each blend is traversed at a constant path speed c (sdd = 0), so its joint velocity, acceleration
+   and jerk are P' c, P'' c^2 and P''' c^3. Their maxima over the blend are closed-form
+   (|P'_j| <= max(|y1_j|, |y2_j|), |P''_j| <= 0.75 |dy_j| / l, |P'''_j| <= 1.5 |dy_j| / l^2), which
+   gives the largest admissible c; c is also capped by the TOPP-RA profile in the blend (the
+   time-optimal profile bounds every feasible one, and it carries the effort limits).
+3. Each line is a one-dimensional Ruckig problem in the line coordinate (0 -> length) between the
+   speeds of its neighbouring blends, with zero path acceleration at both ends, under the scalar
+   limits min_j(limit_j / |y_j|): exactly straight (the joints are phase-synchronised by
+   construction) and time-optimal under velocity, acceleration and jerk limits.
+4. A forward and a backward pass lower the blend speeds until every line is long enough to
+   change speed with an S-curve (distance (v1 + v2)/2 * T(|v2 - v1|)), so no line overshoots.
+
+The arm stops only at the ends and at cusps (path reversals). Because the motion follows the
+same path as TOPP-RA under stricter constraints, its duration is >= the TOPP-RA duration.
+Effort limits (tau = a sdd + b sd^2 + c along the path, :func:`trajectory.topp.effort_coefficients`)
+enter as sufficient scalar caps at the TOPP-RA gridpoints: a blend speed c needs
+|b| c^2 + |c| <= L; a line gets v^2 <= EFFORT_SPEED_SHARE * min (L - |c|) / |b| and then
+acceleration min (L - |c| - |b| v^2) / |a|. Between gridpoints these are not guaranteed: the caller
+re-checks efforts and slows the result down uniformly if needed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from ruckig import InputParameter, Result, Ruckig
+from ruckig import Trajectory as RuckigTrajectory
+
+from trajectory.base import Trajectory
+from trajectory.composite import CompositeTrajectory
+from trajectory.errors import InfeasibleTrajectoryError
+from trajectory.limits import Limits
+from trajectory.path import BlendedPath
+from trajectory.piecewise import PiecewiseJerkTrajectory, ruckig_pieces
+from trajectory.timed_path import TimedPath
+from trajectory.topp import InverseDynamics, effort_coefficients
+
+EFFORT_SPEED_SHARE = 0.5  # share of the effort margin (L - |gravity|) a line gives to speed
+
+
+def _effort_caps(ref: TimedPath, lo: float, hi: float, limits: Limits,
+                 inverse_dynamics: InverseDynamics) -> tuple[float, float]:
+    """(speed cap, acceleration cap) from the effort limits at the gridpoints in [lo, hi]."""
+    s = ref.gridpoints[(ref.gridpoints >= lo) & (ref.gridpoints <= hi)]
+    if s.size == 0:
+        s = np.array([0.5 * (lo + hi)])
+    a, b, c = effort_coefficients(ref.path, s, inverse_dynamics)
+    margin = limits.max_effort - np.abs(c)
+    if np.any(margin <= 0.0):
+        raise InfeasibleTrajectoryError("effort limit below the static load on the path")
+    with np.errstate(divide="ignore"):
+        v2 = float(np.min(margin / np.abs(b)))
+        acc = float(np.min((margin - np.abs(b) * EFFORT_SPEED_SHARE * v2) / np.abs(a)))
+    return math.sqrt(v2), acc
+
+
+def scurve_distance(v1: float, v2: float, a: float, j: float) -> float:
+    """Shortest distance to change speed v1 -> v2 (zero acceleration at both ends) [path units]."""
+    dv = abs(v2 - v1)
+    t = 2.0 * math.sqrt(dv / j) if dv <= a * a / j else dv / a + a / j
+    return 0.5 * (v1 + v2) * t
+
+
+def _reachable(v_from: float, cap: float, length: float, a: float, j: float) -> float:
+    """Largest speed <= cap reachable from v_from within ``length`` (S-curve)."""
+    if cap <= v_from or scurve_distance(v_from, cap, a, j) <= length:
+        return cap
+    lo, hi = v_from, cap
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if scurve_distance(v_from, mid, a, j) <= length:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def _line_limits(direction: np.ndarray, limits: Limits) -> tuple[float, float, float]:
+    """Scalar (velocity, acceleration, jerk) limits along a unit joint-space direction."""
+    mag = np.abs(direction)
+    used = mag > 1e-15
+    return (float(np.min(limits.max_velocity[used] / mag[used])),
+            float(np.min(limits.max_acceleration[used] / mag[used])),
+            float(np.min(limits.max_jerk[used] / mag[used])))
+
+
+def blend_speed(path: BlendedPath, k: int, limits: Limits) -> float:
+    """Largest constant path speed keeping joint velocity/acceleration/jerk within limits."""
+    y1, dy, ell = path.axis_x[k], path.axis_y[k], path.half[k]
+    y2 = y1 + dy
+    with np.errstate(divide="ignore"):
+        c_v = limits.max_velocity / np.maximum(np.abs(y1), np.abs(y2))
+        c_a = np.sqrt(limits.max_acceleration * ell / (0.75 * np.abs(dy)))
+        c_j = np.cbrt(limits.max_jerk * ell**2 / (1.5 * np.abs(dy)))
+    return float(min(c_v.min(), c_a.min(), c_j.min()))
+
+
+def _line_segment(origin: np.ndarray, direction: np.ndarray, length: float, v0: float,
+                  v1: float, lim: tuple[float, float, float], otg: Ruckig,
+                  inp: InputParameter, out: RuckigTrajectory) -> PiecewiseJerkTrajectory:
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [v0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [length], [v1], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [lim[0]], [lim[1]], [lim[2]]
+    result = otg.calculate(inp, out)
+    if result not in (Result.Working, Result.Finished):
+        raise InfeasibleTrajectoryError(f"Ruckig failed ({result}) on a line of length {length}")
+    times, p, v, a, j = ruckig_pieces(out, 1)
+    end = origin + length * direction
+    return PiecewiseJerkTrajectory(times, origin + p * direction, v * direction,
+                                   a * direction, j * direction, origin, end)
+
+
+def jerk_limited(ref: TimedPath, limits: Limits,
+                 inverse_dynamics: InverseDynamics | None = None) -> CompositeTrajectory:
+    """Jerk-limited motion along ``ref.path`` (see the module docstring); efforts are capped
+    when ``limits.max_effort`` and ``inverse_dynamics`` are given."""
+    if limits.max_jerk is None:
+        raise ValueError("jerk_limited needs limits.max_jerk")
+    path = ref.path
+    n = len(path.s0)
+    ends = path.s0 + path.length
+    # node speeds at piece boundaries 0..n; blends force equal speed at both of their ends
+    cap = np.full(n + 1, np.inf)
+    cap[0] = cap[-1] = 0.0
+    for s in path.cusps:
+        cap[np.argmin(np.abs(path.piece_boundaries - s))] = 0.0
+    use_effort = limits.max_effort is not None and inverse_dynamics is not None
+    for k in np.nonzero(path.is_blend)[0]:
+        inside = (ref.gridpoints >= path.s0[k]) & (ref.gridpoints <= ends[k])
+        c = min(blend_speed(path, k, limits), float(ref.sd[inside].min(initial=np.inf)))
+        if use_effort:
+            c = min(c, _effort_caps(ref, path.s0[k], ends[k], limits, inverse_dynamics)[0])
+        cap[k] = min(cap[k], c)
+        cap[k + 1] = min(cap[k + 1], c)
+    line_lim: list[tuple[float, float, float] | None] = []
+    for k in range(n):
+        if path.is_blend[k]:
+            line_lim.append(None)
+            continue
+        v, a, j = _line_limits(path.axis_x[k], limits)
+        if use_effort:
+            v_eff, a_eff = _effort_caps(ref, path.s0[k], ends[k], limits, inverse_dynamics)
+            v, a = min(v, math.sqrt(EFFORT_SPEED_SHARE) * v_eff), min(a, a_eff)
+        line_lim.append((v, a, j))
+    for k in range(n):
+        if line_lim[k] is not None:
+            cap[k] = min(cap[k], line_lim[k][0])
+            cap[k + 1] = min(cap[k + 1], line_lim[k][0])
+    speed = cap.copy()
+    for k in range(n):  # forward pass
+        if path.is_blend[k]:
+            speed[k + 1] = min(speed[k + 1], speed[k])
+        else:
+            lim = line_lim[k]
+            speed[k + 1] = _reachable(speed[k], speed[k + 1], path.length[k], lim[1], lim[2])
+    for k in range(n - 1, -1, -1):  # backward pass
+        if path.is_blend[k]:
+            speed[k] = min(speed[k], speed[k + 1])
+        else:
+            lim = line_lim[k]
+            speed[k] = _reachable(speed[k + 1], speed[k], path.length[k], lim[1], lim[2])
+    otg, inp, out = Ruckig(1), InputParameter(1), RuckigTrajectory(1)
+    segments: list[Trajectory] = []
+    for k in range(n):
+        if path.is_blend[k]:
+            if speed[k] <= 0.0:
+                raise InfeasibleTrajectoryError(f"blend {k} admits no positive speed")
+            segments.append(TimedPath(path, np.array([path.s0[k], ends[k]]),
+                                      np.array([speed[k], speed[k]])))
+        else:
+            segments.append(_line_segment(path(path.s0[k]), path.axis_x[k], path.length[k],
+                                          speed[k], speed[k + 1], line_lim[k], otg, inp, out))
+    return CompositeTrajectory(segments, ref.start, ref.end)

@@ -1,0 +1,57 @@
+"""One matplotlib figure: positions, velocities, accelerations, jerks per joint vs limits."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from trajectory.base import Trajectory
+from trajectory.limits import Limits
+
+
+def plot_trajectory(trajectory: Trajectory, limits: Limits | None = None,
+                    path: str | Path | None = None, rate: float = 200.0,
+                    joint_names: list[str] | None = None, title: str | None = None):
+    """Draw a 4 x dof grid (rows: q, qd, qdd, qddd; columns: joints) with dashed limit lines.
+
+    matplotlib is imported lazily with the Agg backend; with ``path`` the figure is saved
+    (PNG, ...) and closed. Returns the figure.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t, smp = trajectory.sample_uniform(rate)
+    dof = trajectory.dof
+    names = joint_names or [f"joint {j}" for j in range(dof)]
+    rows = [("position", smp.positions, None),
+            ("velocity", smp.velocities, None if limits is None else limits.max_velocity),
+            ("acceleration", smp.accelerations,
+             None if limits is None else limits.max_acceleration),
+            ("jerk", smp.jerks, None if limits is None else limits.max_jerk)]
+    fig, axes = plt.subplots(4, dof, figsize=(2.6 * dof, 8.0), sharex=True, squeeze=False)
+    for r, (label, values, lim) in enumerate(rows):
+        for j in range(dof):
+            ax = axes[r, j]
+            ax.plot(t, values[:, j], lw=0.9)
+            if lim is not None:
+                for sign in (-1.0, 1.0):
+                    ax.axhline(sign * lim[j], color="r", ls="--", lw=0.7)
+            if r == 0:
+                ax.set_title(names[j], fontsize=9)
+                wps = getattr(trajectory, "waypoints", None)
+                if wps is not None:
+                    ax.plot(np.zeros(1), wps[:1, j], "k.", ms=4)
+            if j == 0:
+                ax.set_ylabel(label, fontsize=9)
+            if r == 3:
+                ax.set_xlabel("t [s]", fontsize=9)
+            ax.tick_params(labelsize=7)
+    fig.suptitle(title or f"trajectory: {trajectory.duration:.2f} s", fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return fig
