@@ -1,0 +1,105 @@
+import logging
+
+import numpy as np
+import pytest
+import toppra
+import toppra.algorithm
+import toppra.constraint
+
+from trajectory import Limits, Trajectory, TrajectorySample, time_parameterize, validate
+
+
+class ToppraSplineTrajectory(Trajectory):
+    """toppra's own default output (cubic spline through the gridpoint states), as a
+    Trajectory: the reference case of toppra issues #56 / #150."""
+
+    def __init__(self, spline, start, end):
+        self.spline = spline
+        self._start, self._end = np.asarray(start), np.asarray(end)
+
+    @property
+    def duration(self):
+        return float(self.spline.duration)
+
+    @property
+    def dof(self):
+        return self._start.shape[0]
+
+    def _sample(self, t):
+        q, qd, qdd = (self.spline(t, k) for k in range(3))
+        return TrajectorySample(q, qd, qdd, self.spline.cspldd.derivative()(t))
+
+    def time_scaled(self, factor):
+        raise NotImplementedError
+
+
+@pytest.fixture(scope="module")
+def spline_case(arm, walk):
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    w = walk(arm, 8, seed=0)
+    path = toppra.SplineInterpolator(np.linspace(0.0, 1.0, len(w)), w)
+    vlim = np.stack([-arm.max_velocity, arm.max_velocity], axis=1)
+    alim = np.stack([-arm.max_acceleration, arm.max_acceleration], axis=1)
+    algo = toppra.algorithm.TOPPRA([toppra.constraint.JointVelocityConstraint(vlim),
+                                    toppra.constraint.JointAccelerationConstraint(alim)], path)
+    return w, ToppraSplineTrajectory(algo.compute_trajectory(), w[0], w[-1])
+
+
+def test_validate_catches_toppra_spline_overshoot_by_both_methods(arm, spline_case):
+    _, spline = spline_case
+    rep = validate(spline, Limits(arm.max_velocity, arm.max_acceleration))
+    assert rep.acceleration_ratio.max() > 1.05
+    assert rep.fd_acceleration_ratio.max() > 1.05
+    assert not rep.within_limits()
+
+
+def test_our_parameterization_of_the_same_waypoints_passes(arm, spline_case):
+    w, _ = spline_case
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration)
+    rep = validate(traj, Limits(arm.max_velocity, arm.max_acceleration), waypoints=w)
+    assert rep.within_limits(1e-6)
+    assert rep.max_path_deviation <= traj.path_tolerance
+
+
+def test_finite_differences_are_independent_of_the_reported_derivatives(arm):
+    w = np.stack([arm.q_home, arm.q_home + 0.2])
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk)
+
+    class Lying(Trajectory):
+        """Same positions, derivatives reported as half of the truth."""
+
+        duration = traj.duration
+        dof = 6
+        _start, _end = traj.start, traj.end
+
+        def _sample(self, t):
+            s = traj._sample(t)
+            return TrajectorySample(s.positions, *(0.5 * x for x in s[1:]))
+
+        def time_scaled(self, factor):
+            raise NotImplementedError
+
+    lim = Limits(arm.max_velocity, arm.max_acceleration, arm.max_jerk)
+    honest, lying = validate(traj, lim), validate(Lying(), lim)
+    np.testing.assert_allclose(lying.velocity_ratio, 0.5 * honest.velocity_ratio)
+    np.testing.assert_allclose(lying.fd_velocity_ratio, honest.fd_velocity_ratio)
+    np.testing.assert_allclose(honest.fd_velocity_ratio, honest.velocity_ratio, rtol=1e-3)
+
+
+def test_space_time_clearance_minimum_and_its_time(arm):
+    a = arm.q_home
+    b = a + np.array([0.3, 0.0, 0.4, 0.0, 0.0, 0.0])
+    traj = time_parameterize(np.stack([a, b]), arm.max_velocity, arm.max_acceleration)
+    centre = a + 0.5 * (b - a) + np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.0])
+
+    def static_point(q, t):  # distance to a point 0.1 off the segment's middle, radius 0.05
+        return np.linalg.norm(q - centre, axis=1) - 0.05
+
+    rep = validate(traj, Limits(arm.max_velocity, arm.max_acceleration),
+                   clearance_fn=static_point)
+    assert rep.min_clearance == pytest.approx(0.05, abs=1e-6)
+    t_star = 0.3 * traj.duration
+    rep = validate(traj, Limits(arm.max_velocity, arm.max_acceleration),
+                   clearance_fn=lambda q, t: np.abs(t - t_star) - 0.01)
+    assert rep.min_clearance_time == pytest.approx(t_star, abs=1e-3)
+    assert rep.min_clearance == pytest.approx(-0.01, abs=1e-3)
