@@ -13,6 +13,7 @@ import json
 import platform
 import subprocess
 import sys
+import warnings
 from dataclasses import asdict, dataclass, field
 from importlib import metadata as importlib_metadata
 from pathlib import Path
@@ -23,6 +24,10 @@ import gymnasium as gym
 from planners.rl.errors import EnvMismatchError, ModelFileError
 
 FORMAT = "redarm-sb3/1"
+# Env kwargs that change only the reward (not dynamics, observations or episode ends): a model
+# may be evaluated with other values (success, collision, length are unaffected; the return
+# is reported with the evaluation env's reward). A difference is warned about, not refused.
+REWARD_ONLY_KWARGS = frozenset({"reward_type", "collision_penalty"})
 _PACKAGES = ("redarm-gym", "stable-baselines3", "torch", "gymnasium", "numpy", "pybullet", "numba")
 
 
@@ -130,15 +135,19 @@ class ModelMetadata:
         return cls(**data)
 
     def check_env(self, env: gym.Env) -> None:
-        """Raise :class:`EnvMismatchError` unless ``env`` has the settings trained with."""
+        """Raise :class:`EnvMismatchError` unless ``env`` has the settings trained with.
+
+        Differences in :data:`REWARD_ONLY_KWARGS` only warn (see there).
+        """
         env_id, kwargs, max_steps = env_settings(env)
-        problems = []
+        problems, reward_only = [], []
         if env_id != self.env_id:
             problems.append(f"env id {env_id!r} (trained on {self.env_id!r})")
         for key in sorted(set(kwargs) | set(self.env_kwargs)):
             now, then = kwargs.get(key, "<unset>"), self.env_kwargs.get(key, "<unset>")
             if now != then:
-                problems.append(f"env kwarg {key}={now!r} (trained with {then!r})")
+                text = f"env kwarg {key}={now!r} (trained with {then!r})"
+                (reward_only if key in REWARD_ONLY_KWARGS else problems).append(text)
         if max_steps != self.max_episode_steps:
             problems.append(
                 f"max_episode_steps={max_steps} (trained with {self.max_episode_steps})"
@@ -152,6 +161,12 @@ class ModelMetadata:
                 "model was trained with other env settings: " + "; ".join(problems)
                 + ". Evaluate it with the env settings it was trained with "
                 "(pass them with --env-kwargs) or retrain."
+            )
+        if reward_only:
+            warnings.warn(
+                "model trained with another reward (episodes and metrics are unaffected, the "
+                "return uses the evaluation env's reward): " + "; ".join(reward_only),
+                stacklevel=2,
             )
 
 

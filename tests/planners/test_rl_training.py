@@ -81,8 +81,17 @@ def test_save_load_round_trip_same_actions(trained) -> None:
 
 def test_loading_with_other_env_settings_fails(trained) -> None:
     out, _ = trained
-    with pytest.raises(EnvMismatchError, match=r"reward_type='sparse' \(trained with 'dense'\)"):
-        load_sb3_policy(out / "model.zip", gym.make(ENV_ID))
+    with pytest.raises(EnvMismatchError, match=r"goal_range=0.5 \(trained with 0.3\)"):
+        load_sb3_policy(out / "model.zip", gym.make(ENV_ID, goal_range=0.5, **EASY))
+    with pytest.raises(EnvMismatchError, match="max_episode_steps=10 \\(trained with 30\\)"):
+        load_sb3_policy(out / "model.zip", gym.make(ENV_ID, max_episode_steps=10, **EASY))
+
+
+def test_other_reward_only_warns(trained) -> None:
+    out, _ = trained
+    with pytest.warns(UserWarning, match="reward_type='sparse' \\(trained with 'dense'\\)"):
+        policy = load_sb3_policy(out / "model.zip", gym.make(ENV_ID))
+    assert policy.metadata.env_kwargs["reward_type"] == "dense"
 
 
 def test_resume_continues_to_the_total(trained, tmp_path: Path) -> None:
