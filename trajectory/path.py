@@ -28,6 +28,7 @@ from toppra.interpolator import AbstractGeometricPath
 
 REVERSAL_ANGLE = 1e-3  # [rad] corners sharper than pi - this are cusps (stop), not blends
 STRAIGHT_ANGLE = 1e-9  # [rad] corners flatter than this need no blend
+MIN_LINE_LENGTH = 1e-10  # lines shorter than this (left between two blends) are dropped
 
 
 class BlendedPath(AbstractGeometricPath):
@@ -67,7 +68,9 @@ class BlendedPath(AbstractGeometricPath):
             start = w[i] + ell * y2
         pieces.append(self._line(start, w[-1], zero))
         cusp_after.append(False)
-        keep = np.array([p[4] > 0.0 for p in pieces])
+        # a line between two blends that each took half of its segment has length ~1e-16:
+        # drop it (the blends meet at the same point up to rounding)
+        keep = np.array([p[4] > (0.0 if p[3] > 0.0 else MIN_LINE_LENGTH) for p in pieces])
         pieces = [p for p, k in zip(pieces, keep, strict=True) if k]
         self.origin = np.array([p[0] for p in pieces])
         self.axis_x = np.array([p[1] for p in pieces])

@@ -41,9 +41,8 @@ def plot_trajectory(trajectory: Trajectory, limits: Limits | None = None,
                     ax.axhline(sign * lim[j], color="r", ls="--", lw=0.7)
             if r == 0:
                 ax.set_title(names[j], fontsize=9)
-                wps = getattr(trajectory, "waypoints", None)
-                if wps is not None:
-                    ax.plot(np.zeros(1), wps[:1, j], "k.", ms=4)
+                ends = np.stack([trajectory.start, trajectory.end])
+                ax.plot([0.0, trajectory.duration], ends[:, j], "k.", ms=5)
             if j == 0:
                 ax.set_ylabel(label, fontsize=9)
             if r == 3:

@@ -13,7 +13,8 @@ from trajectory import (
 
 REL_TOL = 1e-6
 JERK_DURATION_FACTOR = 1.5  # stated bound: jerk-limited duration <= 1.5 x TOPP-RA duration
-CASES = [(2, 0), (3, 1), (8, 2), (20, 3), (35, 4), (60, 5)]
+# (30, 0) is the benchmark path: it has two blends that meet with a ~1e-16 line between them
+CASES = [(2, 0), (3, 1), (8, 2), (20, 3), (30, 0), (35, 4), (60, 5)]
 
 
 @pytest.fixture(scope="module", params=CASES, ids=[f"{n}wp-seed{s}" for n, s in CASES])
@@ -162,3 +163,4 @@ def test_bad_input_raises_clear_errors(arm, kwargs, error, message):
     args.update(kwargs)
     with pytest.raises(error, match=message):
         time_parameterize(**args)
+
