@@ -108,6 +108,17 @@ def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np
 
 
 @numba.njit(cache=True, inline="always")
+def _exact_pair(world: np.ndarray, c: int, r: float, obs: tuple, m: int, centers: np.ndarray,
+                margin: float, any_mode: bool, best: float, counters: np.ndarray) -> float:
+    """min(best, exact distance of capsule c and obstacle m), counting the test."""
+    counters[0] += 1
+    stop = margin if any_mode else -np.inf  # early exit of the capsule-box search
+    skip = margin if any_mode else best  # values above this cannot change the answer
+    return min(best, _capsule_obstacle(world, c, r, obs[0][m], centers[m], obs[1][m], obs[2][m],
+                                       stop, skip))
+
+
+@numba.njit(cache=True, inline="always")
 def _refit_obstacles(centers: np.ndarray, ext: np.ndarray, child: np.ndarray, prim: np.ndarray,
                      prim_lo: np.ndarray, prim_hi: np.ndarray, lo: np.ndarray,
                      hi: np.ndarray) -> None:
@@ -127,7 +138,7 @@ def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.
             hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def make_scratch(n_caps: int, n_arm_nodes: int, n_obs: int, n_obs_nodes: int) -> tuple:
     """Work arrays of one query: capsules, their boxes, node boxes, traversal stacks."""
     return (np.empty((n_caps, 6)), np.empty((n_caps, 3)), np.empty(n_caps),
@@ -144,7 +155,7 @@ def _fit_obstacles(obs: tuple, centers: np.ndarray, ws: tuple) -> None:
     _refit_obstacles(centers, obs[3], obs[4], obs[5], ws[9], ws[10], ws[7], ws[8])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def config_distance(q: np.ndarray, k: int, arm: tuple, obs: tuple, centers: np.ndarray,
                     margin: float, any_mode: bool, use_tree: bool, ws: tuple,
                     counters: np.ndarray) -> float:
@@ -157,11 +168,10 @@ def config_distance(q: np.ndarray, k: int, arm: tuple, obs: tuple, centers: np.n
     obs = (kind, rot, half, ext, o_child, o_prim).
     """
     joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim = arm
-    ob_kind, ob_rot, ob_half, _, o_child, o_prim = obs
+    ob_kind, o_child, o_prim = obs[0], obs[4], obs[5]
     world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi, prim_lo, prim_hi, st_a, st_o = ws
     n_caps = cap_link.shape[0]
     n_obs = ob_kind.shape[0]
-    stop = margin if any_mode else -np.inf  # early exit of the capsule-box search
     place_capsules(q, k, joints, cap_link, cap_local, world)
     best = np.inf
     for i in range(floor_caps.shape[0]):  # floor z = 0
@@ -203,10 +213,8 @@ def config_distance(q: np.ndarray, k: int, arm: tuple, obs: tuple, centers: np.n
                     gap = box_gap(cap_lo[c], cap_hi[c], prim_lo[m], prim_hi[m])
                     if gap > 0.0 and gap >= (margin if any_mode else best):
                         continue
-                counters[0] += 1
-                best = min(best, _capsule_obstacle(world, c, cap_r[c], ob_kind[m], centers[m],
-                                                   ob_rot[m], ob_half[m], stop,
-                                                   margin if any_mode else best))
+                best = _exact_pair(world, c, cap_r[c], obs, m, centers, margin, any_mode, best,
+                                   counters)
                 if any_mode and best < margin:
                     return best
         return best
@@ -226,11 +234,9 @@ def config_distance(q: np.ndarray, k: int, arm: tuple, obs: tuple, centers: np.n
         leaf_a = a_child[i, 0] < 0
         leaf_o = o_child[j, 0] < 0
         if leaf_a and leaf_o:  # accurate intersection stage
-            c, m = a_prim[i], o_prim[j]
-            counters[0] += 1
-            best = min(best, _capsule_obstacle(world, c, cap_r[c], ob_kind[m], centers[m],
-                                               ob_rot[m], ob_half[m], stop,
-                                               margin if any_mode else best))
+            c = a_prim[i]
+            best = _exact_pair(world, c, cap_r[c], obs, o_prim[j], centers, margin, any_mode,
+                               best, counters)
             if any_mode and best < margin:
                 return best
         elif leaf_o or (not leaf_a and box_size(a_lo[i], a_hi[i]) >= box_size(o_lo[j], o_hi[j])):
