@@ -1,3 +1,23 @@
-"""redarm-gym: the redundant boom manipulator of the seed paper among moving obstacles."""
+"""redarm-gym: the redundant boom manipulator of the seed paper among moving obstacles.
+
+``import redarm_gym`` registers the env ids in ``ENV_IDS`` with Gymnasium; the env module
+itself (and PyBullet) is imported only when an env is made.
+"""
+
+from gymnasium.envs.registration import register, registry
 
 __version__ = "0.1.0"
+
+MAX_EPISODE_STEPS = 300  # 15 s at the default 20 Hz
+
+ENV_IDS: list[str] = ["redarm_gym/Avoid-v0", "redarm_gym/Reach-v0"]
+
+_KWARGS: dict[str, dict[str, object]] = {
+    "redarm_gym/Avoid-v0": {},
+    "redarm_gym/Reach-v0": {"n_obstacles": 0, "near_goal": True},
+}
+
+for _env_id in ENV_IDS:
+    if _env_id not in registry:
+        register(id=_env_id, entry_point="redarm_gym.envs.avoid:AvoidEnv",
+                 max_episode_steps=MAX_EPISODE_STEPS, kwargs=dict(_KWARGS[_env_id]))

@@ -1,0 +1,27 @@
+"""The Gymnasium env(s) of the arm among moving obstacles, their scenarios and PyBullet world."""
+
+from redarm_gym.envs.avoid import AvoidEnv, ControlMode, RewardType
+from redarm_gym.envs.errors import EnvConfigError, InvalidActionError
+from redarm_gym.envs.scenarios import ObstacleMotion, ObstacleShape, Scenario, ScenarioConfig
+from redarm_gym.envs.straight_line import (
+    PathFollowerPolicy,
+    PiecewiseLinearMotion,
+    StraightLineMotion,
+    StraightLinePolicy,
+)
+
+__all__ = [
+    "AvoidEnv",
+    "ControlMode",
+    "EnvConfigError",
+    "InvalidActionError",
+    "ObstacleMotion",
+    "ObstacleShape",
+    "PathFollowerPolicy",
+    "PiecewiseLinearMotion",
+    "RewardType",
+    "Scenario",
+    "ScenarioConfig",
+    "StraightLineMotion",
+    "StraightLinePolicy",
+]

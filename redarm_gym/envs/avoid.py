@@ -1,0 +1,374 @@
+"""``AvoidEnv``: the boom manipulator reaching a target among moving obstacles (``Avoid-v0``)."""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from collections.abc import Mapping, Sequence
+from enum import Enum
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from redarm_gym.collision import CollisionChecker
+from redarm_gym.envs import observation as obs_layout
+from redarm_gym.envs.errors import EnvConfigError, InvalidActionError
+from redarm_gym.envs.scenarios import Scenario, ScenarioConfig, generate, parse_choice
+from redarm_gym.envs.servo import command_velocity, servo_substep
+from redarm_gym.envs.world import Contact, World
+from redarm_gym.obstacles import MovingObstacle
+from redarm_gym.robot import RedArm
+
+CLEARANCE_QUERY = 5.0  # [m] ``min_clearance`` is capped at this distance
+_TRACK_CHUNK_STEPS = 300  # obstacle motion is tabulated this many control steps at a time
+
+
+class RewardType(str, Enum):
+    """``"dense"``: minus the tool-target distance [m]; ``"sparse"``: -1 until success."""
+
+    DENSE = "dense"
+    SPARSE = "sparse"
+
+
+class ControlMode(str, Enum):
+    """How an action in [-1, 1]^6 is read (see ``servo.command_velocity``)."""
+
+    POSITION_INCREMENT = "position_increment"
+    VELOCITY = "velocity"
+
+
+def _positive(value: object, name: str, integer: bool = False) -> float:
+    ok_type = isinstance(value, int | np.integer) if integer else isinstance(
+        value, int | float | np.integer | np.floating)
+    if isinstance(value, bool) or not ok_type or not math.isfinite(value) or value <= 0:
+        kind = "a positive integer" if integer else "a positive finite number"
+        raise EnvConfigError(f"{name} must be {kind}, got {value!r}")
+    return value  # type: ignore[return-value]
+
+
+class AvoidEnv(gym.Env):
+    """The six-joint boom manipulator of the seed paper reaching a target among moving obstacles.
+
+    ## Description
+    A fixed-base redundant boom arm (4 revolute + 2 prismatic joints, Table 1 of the paper,
+    reach ~10 m) must bring its tool to a target position while obstacles (spheres and boxes)
+    move through its workspace. PyBullet (DIRECT client per env) is the ground truth for
+    contacts; the joints are driven kinematically by a velocity- and acceleration-limited servo
+    (``redarm_gym.envs.servo``; effort limits are not enforced), the obstacles by their motion
+    models (``redarm_gym.obstacles``).
+
+    ## Action Space
+    ``Box(-1, 1, (6,), float32)``, one entry per joint (theta1, theta2, d3, d4, theta5, theta6).
+    ``control_mode="position_increment"`` (default): joint target
+    ``clip(q + action * max_velocity * control_dt, lower, upper)``; ``"velocity"``: joint
+    velocity target ``action * max_velocity``. Either way the servo reaches the commanded
+    velocity within the spec's acceleration limits. Actions outside [-1, 1] are clipped; a
+    wrong shape or NaN/inf raises ``InvalidActionError`` and leaves the state unchanged.
+
+    ## Observation Space
+    ``Dict(observation, achieved_goal, desired_goal)`` (float32), layout in
+    ``redarm_gym.envs.observation``: normalised joint positions and velocities, tool position,
+    then one 11-entry slot per obstacle (present, is_box, position, velocity, half extents).
+    ``achieved_goal`` = tool position [m], ``desired_goal`` = target position [m].
+
+    ## Rewards
+    ``reward_type="dense"``: ``-||achieved_goal - desired_goal||`` [m] per step; ``"sparse"``:
+    -1 per step, 0 once within ``success_tolerance``. A collision adds ``-collision_penalty``.
+    ``compute_reward(achieved_goal, desired_goal, info)`` is vectorised (for HER).
+
+    ## Starting State
+    A seeded scenario (``redarm_gym.envs.scenarios``): a random collision-free start at rest, a
+    reachable target (closed-form IK inside the limits, ``q_goal``), and ``n_obstacles``
+    obstacles timed to cross the straight joint-space motion start -> ``q_goal`` at full speed.
+    With the defaults, that naive motion collides in NAIVE_RATE of 500 seeds (measured by
+    ``benchmarks/bench_env.py --naive``).
+
+    ## Episode End
+    Terminated on a collision of the arm with an obstacle, the floor or itself (checked at every
+    physics substep, ``info["collision"] = True``) or on success: the tool within
+    ``success_tolerance`` (default 0.05 m) of the target without collision. Truncated after
+    ``max_episode_steps`` (300 = 15 s at 20 Hz) by ``gym.make``'s ``TimeLimit``.
+
+    ## Arguments
+    ``gym.make("redarm_gym/Avoid-v0", render_mode=None, n_obstacles=3,
+    obstacle_shape="mixed", obstacle_motion="patrol", obstacle_speed_range=(0.2, 0.6),
+    obstacle_size_range=(0.3, 0.6), reward_type="dense", control_mode="position_increment",
+    control_freq=20.0, physics_substeps=4, success_tolerance=0.05, collision_penalty=100.0,
+    near_goal=False, render_width=480, render_height=360)``. ``obstacle_shape`` in
+    {"sphere", "box", "mixed"}; ``obstacle_motion`` in {"patrol", "constant_velocity",
+    "static", "mixed"}; sizes are sphere radii / box half extents [m]; speeds [m/s];
+    ``control_freq`` [Hz]. ``near_goal=True`` with ``n_obstacles=0`` is the easy variant
+    ``redarm_gym/Reach-v0``. ``reset(options={"scenario": Scenario})`` replays a given scenario.
+    ``info``: ``is_success``, ``collision``, ``min_clearance`` (arm-obstacle signed distance at
+    the end of the step [m], capped at 5 m, inf without obstacles), ``path_length`` (joint-space
+    length so far, Euclidean over the mixed [rad, m] vector), ``ee_error`` [m].
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"],
+                                          "render_fps": 20}
+
+    def __init__(self, render_mode: str | None = None, n_obstacles: int = 3,
+                 obstacle_shape: str = "mixed", obstacle_motion: str = "patrol",
+                 obstacle_speed_range: tuple[float, float] = (0.2, 0.6),
+                 obstacle_size_range: tuple[float, float] = (0.3, 0.6),
+                 reward_type: str = "dense", control_mode: str = "position_increment",
+                 control_freq: float = 20.0, physics_substeps: int = 4,
+                 success_tolerance: float = 0.05, collision_penalty: float = 100.0,
+                 near_goal: bool = False, render_width: int = 480,
+                 render_height: int = 360) -> None:
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise EnvConfigError(
+                f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
+        if render_mode == "human" and sys.platform.startswith("linux") \
+                and not os.environ.get("DISPLAY"):
+            raise EnvConfigError("render_mode='human' opens the PyBullet GUI and needs a display "
+                                 "(DISPLAY is not set); use 'rgb_array' on a headless machine")
+        self.render_mode = render_mode
+        self._init_kwargs = {
+            "render_mode": render_mode, "n_obstacles": n_obstacles,
+            "obstacle_shape": obstacle_shape, "obstacle_motion": obstacle_motion,
+            "obstacle_speed_range": obstacle_speed_range,
+            "obstacle_size_range": obstacle_size_range, "reward_type": reward_type,
+            "control_mode": control_mode, "control_freq": control_freq,
+            "physics_substeps": physics_substeps, "success_tolerance": success_tolerance,
+            "collision_penalty": collision_penalty, "near_goal": near_goal,
+            "render_width": render_width, "render_height": render_height,
+        }
+        self.reward_type = parse_choice(RewardType, reward_type, "reward_type")
+        self.control_mode = parse_choice(ControlMode, control_mode, "control_mode")
+        self.control_dt = 1.0 / float(_positive(control_freq, "control_freq"))
+        self.physics_substeps = int(_positive(physics_substeps, "physics_substeps", True))
+        self.success_tolerance = float(_positive(success_tolerance, "success_tolerance"))
+        penalty = collision_penalty
+        if isinstance(penalty, bool) or not isinstance(penalty, int | float) or not (
+                math.isfinite(penalty) and penalty >= 0):
+            raise EnvConfigError(f"collision_penalty must be a finite number >= 0, got {penalty!r}")
+        self.collision_penalty = float(penalty)
+        self.render_width = int(_positive(render_width, "render_width", True))
+        self.render_height = int(_positive(render_height, "render_height", True))
+        self.scenario_config = ScenarioConfig(
+            n_obstacles=n_obstacles, obstacle_shape=obstacle_shape,
+            obstacle_motion=obstacle_motion, speed_range=obstacle_speed_range,
+            size_range=obstacle_size_range, near_goal=near_goal)
+        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.control_dt)}
+
+        self.arm = RedArm()
+        self.checker = CollisionChecker(self.arm)
+        self._scenario_checker = CollisionChecker(
+            self.arm, margin=self.scenario_config.clearance_margin)
+        self._world = World(self.arm.urdf_path(), gui=render_mode == "human",
+                            visual=render_mode is not None)
+        n_slots = self.scenario_config.n_obstacles
+        self._obs = obs_layout.ObservationBuilder(self.arm.lower, self.arm.upper,
+                                                  self.arm.max_velocity, n_slots)
+        self.observation_space = obs_layout.make_space(n_slots)
+        self.action_space = spaces.Box(-1.0, 1.0, (6,), np.float32)
+
+        self.obstacles: list[MovingObstacle] = []
+        self.scenario: Scenario | None = None
+        self.q = self.arm.q_home.copy()
+        self.qd = np.zeros(6)
+        self.q_goal = self.arm.q_home.copy()
+        self.goal_position = np.zeros(3)
+        self.sim_time = 0.0
+        self.path_length = 0.0
+        self.collided = False
+        self.last_contacts: list[Contact] = []
+        self._dt_sub = self.control_dt / self.physics_substeps
+        self._ticks_per_step = self.physics_substeps
+        self._tick = 0
+        self._track_pos = np.zeros((0, 0, 3))
+        self._track_vel = np.zeros((0, 0, 3))
+        self._tool = self.arm.fk(self.q)[:3, 3]
+
+    # --- gymnasium API ------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        super().reset(seed=seed)
+        options = dict(options or {})
+        scenario = options.pop("scenario", None)
+        if options:
+            raise EnvConfigError(f"unknown reset options {sorted(options)}; allowed: 'scenario'")
+        if scenario is None:
+            scenario = generate(self.np_random, self.arm, self.scenario_config,
+                                self._collision_free)
+        elif not isinstance(scenario, Scenario):
+            raise EnvConfigError(f"options['scenario'] must be a Scenario, got {scenario!r}")
+        elif len(scenario.obstacles) > self.scenario_config.n_obstacles:
+            raise EnvConfigError(f"the scenario has {len(scenario.obstacles)} obstacles, the env "
+                                 f"{self.scenario_config.n_obstacles} slots")
+        self.scenario = scenario
+        self.obstacles = list(scenario.obstacles)
+        self.q = scenario.q_start.astype(np.float64).copy()
+        self.qd = np.zeros(6)
+        self.q_goal = scenario.q_goal.copy()
+        self.goal_position = scenario.goal_position.copy()
+        self.sim_time = 0.0
+        self.path_length = 0.0
+        self.collided = False
+        shapes = [ob.shape for ob in self.obstacles]
+        self._world.set_obstacles(shapes)
+        self._obs.set_obstacle_shapes(shapes)
+        self._world.set_robot_state(self.q, self.qd)
+        self._tick = 0
+        self._track_pos = np.zeros((len(shapes), 0, 3))
+        self._track_vel = np.zeros((len(shapes), 0, 3))
+        self._extend_track(self._ticks_per_step * _TRACK_CHUNK_STEPS)
+        self.last_contacts = self._world.contacts()
+        self.collided = bool(self.last_contacts)
+        observation = self._observation()
+        return observation, self._info()
+
+    def step(self, action: object) -> tuple[dict[str, np.ndarray], float, bool, bool,
+                                            dict[str, Any]]:
+        a = self._check_action(action)
+        arm = self.arm
+        v_cmd = command_velocity(a, self.q, self.control_mode is ControlMode.VELOCITY,
+                                 self.control_dt, arm.lower, arm.upper, arm.max_velocity)
+        n_sub = self.physics_substeps
+        if self._tick + n_sub >= self._track_pos.shape[1]:
+            self._extend_track(self._ticks_per_step * _TRACK_CHUNK_STEPS)
+        q_before = self.q.copy()
+        contacts: list[Contact] = []
+        for _ in range(n_sub):
+            servo_substep(self.q, self.qd, v_cmd, self._dt_sub, arm.lower, arm.upper,
+                          arm.max_acceleration)
+            self._tick += 1
+            self._world.set_robot_state(self.q, self.qd)
+            if self.obstacles:
+                self._world.move_obstacles(self._track_pos[:, self._tick])
+            contacts = self._world.contacts()
+            if contacts:
+                break
+        self.sim_time = self._tick * self._dt_sub
+        self.last_contacts = contacts
+        self.collided = self.collided or bool(contacts)
+        self.path_length += float(np.linalg.norm(self.q - q_before))
+        observation = self._observation()
+        info = self._info()
+        reward = float(self.compute_reward(observation["achieved_goal"],
+                                           observation["desired_goal"], info))
+        terminated = bool(info["collision"] or info["is_success"])
+        if self.render_mode == "human":
+            self.render()
+        return observation, reward, terminated, False, info
+
+    def compute_reward(self, achieved_goal: object, desired_goal: object,
+                       info: Mapping[str, Any] | Sequence[Mapping[str, Any]] | np.ndarray | None
+                       ) -> np.ndarray | float:
+        """Reward of (achieved, desired) goals (..., 3) [m]; ``info``: a dict or array of dicts.
+
+        dense: -distance [m]; sparse: -(distance > success_tolerance); minus
+        ``collision_penalty`` where ``info["collision"]``.
+        """
+        d = np.linalg.norm(np.asarray(achieved_goal, dtype=np.float64)
+                           - np.asarray(desired_goal, dtype=np.float64), axis=-1)
+        if self.reward_type is RewardType.DENSE:
+            reward = -d
+        else:
+            reward = -(d > self.success_tolerance).astype(np.float64)
+        if info is not None:
+            if isinstance(info, Mapping):
+                collided = np.asarray(bool(info.get("collision", False)))
+            else:
+                collided = np.array([bool(i.get("collision", False)) for i in np.ravel(info)])
+                collided = collided.reshape(np.shape(info))
+            reward = reward - self.collision_penalty * collided
+        return reward
+
+    def render(self) -> np.ndarray | None:
+        """An RGB frame (height, width, 3) for ``"rgb_array"``; ``None`` otherwise."""
+        if self.render_mode == "rgb_array":
+            return self._world.render(self.render_width, self.render_height)
+        return None
+
+    def close(self) -> None:
+        self._world.close()
+
+    # --- pickling (subprocess vector envs, deepcopy) ----------------------------------------
+    _STATE = ("scenario", "obstacles", "q", "qd", "q_goal", "goal_position", "sim_time",
+              "path_length", "collided", "last_contacts", "_tick", "_track_pos", "_track_vel",
+              "_tool")
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Constructor arguments, RNG and episode state; the PyBullet client is not pickled."""
+        state = {name: getattr(self, name) for name in self._STATE}
+        rng = self._np_random
+        state["_rng_state"] = None if rng is None else rng.bit_generator.state
+        state["_np_random_seed"] = self._np_random_seed
+        return {"kwargs": self._init_kwargs, "state": state}
+
+    def __setstate__(self, data: dict[str, Any]) -> None:
+        """Rebuild the env in a new PyBullet client and restore the pickled episode state."""
+        self.__init__(**data["kwargs"])
+        state = dict(data["state"])
+        rng_state = state.pop("_rng_state")
+        self._np_random_seed = state.pop("_np_random_seed")
+        if rng_state is not None:
+            self._np_random = np.random.Generator(np.random.PCG64())
+            self._np_random.bit_generator.state = rng_state
+        for name, value in state.items():
+            setattr(self, name, value)
+        if self.scenario is not None:
+            shapes = [ob.shape for ob in self.obstacles]
+            self._world.set_obstacles(shapes)
+            self._obs.set_obstacle_shapes(shapes)
+            self._world.set_robot_state(self.q, self.qd)
+            if self.obstacles:
+                self._world.move_obstacles(self._track_pos[:, self._tick])
+            self.last_contacts = self._world.contacts()
+
+    # --- helpers ------------------------------------------------------------------------------
+    def _collision_free(self, q: np.ndarray, obstacles: Sequence[MovingObstacle],
+                        times: np.ndarray | None) -> np.ndarray:
+        return ~np.asarray(self._scenario_checker.in_collision(q, obstacles, times=times))
+
+    def _check_action(self, action: object) -> np.ndarray:
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidActionError(f"action must be 6 numbers, got {action!r}") from None
+        if a.shape != (6,):
+            raise InvalidActionError(f"action must have shape (6,), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise InvalidActionError(f"action contains NaN or inf: {a}")
+        return np.clip(a, -1.0, 1.0)
+
+    def tool_position(self) -> np.ndarray:
+        """Current tool position in the base frame [m], (3,)."""
+        return self.arm.fk(self.q)[:3, 3]
+
+    def _extend_track(self, n_ticks: int) -> None:
+        """Append the obstacles' centres and velocities at the next ``n_ticks`` substep times."""
+        start = self._track_pos.shape[1]
+        t = np.arange(start, start + n_ticks) * self._dt_sub
+        pos = np.zeros((len(self.obstacles), n_ticks, 3))
+        vel = np.zeros((len(self.obstacles), n_ticks, 3))
+        for i, ob in enumerate(self.obstacles):
+            pos[i], vel[i] = ob.position_at(t), ob.velocity_at(t)
+        self._track_pos = np.concatenate([self._track_pos, pos], axis=1)
+        self._track_vel = np.concatenate([self._track_vel, vel], axis=1)
+
+    def _observation(self) -> dict[str, np.ndarray]:
+        self._tool = self.arm.fk(self.q)[:3, 3]
+        tick = self._tick
+        return self._obs.build(self.q, self.qd, self._tool, self._track_pos[:, tick],
+                               self._track_vel[:, tick], self.goal_position)
+
+    def _info(self) -> dict[str, Any]:
+        ee_error = float(np.linalg.norm(self._tool - self.goal_position))
+        clearance = (self._world.obstacle_distance(CLEARANCE_QUERY) if self.obstacles
+                     else math.inf)
+        return {
+            "is_success": bool(ee_error <= self.success_tolerance and not self.collided),
+            "collision": bool(self.collided),
+            "min_clearance": clearance,
+            "path_length": self.path_length,
+            "ee_error": ee_error,
+        }

@@ -1,0 +1,11 @@
+"""Exceptions of the env package."""
+
+from __future__ import annotations
+
+
+class EnvConfigError(ValueError):
+    """An invalid env or scenario keyword argument; the message lists what is allowed."""
+
+
+class InvalidActionError(ValueError):
+    """An action of the wrong shape or with NaN/inf entries; the simulation is left unchanged."""

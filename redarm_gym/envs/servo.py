@@ -1,0 +1,54 @@
+"""The joint servo: how the env's joints follow a commanded velocity, within the spec's limits.
+
+The joints are driven kinematically (PyBullet is the contact oracle, not the integrator): per
+physics substep of ``dt`` [s] each joint's velocity moves towards the commanded velocity
+``v_cmd`` by at most ``max_acceleration * dt``, then the position integrates it. A joint that
+reaches a limit stops there with zero velocity. ``|v_cmd| <= max_velocity`` by construction of
+the commands (``command_velocity``), so velocity and acceleration limits always hold.
+
+Why kinematic: with links of 150 kg .. 3 t, PyBullet's position motors need small time steps and
+tuned gains to track without oscillating, and full dynamics at 240 Hz cannot give the
+2,000 env steps/s the env promises. Effort limits are not enforced by this servo.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True, nogil=True)
+def servo_substep(q: np.ndarray, qd: np.ndarray, v_cmd: np.ndarray, dt: float,
+                  lower: np.ndarray, upper: np.ndarray, max_acceleration: np.ndarray) -> None:
+    """Advance q [rad|m] and qd [rad/s|m/s] (both (6,), in place) by one substep ``dt`` [s]."""
+    for i in range(q.shape[0]):
+        dv = v_cmd[i] - qd[i]
+        dv_max = max_acceleration[i] * dt
+        if dv > dv_max:
+            dv = dv_max
+        elif dv < -dv_max:
+            dv = -dv_max
+        v_new = qd[i] + dv
+        x = q[i] + 0.5 * (qd[i] + v_new) * dt
+        if x >= upper[i]:
+            x = upper[i]
+            v_new = 0.0 if v_new > 0.0 else v_new
+        elif x <= lower[i]:
+            x = lower[i]
+            v_new = 0.0 if v_new < 0.0 else v_new
+        q[i] = x
+        qd[i] = v_new
+
+
+def command_velocity(action: np.ndarray, q: np.ndarray, velocity_mode: bool,
+                     control_dt: float, lower: np.ndarray, upper: np.ndarray,
+                     max_velocity: np.ndarray) -> np.ndarray:
+    """The joint velocity [rad/s|m/s] commanded for one control period by an action in [-1, 1].
+
+    Position-increment mode: target = clip(q + action * max_velocity * control_dt, lower,
+    upper) and the command is (target - q) / control_dt. Velocity mode: action * max_velocity.
+    """
+    if velocity_mode:
+        return action * max_velocity
+    target = np.minimum(np.maximum(q + action * max_velocity * control_dt, lower), upper)
+    return (target - q) / control_dt

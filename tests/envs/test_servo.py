@@ -1,0 +1,54 @@
+"""The joint servo: limits of velocity, acceleration and position hold; it tracks commands."""
+
+import numpy as np
+
+from redarm_gym.envs.servo import command_velocity, servo_substep
+from redarm_gym.robot import RedArm
+
+ARM = RedArm()
+
+
+def test_servo_respects_velocity_acceleration_and_position_limits():
+    rng = np.random.default_rng(0)
+    dt = 0.0125
+    q = ARM.q_home.copy()
+    qd = np.zeros(6)
+    for _ in range(2000):
+        v_cmd = rng.uniform(-1, 1, 6) * ARM.max_velocity
+        q_prev, qd_prev = q.copy(), qd.copy()
+        servo_substep(q, qd, v_cmd, dt, ARM.lower, ARM.upper, ARM.max_acceleration)
+        assert np.all(np.abs(qd - qd_prev) <= ARM.max_acceleration * dt + 1e-12)
+        assert np.all(np.abs(qd) <= ARM.max_velocity + 1e-12)
+        assert np.all((q >= ARM.lower) & (q <= ARM.upper))
+        # trapezoidal integration of the velocity, except where a limit stopped the joint
+        free = (q > ARM.lower) & (q < ARM.upper)
+        np.testing.assert_allclose((q - q_prev)[free], (0.5 * (qd + qd_prev) * dt)[free],
+                                   atol=1e-12)
+
+
+def test_servo_reaches_commanded_velocity_and_stops_at_limit():
+    q = ARM.q_home.copy()
+    qd = np.zeros(6)
+    v_cmd = ARM.max_velocity.copy()
+    n_ramp = int(np.ceil(np.max(ARM.max_velocity / ARM.max_acceleration) / 0.01)) + 1
+    for _ in range(n_ramp):
+        servo_substep(q, qd, v_cmd, 0.01, ARM.lower, ARM.upper, ARM.max_acceleration)
+    moving = q < ARM.upper
+    np.testing.assert_allclose(qd[moving], v_cmd[moving])
+    for _ in range(3000):
+        servo_substep(q, qd, v_cmd, 0.01, ARM.lower, ARM.upper, ARM.max_acceleration)
+    np.testing.assert_array_equal(q, ARM.upper)
+    np.testing.assert_array_equal(qd, 0.0)
+
+
+def test_command_velocity_modes():
+    q = ARM.q_home.copy()
+    a = np.array([1.0, -1.0, 0.5, 0.0, -0.25, 1.0])
+    np.testing.assert_allclose(command_velocity(a, q, True, 0.05, ARM.lower, ARM.upper,
+                                                ARM.max_velocity), a * ARM.max_velocity)
+    np.testing.assert_allclose(command_velocity(a, q, False, 0.05, ARM.lower, ARM.upper,
+                                                ARM.max_velocity), a * ARM.max_velocity)
+    # at the upper limit a positive increment is clipped to zero
+    v = command_velocity(np.ones(6), ARM.upper.copy(), False, 0.05, ARM.lower, ARM.upper,
+                         ARM.max_velocity)
+    np.testing.assert_array_equal(v, 0.0)
