@@ -193,7 +193,7 @@ class Patrol(MotionModel):
 class MovingObstacle:
     """A ``Sphere`` or ``Box`` (its geometry at t = 0) moved by a ``MotionModel``."""
 
-    __slots__ = ("motion", "shape")
+    __slots__ = ("_motion", "_shape")
 
     def __init__(self, shape: Shape, motion: MotionModel | None = None) -> None:
         if not isinstance(shape, Sphere | Box):
@@ -202,8 +202,18 @@ class MovingObstacle:
         if not isinstance(motion, MotionModel):
             raise GeometryError(f"motion must be a MotionModel, got {type(motion).__name__}")
         motion.check_start(shape.center)
-        self.shape = shape
-        self.motion = motion
+        self._shape = shape
+        self._motion = motion
+
+    @property
+    def shape(self) -> Shape:
+        """The geometry at t = 0 (read-only: checkers cache obstacles by identity)."""
+        return self._shape
+
+    @property
+    def motion(self) -> MotionModel:
+        """The motion model (read-only)."""
+        return self._motion
 
     def position_at(self, t: object) -> np.ndarray:
         """Centre at time t (float or (...,)) [s] -> (..., 3) [m]."""

@@ -133,6 +133,8 @@ def test_bad_inputs() -> None:
     ob = MovingObstacle(Sphere(center=(0, 0, 1), radius=0.4))
     with pytest.raises(GeometryError, match="time must be finite"):
         ob.position_at(np.nan)
+    with pytest.raises(AttributeError):
+        ob.shape = Sphere(center=(0, 0, 2), radius=0.4)  # type: ignore[misc]
 
 
 def test_random_obstacles_reproducible() -> None:

@@ -158,6 +158,8 @@ class CollisionChecker:
     def _packed(self, obstacles: Sequence[ObstacleLike]) -> _Packed:
         if isinstance(obstacles, Sphere | Box | MovingObstacle):
             raise CollisionQueryError("obstacles must be a sequence of obstacles, not one obstacle")
+        if not isinstance(obstacles, list | tuple):
+            obstacles = tuple(obstacles)
         key = tuple(map(id, obstacles))
         packed = self._cache.get(key)
         if packed is None:

@@ -90,6 +90,9 @@ def test_shapes_and_single_configuration(arm, checker) -> None:
     q = np.broadcast_to(arm.q_home, (4, 5, 6))
     assert checker.clearance(q, obs).shape == (4, 5)
     assert not checker.in_collision(arm.q_home, [])  # the home posture is free
+    tool = arm.fk(arm.q_home)[:3, 3]
+    near = [Sphere(center=tool, radius=0.1)]
+    assert checker.in_collision(arm.q_home, (o for o in near))  # any iterable of obstacles
     assert checker.clearance(arm.q_home) > 0
 
 
