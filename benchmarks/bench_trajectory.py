@@ -38,13 +38,15 @@ def waypoints(arm: RedArm, seed: int) -> np.ndarray:
     return np.clip(walk, arm.lower, arm.upper)
 
 
-def median_ms(fn, repeats: int) -> float:
+def median_ms(fn, repeats: int, clock=time.perf_counter) -> float:
+    """Median of ``repeats`` calls [ms] by ``clock`` (wall by default; process CPU time is
+    less sensitive to other jobs on a shared machine)."""
     fn()  # warm-up (numba / caches)
     times = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return 1e3 * statistics.median(times)
 
 
@@ -117,9 +119,12 @@ def main() -> None:
                     "random_walk_step": STEP, "repeats": args.repeats,
                     "machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                                 "load_avg_1min": os.getloadavg()[0]},
-                    "time_parameterize_median_ms": {}, "durations_s": {}, "validation": {}}
+                    "time_parameterize_median_ms": {}, "time_parameterize_cpu_median_ms": {},
+                    "durations_s": {}, "validation": {}}
     for name, fn in runs.items():
         result["time_parameterize_median_ms"][name] = round(median_ms(fn, args.repeats), 3)
+        result["time_parameterize_cpu_median_ms"][name] = round(
+            median_ms(fn, args.repeats, time.process_time), 3)
         traj = fn()
         result["durations_s"][name] = round(traj.duration, 4)
         lim = trj.Limits(v, a, j if "jerk" in name else None, e if "effort" in name else None)

@@ -34,9 +34,8 @@ import numpy as np
 from ruckig import InputParameter, Result, Ruckig
 from ruckig import Trajectory as RuckigTrajectory
 
-from trajectory.base import Trajectory
-from trajectory.composite import CompositeTrajectory
 from trajectory.errors import InfeasibleTrajectoryError
+from trajectory.following import PathFollowingTrajectory
 from trajectory.limits import Limits
 from trajectory.path import BlendedPath
 from trajectory.piecewise import PiecewiseJerkTrajectory, ruckig_pieces
@@ -46,13 +45,11 @@ from trajectory.topp import InverseDynamics, effort_coefficients
 EFFORT_SPEED_SHARE = 0.5  # share of the effort margin (L - |gravity|) a line gives to speed
 
 
-def _effort_caps(ref: TimedPath, lo: float, hi: float, limits: Limits,
-                 inverse_dynamics: InverseDynamics) -> tuple[float, float]:
-    """(speed cap, acceleration cap) from the effort limits at the gridpoints in [lo, hi]."""
-    s = ref.gridpoints[(ref.gridpoints >= lo) & (ref.gridpoints <= hi)]
-    if s.size == 0:
-        s = np.array([0.5 * (lo + hi)])
-    a, b, c = effort_coefficients(ref.path, s, inverse_dynamics)
+def _effort_caps(coeffs: tuple[np.ndarray, np.ndarray, np.ndarray], rows: np.ndarray,
+                 limits: Limits) -> tuple[float, float]:
+    """(speed cap, acceleration cap) from the effort limits at the gridpoint ``rows``, given
+    the effort coefficients (a, b, c) of all gridpoints."""
+    a, b, c = (x[rows] for x in coeffs)
     margin = limits.max_effort - np.abs(c)
     if np.any(margin <= 0.0):
         raise InfeasibleTrajectoryError("effort limit below the static load on the path")
@@ -60,6 +57,14 @@ def _effort_caps(ref: TimedPath, lo: float, hi: float, limits: Limits,
         v2 = float(np.min(margin / np.abs(b)))
         acc = float(np.min((margin - np.abs(b) * EFFORT_SPEED_SHARE * v2) / np.abs(a)))
     return math.sqrt(v2), acc
+
+
+def _rows(ref: TimedPath, lo: float, hi: float) -> np.ndarray:
+    """Indices of the gridpoints in [lo, hi] (at least the nearest one)."""
+    rows = np.nonzero((ref.gridpoints >= lo) & (ref.gridpoints <= hi))[0]
+    if rows.size == 0:
+        rows = np.array([int(np.argmin(np.abs(ref.gridpoints - 0.5 * (lo + hi))))])
+    return rows
 
 
 def scurve_distance(v1: float, v2: float, a: float, j: float) -> float:
@@ -103,9 +108,10 @@ def blend_speed(path: BlendedPath, k: int, limits: Limits) -> float:
     return float(min(c_v.min(), c_a.min(), c_j.min()))
 
 
-def _line_segment(origin: np.ndarray, direction: np.ndarray, length: float, v0: float,
-                  v1: float, lim: tuple[float, float, float], otg: Ruckig,
-                  inp: InputParameter, out: RuckigTrajectory) -> PiecewiseJerkTrajectory:
+def _line_pieces(origin: np.ndarray, direction: np.ndarray, length: float, v0: float,
+                 v1: float, lim: tuple[float, float, float], otg: Ruckig,
+                 inp: InputParameter, out: RuckigTrajectory) -> tuple[np.ndarray, ...]:
+    """1-D Ruckig along a line, mapped to joint space: (times (K+1,), p, v, a, j (K, dof))."""
     inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [v0], [0.0]
     inp.target_position, inp.target_velocity, inp.target_acceleration = [length], [v1], [0.0]
     inp.max_velocity, inp.max_acceleration, inp.max_jerk = [lim[0]], [lim[1]], [lim[2]]
@@ -113,13 +119,11 @@ def _line_segment(origin: np.ndarray, direction: np.ndarray, length: float, v0: 
     if result not in (Result.Working, Result.Finished):
         raise InfeasibleTrajectoryError(f"Ruckig failed ({result}) on a line of length {length}")
     times, p, v, a, j = ruckig_pieces(out, 1)
-    end = origin + length * direction
-    return PiecewiseJerkTrajectory(times, origin + p * direction, v * direction,
-                                   a * direction, j * direction, origin, end)
+    return times, origin + p * direction, v * direction, a * direction, j * direction
 
 
 def jerk_limited(ref: TimedPath, limits: Limits,
-                 inverse_dynamics: InverseDynamics | None = None) -> CompositeTrajectory:
+                 inverse_dynamics: InverseDynamics | None = None) -> PathFollowingTrajectory:
     """Jerk-limited motion along ``ref.path`` (see the module docstring); efforts are capped
     when ``limits.max_effort`` and ``inverse_dynamics`` are given."""
     if limits.max_jerk is None:
@@ -133,11 +137,13 @@ def jerk_limited(ref: TimedPath, limits: Limits,
     for s in path.cusps:
         cap[np.argmin(np.abs(path.piece_boundaries - s))] = 0.0
     use_effort = limits.max_effort is not None and inverse_dynamics is not None
+    coeffs = (effort_coefficients(path, ref.gridpoints, inverse_dynamics) if use_effort
+              else None)
     for k in np.nonzero(path.is_blend)[0]:
         inside = (ref.gridpoints >= path.s0[k]) & (ref.gridpoints <= ends[k])
         c = min(blend_speed(path, k, limits), float(ref.sd[inside].min(initial=np.inf)))
         if use_effort:
-            c = min(c, _effort_caps(ref, path.s0[k], ends[k], limits, inverse_dynamics)[0])
+            c = min(c, _effort_caps(coeffs, _rows(ref, path.s0[k], ends[k]), limits)[0])
         cap[k] = min(cap[k], c)
         cap[k + 1] = min(cap[k + 1], c)
     line_lim: list[tuple[float, float, float] | None] = []
@@ -147,7 +153,7 @@ def jerk_limited(ref: TimedPath, limits: Limits,
             continue
         v, a, j = _line_limits(path.axis_x[k], limits)
         if use_effort:
-            v_eff, a_eff = _effort_caps(ref, path.s0[k], ends[k], limits, inverse_dynamics)
+            v_eff, a_eff = _effort_caps(coeffs, _rows(ref, path.s0[k], ends[k]), limits)
             v, a = min(v, math.sqrt(EFFORT_SPEED_SHARE) * v_eff), min(a, a_eff)
         line_lim.append((v, a, j))
     for k in range(n):
@@ -168,14 +174,26 @@ def jerk_limited(ref: TimedPath, limits: Limits,
             lim = line_lim[k]
             speed[k] = _reachable(speed[k + 1], speed[k], path.length[k], lim[1], lim[2])
     otg, inp, out = Ruckig(1), InputParameter(1), RuckigTrajectory(1)
-    segments: list[Trajectory] = []
+    offsets = [0.0]
+    pieces: list[tuple[np.ndarray, ...]] = []
     for k in range(n):
         if path.is_blend[k]:
             if speed[k] <= 0.0:
                 raise InfeasibleTrajectoryError(f"blend {k} admits no positive speed")
-            segments.append(TimedPath(path, np.array([path.s0[k], ends[k]]),
-                                      np.array([speed[k], speed[k]])))
-        else:
-            segments.append(_line_segment(path(path.s0[k]), path.axis_x[k], path.length[k],
-                                          speed[k], speed[k + 1], line_lim[k], otg, inp, out))
-    return CompositeTrajectory(segments, ref.start, ref.end)
+            offsets.append(offsets[-1] + float(path.length[k] / speed[k]))
+            continue
+        times, p, v, a, j = _line_pieces(path.origin[k], path.axis_x[k], path.length[k],
+                                         speed[k], speed[k + 1], line_lim[k], otg, inp, out)
+        pieces.append((offsets[-1] + times[:-1], p, v, a, j))
+        offsets.append(offsets[-1] + float(times[-1]))
+    if pieces:
+        lines = PiecewiseJerkTrajectory(
+            np.concatenate([*(x[0] for x in pieces), [offsets[-1]]]),
+            *(np.concatenate([x[i] for x in pieces]) for i in range(1, 5)),
+            ref.start, ref.end)
+    else:  # only blends: an empty placeholder that is never sampled
+        zero = np.zeros((1, path.dof))
+        lines = PiecewiseJerkTrajectory(np.array([0.0, offsets[-1]]), zero, zero, zero, zero,
+                                        ref.start, ref.end)
+    return PathFollowingTrajectory(path, np.asarray(offsets), path.is_blend, path.s0,
+                                   speed[:-1], lines, ref.start, ref.end)

@@ -16,10 +16,11 @@ from trajectory.waypoints import clean_waypoints
 
 DEFAULT_PATH_TOLERANCE = 1e-2  # [joint-space Euclidean norm, mixed rad/m]
 DEFAULT_SAFETY = 0.98  # planning limits = safety * limits (TOPP-RA's between-gridpoint overshoot)
-BLEND_CHECKS = 32  # checks of the TOPP-RA result inside every grid interval of a blend
+BLEND_CHECKS = 16  # checks of the TOPP-RA result inside every grid interval of a blend
 LINE_CHECKS = 4  # ... of a line (exact there for velocity/acceleration; effort varies with q)
 CHECK_MARGIN = 1.0 - 1e-3  # the checks aim below the limits: peaks between check points
-EFFORT_CHECK_RATE = 250.0  # [Hz] effort check of the jerk-limited result ...
+EFFORT_CHECKS = 3  # effort checks of the TOPP-RA result inside every grid interval
+EFFORT_CHECK_RATE = 100.0  # [Hz] effort check of the jerk-limited result ...
 EFFORT_CHECK_MARGIN = 0.97  # ... aiming this far below the effort limit (peaks between samples)
 
 
@@ -68,7 +69,13 @@ def time_parameterize(
     sd = topp_ra(path, limits.scaled(safety), grid, effort_model)
     ref = TimedPath(path, grid, sd)
     factor = required_slowdown(ref.sample_at_path(_check_points(path, grid)),
-                               limits.scaled(CHECK_MARGIN), effort_model, check_jerk=False)
+                               limits.scaled(CHECK_MARGIN), None, check_jerk=False)
+    if effort_model is not None:  # the expensive part: fewer points
+        frac = np.arange(1, EFFORT_CHECKS + 1) / (EFFORT_CHECKS + 1)
+        s_eff = np.concatenate([grid, (grid[:-1, None] + np.diff(grid)[:, None] * frac).ravel()])
+        factor = max(factor, required_slowdown(ref.sample_at_path(s_eff),
+                                               limits.scaled(CHECK_MARGIN), effort_model,
+                                               check_jerk=False))
     if factor > 1.0:
         ref = ref.time_scaled(factor)
     traj: Trajectory = ref

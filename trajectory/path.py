@@ -109,26 +109,32 @@ class BlendedPath(AbstractGeometricPath):
 
     def __call__(self, path_positions: object, order: int = 0) -> np.ndarray:
         """Path derivative of ``order`` (0..3) at parameters s (...,) -> (..., dof)."""
+        if order not in (0, 1, 2, 3):
+            raise ValueError(f"order must be 0, 1, 2 or 3, got {order}")
         s = np.asarray(path_positions, dtype=float)
         flat = np.clip(s.reshape(-1), 0.0, self.total_length)
         k = np.clip(np.searchsorted(self.s0, flat, side="right") - 1, 0, len(self.s0) - 1)
         local = flat - self.s0[k]
-        ell = self.half[k]
-        blend = (ell > 0.0)[:, None]
-        safe = np.where(ell > 0.0, ell, 1.0)
-        u = np.clip(local / (2.0 * safe), 0.0, 1.0)
-        x, dy = self.axis_x[k], self.axis_y[k]
+        x = self.axis_x[k]
         if order == 0:
-            xb = (local - ell)[:, None]
-            phi = (ell * u**3 * (2.0 - u))[:, None]
-            out = np.where(blend, self.origin[k] + xb * x + phi * dy,
-                           self.origin[k] + local[:, None] * x)
+            out = self.origin[k] + local[:, None] * x
         elif order == 1:
-            out = x + np.where(blend, (u**2 * (3.0 - 2.0 * u))[:, None] * dy, 0.0)
-        elif order == 2:
-            out = np.where(blend, (3.0 * u * (1.0 - u) / safe)[:, None] * dy, 0.0)
-        elif order == 3:
-            out = np.where(blend, (1.5 * (1.0 - 2.0 * u) / safe**2)[:, None] * dy, 0.0)
+            out = x
         else:
-            raise ValueError(f"order must be 0, 1, 2 or 3, got {order}")
+            out = np.zeros((flat.shape[0], self._dof))
+        rows = np.nonzero(self.half[k] > 0.0)[0]
+        if rows.size:
+            kb = k[rows]
+            ell = self.half[kb]
+            u = np.clip(local[rows] / (2.0 * ell), 0.0, 1.0)
+            dy = self.axis_y[kb]
+            if order == 0:
+                out[rows] = (self.origin[kb] + (local[rows] - ell)[:, None] * x[rows]
+                             + (ell * u**3 * (2.0 - u))[:, None] * dy)
+            elif order == 1:
+                out[rows] += (u**2 * (3.0 - 2.0 * u))[:, None] * dy
+            elif order == 2:
+                out[rows] = (3.0 * u * (1.0 - u) / ell)[:, None] * dy
+            else:
+                out[rows] = (1.5 * (1.0 - 2.0 * u) / ell**2)[:, None] * dy
         return out.reshape((*s.shape, self._dof))

@@ -19,7 +19,6 @@ from collections.abc import Callable
 import numpy as np
 import toppra
 import toppra.algorithm
-import toppra.constraint
 from toppra.constraint import DiscretizationType, LinearConstraint
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
@@ -105,6 +104,47 @@ class _EffortConstraint(LinearConstraint):
                                                identical=True)
 
 
+class _VelocityConstraint(LinearConstraint):
+    """|qd_j| = |P'_j(s)| sd <= v_j, as bounds on x = sd^2 (toppra's own class formats its
+    limits into a string on construction, which costs more than the constraint itself)."""
+
+    def __init__(self, max_velocity: np.ndarray) -> None:
+        super().__init__()
+        self.max_velocity = max_velocity
+
+    def get_dof(self) -> int:
+        return self.max_velocity.shape[0]
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        qs = np.abs(path(gridpoints, 1))
+        with np.errstate(divide="ignore"):
+            sd_max = np.min(np.where(qs > 0.0, self.max_velocity / qs, np.inf), axis=1)
+        xbound = np.stack([np.zeros_like(sd_max), sd_max**2], axis=1)
+        return None, None, None, None, None, None, xbound
+
+
+class _AccelerationConstraint(LinearConstraint):
+    """|qdd_j| = |P'_j sdd + P''_j sd^2| <= a_j, interpolation discretisation (each interval's
+    (sdd, sd^2) holds at both of its gridpoints)."""
+
+    def __init__(self, max_acceleration: np.ndarray) -> None:
+        super().__init__()
+        self.max_acceleration = max_acceleration
+        self.identical = True
+        self.set_discretization_type(DiscretizationType.Interpolation)
+
+    def get_dof(self) -> int:
+        return self.max_acceleration.shape[0]
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        qs, qss = path(gridpoints, 1), path(gridpoints, 2)
+        dof = qs.shape[1]
+        F = np.vstack([np.eye(dof), -np.eye(dof)])
+        g = np.concatenate([self.max_acceleration, self.max_acceleration])
+        return canlinear_colloc_to_interpolate(qs, qss, np.zeros_like(qs), F, g, None, None,
+                                               gridpoints, identical=True)
+
+
 class _StopConstraint(LinearConstraint):
     """sd = 0 at the given path positions (cusps of the path)."""
 
@@ -134,13 +174,8 @@ def topp_ra(
 
     Raises :class:`InfeasibleTrajectoryError` when toppra finds no parameterisation.
     """
-    vlim = np.stack([-limits.max_velocity, limits.max_velocity], axis=1)
-    alim = np.stack([-limits.max_acceleration, limits.max_acceleration], axis=1)
-    constraints = [
-        toppra.constraint.JointVelocityConstraint(vlim),
-        toppra.constraint.JointAccelerationConstraint(
-            alim, discretization_scheme=DiscretizationType.Interpolation),
-    ]
+    constraints = [_VelocityConstraint(limits.max_velocity),
+                   _AccelerationConstraint(limits.max_acceleration)]
     if limits.max_effort is not None:
         if inverse_dynamics is None:
             raise InfeasibleTrajectoryError(
