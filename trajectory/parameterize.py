@@ -50,7 +50,8 @@ def time_parameterize(
 
     The result starts at ``waypoints[0]`` and ends at ``waypoints[-1]`` exactly, at rest. It
     carries ``waypoints`` (merged), ``path`` (the blended path), ``path_tolerance`` and
-    ``topp_duration`` (the TOPP-RA duration [s]) as attributes.
+    ``topp_duration`` (the raw TOPP-RA duration [s] at ``safety`` x limits, before any
+    slowdown: the time-optimal reference the jerk-limited result is compared with).
 
     Raises :class:`InvalidWaypointsError`, :class:`InvalidLimitsError`, and
     :class:`InfeasibleTrajectoryError` (e.g. an effort limit below the static gravity load).
@@ -68,6 +69,7 @@ def time_parameterize(
     grid = make_grid(path)
     sd = topp_ra(path, limits.scaled(safety), grid, effort_model)
     ref = TimedPath(path, grid, sd)
+    topp_duration = ref.duration
     factor = required_slowdown(ref.sample_at_path(_check_points(path, grid)),
                                limits.scaled(CHECK_MARGIN), None, check_jerk=False)
     if effort_model is not None:  # the expensive part: fewer points
@@ -91,7 +93,7 @@ def time_parameterize(
     traj.waypoints = w
     traj.path = path
     traj.path_tolerance = float(path_tolerance)
-    traj.topp_duration = ref.duration
+    traj.topp_duration = topp_duration
     return traj
 
 
