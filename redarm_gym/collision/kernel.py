@@ -155,7 +155,7 @@ def _fit_obstacles(obs: tuple, centers: np.ndarray, ws: tuple) -> None:
     _refit_obstacles(centers, obs[3], obs[4], obs[5], ws[9], ws[10], ws[7], ws[8])
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True)
 def config_distance(q: np.ndarray, k: int, arm: tuple, obs: tuple, centers: np.ndarray,
                     margin: float, any_mode: bool, use_tree: bool, ws: tuple,
                     counters: np.ndarray) -> float:

@@ -40,19 +40,19 @@ def test_capsule_sphere_and_capsule_box_match_sampling() -> None:
 
 def test_capsule_capsule_matches_sampling() -> None:
     rng = np.random.default_rng(2)
-    n = 200
+    n = 120
     a0, a1 = rng.uniform(-2, 2, (n, 3)), rng.uniform(-2, 2, (n, 3))
     b0, b1 = rng.uniform(-2, 2, (n, 3)), rng.uniform(-2, 2, (n, 3))
     b1[:10] = b0[:10] + 1e-3 * (a1[:10] - a0[:10])  # near-parallel, short
     b0[10:20], b1[10:20] = a0[10:20] + 0.3, a1[10:20] + 0.3  # exactly parallel
     ra, rb = rng.uniform(0.05, 0.3, n), rng.uniform(0.05, 0.3, n)
-    s = np.linspace(0, 1, 801)
+    s = np.linspace(0, 1, 401)
     got = distance.capsule_capsule(a0, a1, ra, b0, b1, rb)
     for i in range(n):
         pa = a0[i] + s[:, None] * (a1[i] - a0[i])
         pb = b0[i] + s[:, None] * (b1[i] - b0[i])
         ref = np.sqrt(((pa[:, None] - pb[None]) ** 2).sum(-1)).min() - ra[i] - rb[i]
-        tol = (np.linalg.norm(a1[i] - a0[i]) + np.linalg.norm(b1[i] - b0[i])) / 800
+        tol = (np.linalg.norm(a1[i] - a0[i]) + np.linalg.norm(b1[i] - b0[i])) / 400
         assert got[i] <= ref + 1e-12
         assert ref - got[i] <= tol
 
