@@ -130,6 +130,7 @@ class OnlineTracker:
         n_ref = 0 if at_end else math.ceil((trajectory.duration - tau) / dt - 1e-9)
         times = tau + dt * np.arange(1, n_ref + 1)
         smp = trajectory.sample(times)
+        self._check_reference(smp, trajectory.sample(tau).accelerations)
         self._ref = (smp.positions, smp.velocities, smp.accelerations)
         self._ref_i = 0
         self._mode = "merge"
@@ -162,6 +163,19 @@ class OnlineTracker:
                 self._mode = "idle"
         self._time += dt
         return self.state
+
+    def _check_reference(self, smp, first_acceleration: np.ndarray) -> None:
+        """Refuse a reference that would violate the tracker's limits on the control grid
+        (e.g. a trajectory timed without ``max_jerk``)."""
+        lim, tol = self.limits, 1.0 + 1e-6
+        acc = np.vstack([first_acceleration, smp.accelerations])
+        jerk = np.abs(np.diff(acc, axis=0)) / self.control_dt
+        if (np.any(np.abs(smp.velocities) > lim.max_velocity * tol)
+                or np.any(np.abs(smp.accelerations) > lim.max_acceleration * tol)
+                or np.any(jerk > lim.max_jerk * tol)):
+            raise TrajectoryError(
+                "the trajectory exceeds the tracker's velocity/acceleration/jerk limits; "
+                "time it with time_parameterize(..., max_jerk=...) and the same limits")
 
     def _vector(self, value: object, name: str) -> np.ndarray:
         arr = np.asarray(value, dtype=float)

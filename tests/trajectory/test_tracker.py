@@ -73,6 +73,15 @@ def test_new_target_mid_motion_is_reached_at_rest(arm, setup):
     np.testing.assert_allclose(states[-1].velocity, 0.0, atol=1e-9)
 
 
+def test_refuses_a_reference_that_is_not_jerk_limited(arm, walk):
+    w = walk(arm, 6, seed=3)
+    topp_only = time_parameterize(w, arm.max_velocity, arm.max_acceleration)
+    tracker = OnlineTracker(arm.max_velocity, arm.max_acceleration, arm.max_jerk, DT)
+    tracker.reset(w[0])
+    with pytest.raises(TrajectoryError, match="max_jerk"):
+        tracker.set_trajectory(topp_only)
+
+
 def test_bad_input(arm):
     tracker = OnlineTracker(arm.max_velocity, arm.max_acceleration, arm.max_jerk, DT)
     with pytest.raises(TrajectoryError, match=r"shape \(6,\)"):
