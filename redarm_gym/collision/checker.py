@@ -25,6 +25,7 @@ from redarm_gym.robot import RedArm
 
 ObstacleLike = Sphere | Box | MovingObstacle
 _CACHE_SIZE = 8
+_CHUNK = 65_536  # configurations per kernel call when obstacles move per configuration
 
 
 def _as_configs(q: object) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -76,10 +77,10 @@ class _Packed:
         self.child, self.prim = build_tree(self.center0[0])
         self.arrays = (self.kind, self.rot, self.half, self.ext, self.child, self.prim)
 
-    def centers(self, times: object, n: int, batch: tuple[int, ...]) -> np.ndarray:
-        """Obstacle centres (K, M, 3) at ``times``: K = 1 for one time, K = n per config."""
+    def times(self, times: object, batch: tuple[int, ...]) -> np.ndarray | None:
+        """Validated times: None (nothing moves), a 0-d array, or one time per configuration."""
         if not self.moving:
-            return self.center0
+            return None
         if times is None:
             raise CollisionQueryError(
                 "times is required with MovingObstacle obstacles (a float or one per configuration)"
@@ -87,17 +88,19 @@ class _Packed:
         t = np.asarray(times, dtype=np.float64)
         if not np.isfinite(t).all():
             raise CollisionQueryError("times contains NaN or inf values")
-        if t.ndim == 0:
-            out = self.center0.copy()
-        elif t.shape == batch:
-            out = np.repeat(self.center0, n, axis=0)
-            t = t.reshape(n)
-        else:
+        if t.ndim != 0 and t.shape != batch:
             raise CollisionQueryError(
                 f"times must be a float or have the batch shape {batch}, got shape {t.shape}"
             )
+        return t.reshape(-1) if t.ndim else t
+
+    def centers(self, t: np.ndarray | None) -> np.ndarray:
+        """Obstacle centres (K, M, 3) at times ``t``: K = 1 for None or one time, else len(t)."""
+        if t is None:
+            return self.center0
+        out = np.repeat(self.center0, t.size, axis=0)
         for i in self.moving:
-            out[:, i] = self.obstacles[i].position_at(t)
+            out[:, i] = self.obstacles[i].position_at(t.reshape(-1))
         return out
 
 
@@ -173,11 +176,16 @@ class CollisionChecker:
              mode: int) -> tuple[np.ndarray, tuple[int, ...]]:
         q2d, batch = _as_configs(q)
         packed = self._packed(obstacles)
-        centers = packed.centers(times, q2d.shape[0], batch)
-        out = np.empty(q2d.shape[0])
-        kernel.query_kernel(q2d, self._arm, packed.arrays, centers, self.margin, mode,
-                            self.use_hierarchy, out, self._counters)
-        self.n_checks += q2d.shape[0]
+        t = packed.times(times, batch)
+        n = q2d.shape[0]
+        out = np.empty(n)
+        step = n if t is None or t.ndim == 0 else _CHUNK  # per-config centres: bounded memory
+        for i in range(0, n, max(step, 1)):
+            j = min(i + step, n)
+            centers = packed.centers(t if t is None or t.ndim == 0 else t[i:j])
+            kernel.query_kernel(q2d[i:j], self._arm, packed.arrays, centers, self.margin, mode,
+                                self.use_hierarchy, out[i:j], self._counters)
+        self.n_checks += n
         return out, batch
 
     def static_edge_in_collision(self, q_a: np.ndarray, q_b: np.ndarray,

@@ -163,3 +163,18 @@ def test_bad_input(arm, checker) -> None:
         Sphere(center=(0, 0, 0), radius=-0.5)
     with pytest.raises(ValueError, match="half_extents"):
         Box(center=(0, 0, 0), half_extents=(1, -1, 1))
+
+
+def test_per_configuration_times_are_chunked(arm, checker, monkeypatch) -> None:
+    from redarm_gym.collision import checker as checker_module
+
+    lo, hi = np.array([-12.0, -12, 0]), np.array([12.0, 12, 12])
+    obs = [MovingObstacle(Sphere(center=(4, 1, 3), radius=1.0),
+                          ConstantVelocity((-0.3, 0.2, 0.1), lo, hi))]
+    rng = np.random.default_rng(12)
+    q = rng.uniform(arm.lower, arm.upper, (1000, 6))
+    t = rng.uniform(0, 30, 1000)
+    whole = checker.clearance(q, obs, times=t)
+    monkeypatch.setattr(checker_module, "_CHUNK", 64)
+    np.testing.assert_array_equal(checker.clearance(q, obs, times=t), whole)
+    assert checker.in_collision(np.zeros((0, 6)), obs, times=np.zeros(0)).shape == (0,)
