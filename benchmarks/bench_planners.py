@@ -183,6 +183,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=200, help="policy episodes (0 = skip)")
     ap.add_argument("--episode-seed0", type=int, default=1000)
     ap.add_argument("--policies", default="hs,hs-paper")
+    ap.add_argument("--paper-episodes", type=int, default=None,
+                    help="episodes for hs-paper (default --episodes; it replans ~0.5 s a step)")
     ap.add_argument("--plan-budget", type=float, default=0.1, help="policy replan budget [s]")
     args = ap.parse_args(argv)
     report: dict = {"benchmark": "planners", "python": platform.python_version(),
@@ -209,9 +211,13 @@ def main(argv: list[str] | None = None) -> int:
         report[key] = static
         env.close()
     if args.episodes:
-        report["episodes"] = {name: run_episodes(name, args.episodes, args.episode_seed0,
-                                                 args.plan_budget)
-                              for name in args.policies.split(",")}
+        report["episodes"] = {}
+        for name in args.policies.split(","):
+            n = args.episodes
+            if name == "hs-paper" and args.paper_episodes is not None:
+                n = args.paper_episodes
+            report["episodes"][name] = run_episodes(name, n, args.episode_seed0,
+                                                    args.plan_budget)
     print(json.dumps(report, indent=1))
     _print_tables(report)
     return 0
