@@ -103,3 +103,27 @@ def test_space_time_clearance_minimum_and_its_time(arm):
                    clearance_fn=lambda q, t: np.abs(t - t_star) - 0.01)
     assert rep.min_clearance_time == pytest.approx(t_star, abs=1e-3)
     assert rep.min_clearance == pytest.approx(-0.01, abs=1e-3)
+
+
+def test_space_time_clearance_with_the_collision_checker_and_a_moving_sphere(arm):
+    from redarm_gym.collision import CollisionChecker, Sphere
+    from redarm_gym.obstacles import ConstantVelocity, MovingObstacle
+
+    checker = CollisionChecker(arm)
+    w = np.stack([arm.q_home, arm.q_home + np.array([0.6, 0.0, 0.0, 0.0, 0.0, 0.0])])
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk)
+    tool = arm.fk(traj.sample(0.5 * traj.duration).positions)[:3, 3]
+    start = tool + np.array([0.0, 0.0, 1.5])
+    velocity = np.array([0.0, 0.0, -1.5]) / (0.5 * traj.duration)  # at the tool mid-motion
+    sphere = MovingObstacle(Sphere(center=tuple(start), radius=0.3),
+                            ConstantVelocity(velocity, (-20.0, -20.0, -20.0), (20.0, 20.0, 20.0)))
+    rep = validate(traj, Limits(arm.max_velocity, arm.max_acceleration),
+                   clearance_fn=lambda q, t: checker.clearance(q, [sphere], times=t), rate=200.0)
+    frozen = validate(traj, Limits(arm.max_velocity, arm.max_acceleration), rate=200.0,
+                      clearance_fn=lambda q, t: checker.clearance(q, [sphere.state_at(0.0)]))
+    assert rep.min_clearance < 0.0 < frozen.min_clearance  # only space-time sees the hit
+    # independent path: the static shape at the reported time gives the same clearance
+    t_star = rep.min_clearance_time
+    q_star = traj.sample(t_star).positions
+    again = checker.clearance(q_star[None], [sphere.state_at(t_star)])[0]
+    assert again == pytest.approx(rep.min_clearance, abs=1e-9)
