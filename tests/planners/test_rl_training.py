@@ -1,4 +1,8 @@
-"""Short SB3 training runs: learning on an easy variant, checkpoints, resume, Ctrl-C."""
+"""Short SB3 training runs: learning on the easy variant Reach-v0, checkpoints, resume, Ctrl-C.
+
+The learning run (SAC + HER, 1500 steps, small nets) takes ~20-40 s on a shared 2-core machine;
+the mechanics tests (Ctrl-C, subprocess envs, PPO) use the toy PointGoal env to stay fast.
+"""
 
 from __future__ import annotations
 
@@ -22,17 +26,17 @@ from planners.rl import (
     load_sb3_policy,
     train,
 )
-from planners.rl.point_env import ENV_ID
+from planners.rl.point_env import ENV_ID as POINT_ID
 
-EASY = {"reward_type": "dense"}
-FAST = {"learning_starts": 200, "ent_coef": 0.01}
+REACH = "redarm_gym/Reach-v0"  # no obstacles, goals 0.2-0.6 m from the start, dense reward
+FAST = {"learning_starts": 300, "ent_coef": 0.01}
 
 
 def _config(out: Path, steps: int, **kw) -> TrainConfig:
     base = dict(
-        algo=Algorithm.SAC, out_dir=out, total_timesteps=steps, env_id=ENV_ID,
-        env_kwargs=EASY, her=True, net_arch=(64, 64), hyperparams=FAST, eval_freq=1000,
-        eval_episodes=10, checkpoint_freq=1000, progress_bar=False, seed=0,
+        algo=Algorithm.SAC, out_dir=out, total_timesteps=steps, env_id=REACH,
+        env_kwargs={}, her=True, net_arch=(64, 64), hyperparams=FAST, eval_freq=1000,
+        eval_episodes=5, checkpoint_freq=1000, progress_bar=False, seed=0,
     )
     base.update(kw)
     return TrainConfig(**base)
@@ -41,15 +45,17 @@ def _config(out: Path, steps: int, **kw) -> TrainConfig:
 @pytest.fixture(scope="module")
 def trained(tmp_path_factory: pytest.TempPathFactory):
     out = tmp_path_factory.mktemp("sac_her")
-    return out, train(_config(out, 2000))
+    return out, train(_config(out, 1500, eval_freq=1500))
 
 
 def test_short_training_improves_over_untrained(trained) -> None:
     _, result = trained
     first, last = result.eval_history[0], result.eval_history[-1]
-    assert first["timesteps"] == 0 and last["timesteps"] == 2000
-    # dense return = -sum of distances [m]: the trained policy gets clearly closer, sooner
-    assert last["mean_return"] > first["mean_return"] + 2.0
+    assert first["timesteps"] == 0 and last["timesteps"] == 1500
+    # dense return = -sum over steps of the tool-target distance [m] on the same 5 seeded
+    # episodes: the untrained policy drifts (~ -400), the trained one closes in (~ -100)
+    assert last["mean_return"] > first["mean_return"] + 100.0, result.eval_history
+    assert last["mean_return"] > 0.5 * first["mean_return"]
 
 
 def test_saved_files_and_metadata(trained) -> None:
@@ -59,21 +65,22 @@ def test_saved_files_and_metadata(trained) -> None:
         assert (out / name).is_file(), name
     assert any((out / "tb").rglob("events.out.tfevents*"))
     meta = json.loads((out / "model.json").read_text())
-    assert meta["env_id"] == "PointGoal-v0" and meta["env_kwargs"]["reward_type"] == "dense"
-    assert meta["num_timesteps"] == 2000 and meta["her"] and meta["algo"] == "sac"
+    assert meta["env_id"] == REACH and meta["env_kwargs"]["n_obstacles"] == 0
+    assert meta["num_timesteps"] == 1500 and meta["her"] and meta["algo"] == "sac"
     assert "stable-baselines3" in meta["versions"] and meta["command_line"]
     run = json.loads((out / "run.json").read_text())
     assert run["invocations"][0]["env_steps_per_s"] > 0
-    assert len((out / "eval.csv").read_text().splitlines()) == 1 + 3
+    assert len((out / "eval.csv").read_text().splitlines()) == 1 + 2
 
 
 def test_save_load_round_trip_same_actions(trained) -> None:
     out, result = trained
-    env = gym.make(ENV_ID, **EASY)
+    env = gym.make(REACH)
     policy = load_sb3_policy(out / "model.zip", env)
     rng = np.random.default_rng(0)
     for _ in range(10):
-        obs = {k: rng.uniform(-1, 1, 3).astype(np.float32) for k in env.observation_space}
+        obs = {k: rng.uniform(-1, 1, s.shape).astype(np.float32)
+               for k, s in env.observation_space.items()}
         a_mem, _ = result.model.predict(obs, deterministic=True)
         a_disk, _ = policy.predict(obs, deterministic=True)
         np.testing.assert_array_equal(a_mem, a_disk)
@@ -81,16 +88,18 @@ def test_save_load_round_trip_same_actions(trained) -> None:
 
 def test_loading_with_other_env_settings_fails(trained) -> None:
     out, _ = trained
-    with pytest.raises(EnvMismatchError, match=r"goal_range=0.5 \(trained with 0.3\)"):
-        load_sb3_policy(out / "model.zip", gym.make(ENV_ID, goal_range=0.5, **EASY))
-    with pytest.raises(EnvMismatchError, match="max_episode_steps=10 \\(trained with 30\\)"):
-        load_sb3_policy(out / "model.zip", gym.make(ENV_ID, max_episode_steps=10, **EASY))
+    with pytest.raises(EnvMismatchError, match=r"n_obstacles=1 \(trained with 0\)"):
+        load_sb3_policy(out / "model.zip", gym.make(REACH, n_obstacles=1))
+    with pytest.raises(EnvMismatchError, match=r"env id 'redarm_gym/Avoid-v0'"):
+        load_sb3_policy(out / "model.zip", gym.make("redarm_gym/Avoid-v0"))
+    with pytest.raises(EnvMismatchError, match=r"max_episode_steps=10 \(trained with 300\)"):
+        load_sb3_policy(out / "model.zip", gym.make(REACH, max_episode_steps=10))
 
 
 def test_other_reward_only_warns(trained) -> None:
     out, _ = trained
     with pytest.warns(UserWarning, match="reward_type='sparse' \\(trained with 'dense'\\)"):
-        policy = load_sb3_policy(out / "model.zip", gym.make(ENV_ID))
+        policy = load_sb3_policy(out / "model.zip", gym.make(REACH, reward_type="sparse"))
     assert policy.metadata.env_kwargs["reward_type"] == "dense"
 
 
@@ -100,13 +109,13 @@ def test_resume_continues_to_the_total(trained, tmp_path: Path) -> None:
 
     copy = tmp_path / "run"
     shutil.copytree(out, copy)
-    result = train(_config(copy, 2300, resume=True, eval_freq=300))
-    assert result.num_timesteps == 2300 and not result.interrupted
+    result = train(_config(copy, 1700, resume=True, eval_freq=0))
+    assert result.num_timesteps == 1700 and not result.interrupted
     run = json.loads((copy / "run.json").read_text())
-    assert [i["end_timesteps"] for i in run["invocations"]] == [2000, 2300]
-    assert (copy / "checkpoints/step_2300.zip").is_file()
+    assert [i["end_timesteps"] for i in run["invocations"]] == [1500, 1700]
+    assert (copy / "checkpoints/step_1700.zip").is_file()
     with pytest.raises(EnvMismatchError, match="env_kwargs"):
-        train(_config(copy, 2400, resume=True, env_kwargs={}))
+        train(_config(copy, 2400, resume=True, env_kwargs={"n_obstacles": 1}))
 
 
 def test_resume_without_checkpoint(tmp_path: Path) -> None:
@@ -116,13 +125,13 @@ def test_resume_without_checkpoint(tmp_path: Path) -> None:
 
 def test_ctrl_c_saves_checkpoint_and_exits_cleanly(tmp_path: Path) -> None:
     cmd = [sys.executable, "-m", "planners.cli", "train", "--algo", "td3", "--her",
-           "--timesteps", "1000000", "--env-id", ENV_ID, "--out", str(tmp_path),
-           "--checkpoint-freq", "300", "--eval-freq", "0", "--net-arch", "16",
-           "--no-progress-bar", "--hyperparams", '{"learning_starts": 100}']
+           "--timesteps", "1000000", "--env-id", POINT_ID, "--out", str(tmp_path),
+           "--checkpoint-freq", "100", "--eval-freq", "0", "--net-arch", "16",
+           "--no-progress-bar", "--hyperparams", '{"learning_starts": 50}']
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             env={**os.environ, "OMP_NUM_THREADS": "1"})
     deadline = time.monotonic() + 40
-    while not (tmp_path / "checkpoints" / "step_300.zip").exists():
+    while not (tmp_path / "checkpoints" / "step_100.zip").exists():
         assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
         time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
@@ -130,14 +139,14 @@ def test_ctrl_c_saves_checkpoint_and_exits_cleanly(tmp_path: Path) -> None:
     assert proc.returncode == 130, out
     assert "interrupted: checkpoint saved" in out and "Traceback" not in out
     steps = max(int(p.stem.split("_")[1]) for p in (tmp_path / "checkpoints").glob("step_*.zip"))
-    assert 300 <= steps < 1_000_000
+    assert 100 <= steps < 1_000_000
     assert json.loads((tmp_path / "run.json").read_text())["invocations"][0]["interrupted"]
 
 
 def test_two_envs_in_subprocesses(tmp_path: Path) -> None:
-    result = train(_config(tmp_path, 400, n_envs=2, eval_freq=0, checkpoint_freq=0,
-                           hyperparams={"learning_starts": 100}))
-    assert result.num_timesteps == 400 and result.steps_per_second > 0
+    result = train(_config(tmp_path, 200, n_envs=2, eval_freq=0, checkpoint_freq=0,
+                           env_id=POINT_ID, hyperparams={"learning_starts": 100}))
+    assert result.num_timesteps == 200 and result.steps_per_second > 0
 
 
 def test_bad_configs(tmp_path: Path) -> None:
@@ -153,5 +162,5 @@ def test_bad_configs(tmp_path: Path) -> None:
 
 def test_ppo_runs(tmp_path: Path) -> None:
     result = train(_config(tmp_path, 256, algo=Algorithm.PPO, her=False, eval_freq=0,
-                           hyperparams={"n_steps": 128, "batch_size": 64}))
+                           env_id=POINT_ID, hyperparams={"n_steps": 128, "batch_size": 64}))
     assert result.num_timesteps >= 256
