@@ -83,8 +83,11 @@ class AvoidEnv(gym.Env):
     A seeded scenario (``redarm_gym.envs.scenarios``): a random collision-free start at rest, a
     reachable target (closed-form IK inside the limits, ``q_goal``), and ``n_obstacles``
     obstacles timed to cross the straight joint-space motion start -> ``q_goal`` at full speed.
-    With the defaults, that naive motion collides in NAIVE_RATE of 500 seeds (measured by
-    ``benchmarks/bench_env.py --naive``).
+    With the defaults, that naive motion, executed in the env at full speed
+    (``StraightLinePolicy``), collides in 100 % of 500 seeds (0-499; every obstacle is timed
+    to cross it, ``benchmarks/bench_env.py --naive 500``). Start and goal postures stay clear
+    of every obstacle for the whole 15 s, and OMPL RRTConnect finds a path around the
+    obstacles' swept volumes for the sampled seeds (``--solvable``, see the benchmark).
 
     ## Episode End
     Terminated on a collision of the arm with an obstacle, the floor or itself (checked at every
@@ -105,6 +108,11 @@ class AvoidEnv(gym.Env):
     ``info``: ``is_success``, ``collision``, ``min_clearance`` (arm-obstacle signed distance at
     the end of the step [m], capped at 5 m, inf without obstacles), ``path_length`` (joint-space
     length so far, Euclidean over the mixed [rad, m] vector), ``ee_error`` [m].
+
+    ## Rendering
+    ``"rgb_array"``: TinyRenderer frames, the camera aimed at each reset so the base, the start
+    and goal postures, the target (green sphere) and the obstacles (red) are in view.
+    ``"human"``: the PyBullet GUI (needs a display).
 
     ## Version History
     * v0: initial version.
@@ -216,6 +224,8 @@ class AvoidEnv(gym.Env):
         self._world.set_obstacles(shapes)
         self._obs.set_obstacle_shapes(shapes)
         self._world.set_robot_state(self.q, self.qd)
+        if self.render_mode is not None:
+            self._aim_camera()
         self._tick = 0
         self._track_pos = np.zeros((len(shapes), 0, 3))
         self._track_vel = np.zeros((len(shapes), 0, 3))
@@ -343,6 +353,15 @@ class AvoidEnv(gym.Env):
     def tool_position(self) -> np.ndarray:
         """Current tool position in the base frame [m], (3,)."""
         return self.arm.fk(self.q)[:3, 3]
+
+    def _aim_camera(self) -> None:
+        """Frame the base, the start and goal postures, the target and the obstacles at t = 0."""
+        arm_points = self.arm.link_poses(np.stack([self.q, self.q_goal]))[..., :3, 3]
+        points = [np.zeros((1, 3)), arm_points.reshape(-1, 3), self.goal_position[None]]
+        for ob in self.obstacles:
+            points.append(ob.position_at(np.linspace(0.0, 5.0, 6)))
+        self._world.frame_camera(np.concatenate(points))
+        self._world.set_goal_marker(self.goal_position)
 
     def _extend_track(self, n_ticks: int) -> None:
         """Append the obstacles' centres and velocities at the next ``n_ticks`` substep times."""

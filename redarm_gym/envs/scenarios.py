@@ -48,7 +48,8 @@ WORKSPACE_HIGH = np.array([12.0, 9.0, 10.0])  # [m]
 _HIT_LINKS = (3, 4, 5, 6)  # boom_middle .. tool (spec link indices)
 _MAX_ATTEMPTS = 200
 _CANDIDATES = 16  # hit points drawn at once per obstacle
-_MAX_CHECKED = 6  # candidates that pass the pre-filter and get the full check
+_MAX_CHECKED = 4  # candidates per batch that pass the pre-filter and get the full check
+_BATCHES = 3  # batches of candidates per obstacle before the scenario is redrawn
 
 
 class ObstacleShape(str, Enum):
@@ -273,21 +274,22 @@ def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
     times = (np.linspace(0.0, cfg.start_clear_time, int(cfg.start_clear_time / 0.25) + 1),
              np.linspace(0.0, cfg.horizon, int(cfg.horizon / 0.25) + 1))
     n = cfg.n_obstacles
-    t_hit = motion.duration * (0.25 + 0.4 * (k + rng.random(_CANDIDATES)) / n)
-    sizes = rng.uniform(*cfg.size_range, size=_CANDIDATES)
-    points, headings = _hit_candidates(rng, arm, motion, t_hit)
-    hits = points + (_unit_rows(rng, _CANDIDATES) * (sizes * cfg.hit_offset
-                                                     * rng.random(_CANDIDATES))[:, None])
-    # cheap pre-filter: the obstacle's bounding sphere must clear the start and goal arms
-    need = sizes * math.sqrt(3.0) + cfg.clearance_margin
-    ok = (_arm_clearance(arms[0], hits) > need) & (_arm_clearance(arms[1], hits) > need)
-    for j in np.flatnonzero(ok)[:_MAX_CHECKED]:
-        center0, model = _make_motion(rng, cfg.obstacle_motion, hits[j], headings[j],
-                                      float(t_hit[j]), cfg.speed_range)
-        obstacle = MovingObstacle(_make_shape(rng, cfg.obstacle_shape, center0, sizes[j]),
-                                  model)
-        if _keeps_clear(obstacle, np.stack([q_start, q_goal]), times, collision_free):
-            return obstacle
+    for _ in range(_BATCHES):
+        t_hit = motion.duration * (0.25 + 0.4 * (k + rng.random(_CANDIDATES)) / n)
+        sizes = rng.uniform(*cfg.size_range, size=_CANDIDATES)
+        points, headings = _hit_candidates(rng, arm, motion, t_hit)
+        hits = points + (_unit_rows(rng, _CANDIDATES) * (sizes * cfg.hit_offset
+                                                         * rng.random(_CANDIDATES))[:, None])
+        # cheap pre-filter: the obstacle's bounding sphere must clear the start and goal arms
+        need = sizes * math.sqrt(3.0) + cfg.clearance_margin
+        ok = (_arm_clearance(arms[0], hits) > need) & (_arm_clearance(arms[1], hits) > need)
+        for j in np.flatnonzero(ok)[:_MAX_CHECKED]:
+            center0, model = _make_motion(rng, cfg.obstacle_motion, hits[j], headings[j],
+                                          float(t_hit[j]), cfg.speed_range)
+            obstacle = MovingObstacle(_make_shape(rng, cfg.obstacle_shape, center0, sizes[j]),
+                                      model)
+            if _keeps_clear(obstacle, np.stack([q_start, q_goal]), times, collision_free):
+                return obstacle
     return None
 
 

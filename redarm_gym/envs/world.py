@@ -24,7 +24,9 @@ from redarm_gym.robot import spec
 _ROBOT_GROUP, _FLOOR_GROUP, _OBSTACLE_GROUP = 1, 2, 4
 _OBSTACLE_RGBA = (0.85, 0.25, 0.2, 0.9)
 _FLOOR_RGBA = (0.75, 0.75, 0.72, 1.0)
+_GOAL_RGBA = (0.1, 0.8, 0.2, 1.0)
 _PARKED = (0.0, 0.0, -1000.0)  # [m] where unused obstacle bodies wait
+_FOV_DEG = 45.0
 
 
 class Contact(NamedTuple):
@@ -95,6 +97,8 @@ class World:
         self._obstacle_keys: list[tuple] = []
         self._shape_cache: dict[tuple, tuple[int, int]] = {}
         self._pool: dict[tuple, list[int]] = {}
+        self._goal_marker = -1
+        self._camera: tuple = ((3.5, 0.0, 2.5), 14.0, 35.0, -22.0)
         self._body_to_obstacle: dict[int, int] = {}
         self._orientations: list[tuple[float, float, float, float]] = []
 
@@ -209,13 +213,35 @@ class World:
                                   physicsClientId=self._cid)
         return np.array([s[4] for s in states])
 
-    def render(self, width: int, height: int, target: Sequence[float] = (3.5, 0.0, 2.5),
-               distance: float = 17.0, yaw: float = 50.0, pitch: float = -25.0) -> np.ndarray:
-        """An RGB frame (height, width, 3) uint8 from TinyRenderer (camera looking at target)."""
+    def set_goal_marker(self, position: Sequence[float]) -> None:
+        """Show the target as a small green sphere (visual only: it has no collision shape)."""
+        if not self.visual:
+            return
         cid = self._cid
+        if self._goal_marker < 0:
+            vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=0.15, rgbaColor=_GOAL_RGBA,
+                                       physicsClientId=cid)
+            self._goal_marker = pb.createMultiBody(0.0, -1, vis, basePosition=list(position),
+                                                   physicsClientId=cid)
+        else:
+            pb.resetBasePositionAndOrientation(self._goal_marker, list(position),
+                                               (0.0, 0.0, 0.0, 1.0), physicsClientId=cid)
+
+    def frame_camera(self, points: np.ndarray, yaw: float = 35.0, pitch: float = -22.0) -> None:
+        """Aim the render camera so that all ``points`` (N, 3) [m] are in view."""
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        low, high = points.min(axis=0), points.max(axis=0)
+        radius = max(0.5 * float(np.linalg.norm(high - low)), 2.0)
+        self._camera = (tuple(0.5 * (low + high)),
+                        1.15 * radius / math.tan(math.radians(0.5 * _FOV_DEG)), yaw, pitch)
+
+    def render(self, width: int, height: int) -> np.ndarray:
+        """An RGB frame (height, width, 3) uint8 from TinyRenderer, camera of ``frame_camera``."""
+        cid = self._cid
+        target, distance, yaw, pitch = self._camera
         view = pb.computeViewMatrixFromYawPitchRoll(target, distance, yaw, pitch, 0.0, 2,
                                                     physicsClientId=cid)
-        proj = pb.computeProjectionMatrixFOV(45.0, width / height, 0.1, 100.0,
+        proj = pb.computeProjectionMatrixFOV(_FOV_DEG, width / height, 0.1, 200.0,
                                              physicsClientId=cid)
         _, _, rgba, _, _ = pb.getCameraImage(width, height, view, proj,
                                              renderer=pb.ER_TINY_RENDERER,
