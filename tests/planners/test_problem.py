@@ -51,3 +51,24 @@ def test_arrays_are_read_only(arm, checker):
     p = Problem(arm.lower, arm.upper, arm.q_home, arm.q_home, checker)
     with pytest.raises(ValueError):
         p.start[0] = 1.0
+
+
+def test_from_env_moving_and_frozen():
+    import gymnasium as gym
+
+    import redarm_gym  # noqa: F401 - registers the env ids
+
+    env = gym.make("redarm_gym/Avoid-v0")
+    env.reset(seed=4)
+    for _ in range(3):
+        env.step(np.zeros(6, dtype=np.float32))
+    u = env.unwrapped
+    p = Problem.from_env(env)
+    assert not p.is_static and p.start_time == pytest.approx(u.sim_time)
+    np.testing.assert_allclose(p.start, u.q)
+    np.testing.assert_allclose(p.goal, u.q_goal)
+    f = Problem.from_env(env, frozen=True)
+    assert f.is_static
+    for shape, moving in zip(f.obstacles, u.obstacles, strict=True):
+        np.testing.assert_allclose(shape.center, moving.position_at(u.sim_time))
+    env.close()
