@@ -8,6 +8,11 @@ from typing import NamedTuple
 import numpy as np
 
 
+def _clamp_index(i: np.ndarray, n: int) -> np.ndarray:
+    """Indices clamped to 0..n-1 (np.clip is slow on small arrays)."""
+    return np.minimum(np.maximum(i, 0), n - 1)
+
+
 class TrajectorySample(NamedTuple):
     """States at sample times t (...,): each field (..., dof).
 
@@ -64,7 +69,7 @@ class Trajectory(abc.ABC):
         if not np.all(np.isfinite(arr)):
             raise ValueError("sample times must be finite")
         flat = arr.reshape(-1)
-        clamped = np.clip(flat, 0.0, self.duration)
+        clamped = np.minimum(np.maximum(flat, 0.0), self.duration)
         out = self._sample(clamped)
         before, after = flat <= 0.0, flat >= self.duration
         fields = []

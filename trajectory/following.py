@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trajectory.base import Trajectory, TrajectorySample
+from trajectory.base import Trajectory, TrajectorySample, _clamp_index
 from trajectory.path import BlendedPath
 from trajectory.piecewise import PiecewiseJerkTrajectory
 
@@ -37,8 +37,8 @@ class PathFollowingTrajectory(Trajectory):
         return self.path.dof
 
     def _sample(self, t: np.ndarray) -> TrajectorySample:
-        seg = np.clip(np.searchsorted(self.offsets, t, side="right") - 1, 0,
-                      len(self.is_blend) - 1)
+        seg = _clamp_index(np.searchsorted(self.offsets, t, side="right") - 1,
+                           len(self.is_blend))
         blend = self.is_blend[seg]
         fields = [np.empty((t.shape[0], self.dof)) for _ in range(4)]
         rows = np.nonzero(blend)[0]
@@ -47,8 +47,8 @@ class PathFollowingTrajectory(Trajectory):
             c = self.speed[k][:, None]
             s = self.s_start[k] + self.speed[k] * (t[rows] - self.offsets[k])
             s = np.minimum(s, self.s_start[k] + self.path.length[k])
-            for order, f in enumerate(fields):
-                f[rows] = self.path(s, order) * c**order
+            for order, (f, d) in enumerate(zip(fields, self.path.derivatives(s), strict=True)):
+                f[rows] = d * c**order
         rows = np.nonzero(~blend)[0]
         if rows.size:
             for f, val in zip(fields, self.lines._sample(t[rows]), strict=True):

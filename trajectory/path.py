@@ -111,30 +111,30 @@ class BlendedPath(AbstractGeometricPath):
         """Path derivative of ``order`` (0..3) at parameters s (...,) -> (..., dof)."""
         if order not in (0, 1, 2, 3):
             raise ValueError(f"order must be 0, 1, 2 or 3, got {order}")
+        return self.derivatives(path_positions, order)[order]
+
+    def derivatives(self, path_positions: object, max_order: int = 3) -> list[np.ndarray]:
+        """[P, P', ..., P^(max_order)] at parameters s (...,), each (..., dof), in one pass."""
         s = np.asarray(path_positions, dtype=float)
-        flat = np.clip(s.reshape(-1), 0.0, self.total_length)
-        k = np.clip(np.searchsorted(self.s0, flat, side="right") - 1, 0, len(self.s0) - 1)
+        flat = np.minimum(np.maximum(s.reshape(-1), 0.0), self.total_length)
+        k = np.searchsorted(self.s0, flat, side="right") - 1
+        k = np.minimum(np.maximum(k, 0), len(self.s0) - 1)
         local = flat - self.s0[k]
         x = self.axis_x[k]
-        if order == 0:
-            out = self.origin[k] + local[:, None] * x
-        elif order == 1:
-            out = x
-        else:
-            out = np.zeros((flat.shape[0], self._dof))
+        n = flat.shape[0]
+        out = [self.origin[k] + local[:, None] * x, x.copy()]
+        out += [np.zeros((n, self._dof)) for _ in range(max_order - 1)]
         rows = np.nonzero(self.half[k] > 0.0)[0]
         if rows.size:
             kb = k[rows]
             ell = self.half[kb]
-            u = np.clip(local[rows] / (2.0 * ell), 0.0, 1.0)
+            u = np.minimum(np.maximum(local[rows] / (2.0 * ell), 0.0), 1.0)
             dy = self.axis_y[kb]
-            if order == 0:
-                out[rows] = (self.origin[kb] + (local[rows] - ell)[:, None] * x[rows]
-                             + (ell * u**3 * (2.0 - u))[:, None] * dy)
-            elif order == 1:
-                out[rows] += (u**2 * (3.0 - 2.0 * u))[:, None] * dy
-            elif order == 2:
-                out[rows] = (3.0 * u * (1.0 - u) / ell)[:, None] * dy
-            else:
-                out[rows] = (1.5 * (1.0 - 2.0 * u) / ell**2)[:, None] * dy
-        return out.reshape((*s.shape, self._dof))
+            # blend: w + (local - l) y1 + phi dy = (line formula) - l y1 + phi dy
+            out[0][rows] += (ell * u**3 * (2.0 - u))[:, None] * dy - ell[:, None] * x[rows]
+            out[1][rows] += (u**2 * (3.0 - 2.0 * u))[:, None] * dy
+            if max_order >= 2:
+                out[2][rows] = (3.0 * u * (1.0 - u) / ell)[:, None] * dy
+            if max_order >= 3:
+                out[3][rows] = (1.5 * (1.0 - 2.0 * u) / ell**2)[:, None] * dy
+        return [o.reshape((*s.shape, self._dof)) for o in out[:max_order + 1]]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trajectory.base import Trajectory, TrajectorySample
+from trajectory.base import Trajectory, TrajectorySample, _clamp_index
 
 
 class PiecewiseJerkTrajectory(Trajectory):
@@ -30,7 +30,7 @@ class PiecewiseJerkTrajectory(Trajectory):
         return int(self.p.shape[1])
 
     def _sample(self, t: np.ndarray) -> TrajectorySample:
-        i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.p) - 1)
+        i = _clamp_index(np.searchsorted(self.times, t, side="right") - 1, len(self.p))
         tau = (t - self.times[i])[:, None]
         p, v, a, j = self.p[i], self.v[i], self.a[i], self.j[i]
         return TrajectorySample(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from trajectory.base import Trajectory, TrajectorySample
+from trajectory.base import Trajectory, TrajectorySample, _clamp_index
 from trajectory.path import BlendedPath
 
 
@@ -38,7 +38,7 @@ class TimedPath(Trajectory):
 
     def path_state(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Path position s, velocity sd and acceleration sdd at flat times t (N,)."""
-        i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.sdd) - 1)
+        i = _clamp_index(np.searchsorted(self.times, t, side="right") - 1, len(self.sdd))
         tau = t - self.times[i]
         sdd = self.sdd[i]
         sd = self.sd[i] + sdd * tau
@@ -52,17 +52,17 @@ class TimedPath(Trajectory):
 
     def sample_at_path(self, s: np.ndarray) -> TrajectorySample:
         """Joint states where the motion passes path parameters s (N,) (no time needed)."""
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.path.total_length)
-        i = np.clip(np.searchsorted(self.gridpoints, s, side="right") - 1, 0, len(self.sdd) - 1)
+        s = np.minimum(np.maximum(np.asarray(s, dtype=float), 0.0), self.path.total_length)
+        i = _clamp_index(np.searchsorted(self.gridpoints, s, side="right") - 1, len(self.sdd))
         sdd = self.sdd[i]
         sd = np.sqrt(np.maximum(self.sd[i] ** 2 + 2.0 * sdd * (s - self.gridpoints[i]), 0.0))
         return self._joint_state(s, sd, sdd)
 
     def _joint_state(self, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray) -> TrajectorySample:
-        p1, p2, p3 = self.path(s, 1), self.path(s, 2), self.path(s, 3)
+        p0, p1, p2, p3 = self.path.derivatives(s)
         sd_, sdd_ = sd[:, None], sdd[:, None]
         return TrajectorySample(
-            self.path(s, 0),
+            p0,
             p1 * sd_,
             p1 * sdd_ + p2 * sd_**2,
             p3 * sd_**3 + 3.0 * p2 * sd_ * sdd_,
