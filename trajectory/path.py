@@ -17,21 +17,20 @@ overlap. Near-reversals (angle > pi - REVERSAL_ANGLE) are not blended: the path 
 there and the parameterisation stops at it (``cusps``).
 
 The parameter s is arc length on the lines and x + l (not arc length) in the blends; it
-implements toppra's ``AbstractGeometricPath`` interface (``__call__(s, order)``, ``dof``,
-``path_interval``).
+implements (duck-typed) toppra's ``AbstractGeometricPath`` interface (``__call__(s, order)``,
+``dof``, ``path_interval``) without importing toppra.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from toppra.interpolator import AbstractGeometricPath
 
 REVERSAL_ANGLE = 1e-3  # [rad] corners sharper than pi - this are cusps (stop), not blends
 STRAIGHT_ANGLE = 1e-9  # [rad] corners flatter than this need no blend
 MIN_LINE_LENGTH = 1e-10  # lines shorter than this (left between two blends) are dropped
 
 
-class BlendedPath(AbstractGeometricPath):
+class BlendedPath:
     """Lines and C2 blends through ``waypoints`` (M, dof), deviating at most ``tolerance``.
 
     Pieces are stored as arrays over K pieces: start parameter ``s0``, parameter ``length``,
