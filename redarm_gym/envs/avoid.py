@@ -23,7 +23,7 @@ from redarm_gym.obstacles import MovingObstacle
 from redarm_gym.robot import RedArm
 
 CLEARANCE_QUERY = 5.0  # [m] ``min_clearance`` is capped at this distance
-_TRACK_CHUNK_STEPS = 300  # obstacle motion is tabulated this many control steps at a time
+_TRACK_CHUNK_STEPS = 20  # obstacle motion is tabulated this many control steps at a time
 
 
 class RewardType(str, Enum):
@@ -86,8 +86,10 @@ class AvoidEnv(gym.Env):
     With the defaults, that naive motion, executed in the env at full speed
     (``StraightLinePolicy``), collides in 100 % of 500 seeds (0-499; every obstacle is timed
     to cross it, ``benchmarks/bench_env.py --naive 500``). Start and goal postures stay clear
-    of every obstacle for the whole 15 s, and OMPL RRTConnect finds a path around the
-    obstacles' swept volumes for the sampled seeds (``--solvable``, see the benchmark).
+    of every obstacle for the whole 15 s, and a collision-free solution exists: OMPL
+    RRTConnect found a path around the obstacles' swept volumes for 50 of 50 seeds (0-49,
+    2 s budget), and all 50 ran in the env to success without contact
+    (``--solvable 50``; 30 s episodes there, the follower stops at every waypoint).
 
     ## Episode End
     Terminated on a collision of the arm with an obstacle, the floor or itself (checked at every

@@ -283,6 +283,8 @@ def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
         # cheap pre-filter: the obstacle's bounding sphere must clear the start and goal arms
         need = sizes * math.sqrt(3.0) + cfg.clearance_margin
         ok = (_arm_clearance(arms[0], hits) > need) & (_arm_clearance(arms[1], hits) > need)
+        if not ok.any():
+            return None  # the naive motion stays close to its ends: redraw the scenario
         for j in np.flatnonzero(ok)[:_MAX_CHECKED]:
             center0, model = _make_motion(rng, cfg.obstacle_motion, hits[j], headings[j],
                                           float(t_hit[j]), cfg.speed_range)
