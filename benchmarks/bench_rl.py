@@ -4,7 +4,8 @@
    would reach if learning cost nothing).
 2. SAC + HER training env steps/s with K = 1 (``DummyVecEnv``) and K = 2 (``SubprocVecEnv``)
    envs, measured after ``learning_starts`` so gradient steps are included (one gradient step
-   per env step, as ``redarm train`` defaults), torch on 1 thread.
+   per vector step, SB3's ``train_freq=1``), torch on 1 thread. With K = 2 a vector step is
+   2 env steps, so K = 2 also does half the gradient steps per env step: its gain is mostly that.
 
 Run: ``.venv/bin/python benchmarks/bench_rl.py [--seed 0] [--steps 1500] [--env-id ID]``.
 """
@@ -40,11 +41,11 @@ def env_rate(env_id: str, steps: int, seed: int) -> float:
 
 
 def train_rate(env_id: str, n_envs: int, steps: int, seed: int, net: tuple[int, ...]) -> float:
-    """SAC+HER env steps/s with ``n_envs`` envs, after a 300-step warm-up."""
+    """SAC+HER env steps/s with ``n_envs`` envs, after a 500-step warm-up."""
     vec = make_vec_env(env_id, {}, n_envs, seed)
     model = build_model(Algorithm.SAC, vec, her=True, seed=seed, net_arch=net,
-                        hyperparams={"learning_starts": 200})
-    model.learn(300)
+                        hyperparams={"learning_starts": 400})
+    model.learn(500)  # HER samples only after the first episode (<= 300 steps) ends
     t0 = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
     rate = steps / (time.perf_counter() - t0)
