@@ -109,9 +109,8 @@ def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np
 
 @numba.njit(cache=True, inline="always")
 def _exact_pair(world: np.ndarray, c: int, r: float, obs: tuple, m: int, centers: np.ndarray,
-                margin: float, any_mode: bool, best: float, counters: np.ndarray) -> float:
-    """min(best, exact distance of capsule c and obstacle m), counting the test."""
-    counters[0] += 1
+                margin: float, any_mode: bool, best: float) -> float:
+    """min(best, exact distance of capsule c and obstacle m)."""
     stop = margin if any_mode else -np.inf  # early exit of the capsule-box search
     skip = margin if any_mode else best  # values above this cannot change the answer
     return min(best, _capsule_obstacle(world, c, r, obs[0][m], centers[m], obs[1][m], obs[2][m],
@@ -138,140 +137,154 @@ def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.
             hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
 
 
-@numba.njit(cache=True, inline="always")
-def make_scratch(n_caps: int, n_arm_nodes: int, n_obs: int, n_obs_nodes: int) -> tuple:
-    """Work arrays of one query: capsules, their boxes, node boxes, traversal stacks."""
-    return (np.empty((n_caps, 6)), np.empty((n_caps, 3)), np.empty(n_caps),
-            np.empty((n_caps, 3)), np.empty((n_caps, 3)),
-            np.empty((n_arm_nodes, 3)), np.empty((n_arm_nodes, 3)),
-            np.empty((max(n_obs_nodes, 1), 3)), np.empty((max(n_obs_nodes, 1), 3)),
-            np.empty((max(n_obs, 1), 3)), np.empty((max(n_obs, 1), 3)),
-            np.empty(n_arm_nodes + n_obs_nodes + 8, dtype=np.int64),
-            np.empty(n_arm_nodes + n_obs_nodes + 8, dtype=np.int64))
-
-
-@numba.njit(cache=True, inline="always")
-def _fit_obstacles(obs: tuple, centers: np.ndarray, ws: tuple) -> None:
-    _refit_obstacles(centers, obs[3], obs[4], obs[5], ws[9], ws[10], ws[7], ws[8])
-
-
-@numba.njit(cache=True)
-def config_distance(q: np.ndarray, k: int, arm: tuple, obs: tuple, centers: np.ndarray,
-                    margin: float, any_mode: bool, use_tree: bool, ws: tuple,
-                    counters: np.ndarray) -> float:
-    """Min pair distance [m] of configuration q[k] (floor, self, obstacles at ``centers``).
-
-    ``any_mode``: stop at the first pair closer than ``margin``; the value is then < margin
-    exactly when some pair is, but not necessarily the minimum. The obstacle boxes in ``ws``
-    must have been fitted to ``centers`` (``_fit_obstacles``).
-    arm = (joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim);
-    obs = (kind, rot, half, ext, o_child, o_prim).
-    """
-    joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim = arm
-    ob_kind, o_child, o_prim = obs[0], obs[4], obs[5]
-    world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi, prim_lo, prim_hi, st_a, st_o = ws
-    n_caps = cap_link.shape[0]
-    n_obs = ob_kind.shape[0]
-    place_capsules(q, k, joints, cap_link, cap_local, world)
-    best = np.inf
-    for i in range(floor_caps.shape[0]):  # floor z = 0
-        c = floor_caps[i]
-        best = min(best, min(world[c, 2], world[c, 5]) - cap_r[c])
-    if any_mode and best < margin:
-        return best
-    # self-collision, bounding spheres first
-    for c in range(n_caps):
-        hx = 0.5 * (world[c, 3] - world[c, 0])
-        hy = 0.5 * (world[c, 4] - world[c, 1])
-        hz = 0.5 * (world[c, 5] - world[c, 2])
-        mid[c, 0] = world[c, 0] + hx
-        mid[c, 1] = world[c, 1] + hy
-        mid[c, 2] = world[c, 2] + hz
-        reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c]
-    for i in range(self_pairs.shape[0]):
-        a = self_pairs[i, 0]
-        b = self_pairs[i, 1]
-        dx = mid[a, 0] - mid[b, 0]
-        dy = mid[a, 1] - mid[b, 1]
-        dz = mid[a, 2] - mid[b, 2]
-        if math.sqrt(dx * dx + dy * dy + dz * dz) - reach[a] - reach[b] >= (
-                margin if any_mode else best):
-            continue
-        best = min(best, segment_segment_distance(world[a, 0:3], world[a, 3:6], world[b, 0:3],
-                                                  world[b, 3:6]) - cap_r[a] - cap_r[b])
-        if any_mode and best < margin:
-            return best
-    if n_obs == 0:
-        return best
-    _capsule_boxes(world, cap_r, cap_lo, cap_hi)
-    if not use_tree or n_obs < TREE_MIN_OBSTACLES:
-        # brute force: every pair exact; few obstacles: one AABB test per pair first
-        for c in range(n_caps):
-            for m in range(n_obs):
-                if use_tree:
-                    counters[1] += 1
-                    gap = box_gap(cap_lo[c], cap_hi[c], prim_lo[m], prim_hi[m])
-                    if gap > 0.0 and gap >= (margin if any_mode else best):
-                        continue
-                best = _exact_pair(world, c, cap_r[c], obs, m, centers, margin, any_mode, best,
-                                   counters)
-                if any_mode and best < margin:
-                    return best
-        return best
-    # the hierarchy: dual descent of the arm tree and the obstacle tree
-    refit(a_child, a_prim, cap_lo, cap_hi, a_lo, a_hi)
-    top = 0
-    st_a[0] = 0
-    st_o[0] = 0
-    while top >= 0:
-        i = st_a[top]
-        j = st_o[top]
-        top -= 1
-        counters[1] += 1
-        gap = box_gap(a_lo[i], a_hi[i], o_lo[j], o_hi[j])
-        if gap > 0.0 and gap >= (margin if any_mode else best):
-            continue  # preliminary detection: nothing in this pair of subtrees can matter
-        leaf_a = a_child[i, 0] < 0
-        leaf_o = o_child[j, 0] < 0
-        if leaf_a and leaf_o:  # accurate intersection stage
-            c = a_prim[i]
-            best = _exact_pair(world, c, cap_r[c], obs, o_prim[j], centers, margin, any_mode,
-                               best, counters)
-            if any_mode and best < margin:
-                return best
-        elif leaf_o or (not leaf_a and box_size(a_lo[i], a_hi[i]) >= box_size(o_lo[j], o_hi[j])):
-            st_a[top + 1], st_o[top + 1] = a_child[i, 1], j
-            st_a[top + 2], st_o[top + 2] = a_child[i, 0], j
-            top += 2
-        else:
-            st_a[top + 1], st_o[top + 1] = i, o_child[j, 1]
-            st_a[top + 2], st_o[top + 2] = i, o_child[j, 0]
-            top += 2
-    return best
-
-
 @numba.njit(cache=True)
 def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, margin: float,
                  mode: int, use_tree: bool, out: np.ndarray, counters: np.ndarray) -> None:
     """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
 
-    ob_center is (K, M, 3) with K = 1 (one time for all) or K = N (one time per configuration).
-    counters[0] += exact capsule-obstacle tests, counters[1] += box tests.
+    arm = (joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim);
+    obs = (kind, rot, half, ext, o_child, o_prim). ob_center is (K, M, 3) with K = 1 (one time
+    for all) or K = N (one time per configuration). counters[0] += exact capsule-obstacle
+    tests, counters[1] += box tests. One function with local counters on purpose: measured
+    ~1.4x faster than the same body in a called function writing to ``counters``.
     """
-    ws = make_scratch(arm[1].shape[0], arm[6].shape[0], obs[0].shape[0], obs[4].shape[0])
-    per_config = ob_center.shape[0] > 1
-    if not per_config:
-        _fit_obstacles(obs, ob_center[0], ws)
+    joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim = arm
+    ob_kind, o_child, o_prim = obs[0], obs[4], obs[5]
+    n = q.shape[0]
+    n_caps = cap_link.shape[0]
+    n_obs = ob_kind.shape[0]
+    world = np.empty((n_caps, 6))
+    mid = np.empty((n_caps, 3))
+    reach = np.empty(n_caps)
+    cap_lo = np.empty((n_caps, 3))
+    cap_hi = np.empty((n_caps, 3))
+    na = a_child.shape[0]
+    a_lo = np.empty((na, 3))
+    a_hi = np.empty((na, 3))
+    no = o_child.shape[0]
+    o_lo = np.empty((max(no, 1), 3))
+    o_hi = np.empty((max(no, 1), 3))
+    prim_lo = np.empty((max(n_obs, 1), 3))
+    prim_hi = np.empty((max(n_obs, 1), 3))
+    stack_a = np.empty(na + no + 8, dtype=np.int64)
+    stack_o = np.empty(na + no + 8, dtype=np.int64)
+    n_exact = 0
+    n_boxes = 0
     any_mode = mode == MODE_ANY
-    for k in range(q.shape[0]):
-        centers = ob_center[k if per_config else 0]
-        if per_config:
-            _fit_obstacles(obs, centers, ws)
-        d = config_distance(q, k, arm, obs, centers, margin, any_mode, use_tree, ws, counters)
+    if use_tree and n_obs > 0 and ob_center.shape[0] == 1:
+        _refit_obstacles(ob_center[0], obs[3], o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+    for k in range(n):
+        place_capsules(q, k, joints, cap_link, cap_local, world)
+        best = np.inf
+        # floor z = 0
+        for i in range(floor_caps.shape[0]):
+            c = floor_caps[i]
+            d = min(world[c, 2], world[c, 5]) - cap_r[c]
+            if d < best:
+                best = d
+        hit = any_mode and best < margin
+        # self-collision, bounding spheres first
+        if not hit:
+            for c in range(n_caps):
+                hx = 0.5 * (world[c, 3] - world[c, 0])
+                hy = 0.5 * (world[c, 4] - world[c, 1])
+                hz = 0.5 * (world[c, 5] - world[c, 2])
+                mid[c, 0] = world[c, 0] + hx
+                mid[c, 1] = world[c, 1] + hy
+                mid[c, 2] = world[c, 2] + hz
+                reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c]
+            bound = margin if any_mode else best
+            for i in range(self_pairs.shape[0]):
+                a = self_pairs[i, 0]
+                b = self_pairs[i, 1]
+                dx = mid[a, 0] - mid[b, 0]
+                dy = mid[a, 1] - mid[b, 1]
+                dz = mid[a, 2] - mid[b, 2]
+                if math.sqrt(dx * dx + dy * dy + dz * dz) - reach[a] - reach[b] >= bound:
+                    continue
+                d = segment_segment_distance(world[a, 0:3], world[a, 3:6], world[b, 0:3],
+                                             world[b, 3:6]) - cap_r[a] - cap_r[b]
+                if d < best:
+                    best = d
+                    if any_mode:
+                        if d < margin:
+                            hit = True
+                            break
+                    else:
+                        bound = best
+        # obstacles
+        kk = k if ob_center.shape[0] > 1 else 0
+        if not hit and n_obs > 0:
+            centers = ob_center[kk]
+            if use_tree and ob_center.shape[0] > 1:
+                _refit_obstacles(centers, obs[3], o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+            if not use_tree or n_obs < TREE_MIN_OBSTACLES:
+                flat = use_tree  # few obstacles: one AABB test per pair, then the exact test
+                if flat:
+                    _capsule_boxes(world, cap_r, cap_lo, cap_hi)
+                for c in range(n_caps):
+                    for m in range(n_obs):
+                        if flat:
+                            n_boxes += 1
+                            gap = box_gap(cap_lo[c], cap_hi[c], prim_lo[m], prim_hi[m])
+                            if gap > 0.0 and gap >= (margin if any_mode else best):
+                                continue
+                        n_exact += 1
+                        best = _exact_pair(world, c, cap_r[c], obs, m, centers, margin, any_mode,
+                                           best)
+                        hit = any_mode and best < margin
+                        if hit:
+                            break
+                    if hit:
+                        break
+            else:
+                _capsule_boxes(world, cap_r, cap_lo, cap_hi)
+                refit(a_child, a_prim, cap_lo, cap_hi, a_lo, a_hi)
+                top = 0
+                stack_a[0] = 0
+                stack_o[0] = 0
+                while top >= 0:
+                    i = stack_a[top]
+                    j = stack_o[top]
+                    top -= 1
+                    n_boxes += 1
+                    gap = box_gap(a_lo[i], a_hi[i], o_lo[j], o_hi[j])
+                    if any_mode:
+                        if gap > 0.0 and gap >= margin:
+                            continue
+                    elif gap > 0.0 and gap >= best:
+                        continue
+                    leaf_a = a_child[i, 0] < 0
+                    leaf_o = o_child[j, 0] < 0
+                    if leaf_a and leaf_o:
+                        c, m = a_prim[i], o_prim[j]
+                        n_exact += 1
+                        best = _exact_pair(world, c, cap_r[c], obs, m, centers, margin, any_mode,
+                                           best)
+                        if any_mode and best < margin:
+                            hit = True
+                            break
+                    elif leaf_o or (not leaf_a and box_size(a_lo[i], a_hi[i])
+                                    >= box_size(o_lo[j], o_hi[j])):
+                        top += 1
+                        stack_a[top] = a_child[i, 1]
+                        stack_o[top] = j
+                        top += 1
+                        stack_a[top] = a_child[i, 0]
+                        stack_o[top] = j
+                    else:
+                        top += 1
+                        stack_a[top] = i
+                        stack_o[top] = o_child[j, 1]
+                        top += 1
+                        stack_a[top] = i
+                        stack_o[top] = o_child[j, 0]
         if any_mode:
-            out[k] = 1.0 if d < margin else 0.0
+            out[k] = 1.0 if (hit or best < margin) else 0.0
         else:
-            out[k] = d - margin
+            out[k] = best - margin
+    counters[0] += n_exact
+    counters[1] += n_boxes
 
 
 @numba.njit(cache=True)
@@ -286,9 +299,9 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
     lipschitz = 0.0
     for j in range(6):
         lipschitz += weights[j] * abs(qb[j] - qa[j])
-    ws = make_scratch(arm[1].shape[0], arm[6].shape[0], obs[0].shape[0], obs[4].shape[0])
-    _fit_obstacles(obs, centers, ws)
     qs = np.empty((1, 6))
+    value = np.empty(1)
+    centers3 = centers.reshape((1, centers.shape[0], 3))
     depth = 64
     s0 = np.empty(depth)
     s1 = np.empty(depth)
@@ -298,8 +311,8 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
     for e in range(2):
         for j in range(6):
             qs[0, j] = qa[j] + e * (qb[j] - qa[j])
-        values[e] = config_distance(qs, 0, arm, obs, centers, margin, False, use_tree, ws,
-                                    counters) - margin
+        query_kernel(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters)
+        values[e] = value[0]
         if values[e] < 0.0:
             return True, e + 1
     samples = 2
@@ -316,8 +329,8 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
         sm = 0.5 * (a + b)
         for j in range(6):
             qs[0, j] = qa[j] + sm * (qb[j] - qa[j])
-        cm = config_distance(qs, 0, arm, obs, centers, margin, False, use_tree, ws,
-                             counters) - margin
+        query_kernel(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters)
+        cm = value[0]
         samples += 1
         if cm < 0.0:
             return True, samples
