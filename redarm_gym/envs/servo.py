@@ -2,16 +2,22 @@
 
 The joints are driven kinematically (PyBullet is the contact oracle, not the integrator): per
 physics substep of ``dt`` [s] each joint's velocity moves towards the commanded velocity
-``v_cmd`` by at most ``max_acceleration * dt``, then the position integrates it. A joint that
-reaches a limit stops there with zero velocity. ``|v_cmd| <= max_velocity`` by construction of
-the commands (``command_velocity``), so velocity and acceleration limits always hold.
+``v_cmd`` by at most ``max_acceleration * dt``, then the position integrates it. Near a joint
+limit the target velocity is capped at sqrt(2 max_acceleration distance) so the joint brakes
+to rest at the limit; a joint that still reaches it stops there (velocity set to zero, at most
+one substep's worth of acceleration). ``|v_cmd| <= max_velocity`` by construction of the
+commands (``command_velocity``), so velocity and acceleration limits hold, and with them the
+effort limits (inverse dynamics along bang-bang servo motions stays below ``max_effort``,
+checked in ``tests/envs/test_servo.py``).
 
 Why kinematic: with links of 150 kg .. 3 t, PyBullet's position motors need small time steps and
 tuned gains to track without oscillating, and full dynamics at 240 Hz cannot give the
-2,000 env steps/s the env promises. Effort limits are not enforced by this servo.
+2,000 env steps/s the env promises.
 """
 
 from __future__ import annotations
+
+import math
 
 import numba
 import numpy as np
@@ -22,8 +28,16 @@ def servo_substep(q: np.ndarray, qd: np.ndarray, v_cmd: np.ndarray, dt: float,
                   lower: np.ndarray, upper: np.ndarray, max_acceleration: np.ndarray) -> None:
     """Advance q [rad|m] and qd [rad/s|m/s] (both (6,), in place) by one substep ``dt`` [s]."""
     for i in range(q.shape[0]):
-        dv = v_cmd[i] - qd[i]
         dv_max = max_acceleration[i] * dt
+        # brake for the joint limits: the end-of-substep velocity v must still stop at the
+        # limit, v^2 <= 2 a (d - (qd + v) dt / 2), with d the distance to it
+        a = max_acceleration[i]
+        d_up = max(upper[i] - q[i] - 0.5 * qd[i] * dt, 0.0)
+        d_down = max(q[i] - lower[i] + 0.5 * qd[i] * dt, 0.0)
+        v_up = 0.5 * (-a * dt + math.sqrt(a * a * dt * dt + 8.0 * a * d_up))
+        v_down = -0.5 * (-a * dt + math.sqrt(a * a * dt * dt + 8.0 * a * d_down))
+        target = min(max(v_cmd[i], v_down), v_up)
+        dv = target - qd[i]
         if dv > dv_max:
             dv = dv_max
         elif dv < -dv_max:

@@ -52,3 +52,25 @@ def test_command_velocity_modes():
     v = command_velocity(np.ones(6), ARM.upper.copy(), False, 0.05, ARM.lower, ARM.upper,
                          ARM.max_velocity)
     np.testing.assert_array_equal(v, 0.0)
+
+
+def test_servo_motion_stays_within_effort_limits():
+    """Velocity + acceleration limits imply the effort limits: inverse dynamics along random
+    servo motions (bang-bang commands, the worst case) never exceeds ``max_effort``."""
+    rng = np.random.default_rng(4)
+    dt = 0.0125
+    q = rng.uniform(ARM.lower, ARM.upper)
+    qd = np.zeros(6)
+    Q, QD, QDD = [], [], []
+    for k in range(4000):
+        if k % 40 == 0:
+            v_cmd = rng.choice([-1.0, 1.0], 6) * ARM.max_velocity
+        qd_prev = qd.copy()
+        servo_substep(q, qd, v_cmd, dt, ARM.lower, ARM.upper, ARM.max_acceleration)
+        Q.append(q.copy())
+        QD.append(0.5 * (qd + qd_prev))
+        QDD.append((qd - qd_prev) / dt)
+    tau = ARM.inverse_dynamics(np.array(Q), np.array(QD), np.array(QDD))
+    ratio = np.abs(tau) / ARM.max_effort
+    assert ratio.max() < 1.0
+    assert ratio.max() > 0.2  # the test exercises real loads
