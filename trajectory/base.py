@@ -83,8 +83,10 @@ class Trajectory(abc.ABC):
             fields.append(f.reshape((*arr.shape, self.dof)))
         return TrajectorySample(*fields)
 
-    def sample_uniform(self, rate: float = 1000.0) -> tuple[np.ndarray, TrajectorySample]:
-        """Times at ``rate`` [Hz] from 0 to duration (both included) and the states there."""
-        n = max(2, int(np.ceil(self.duration * rate)) + 1)
+    def sample_uniform(self, rate: float = 1000.0,
+                       min_samples: int = 2) -> tuple[np.ndarray, TrajectorySample]:
+        """Times at ``rate`` [Hz] (or ``min_samples`` if more) from 0 to duration (both
+        included) and the states there."""
+        n = max(min_samples, int(np.ceil(self.duration * rate)) + 1)
         t = np.linspace(0.0, self.duration, n)
         return t, self.sample(t)

@@ -72,7 +72,7 @@ def validate(
     """
     if not (np.isfinite(rate) and rate > 0):
         raise ValueError(f"rate must be a positive number of Hz, got {rate}")
-    t, smp = trajectory.sample_uniform(rate)
+    t, smp = trajectory.sample_uniform(rate, min_samples=4)  # 3rd differences need 4
     dt = float(t[1] - t[0])
     q = smp.positions
 

@@ -127,3 +127,14 @@ def test_space_time_clearance_with_the_collision_checker_and_a_moving_sphere(arm
     q_star = traj.sample(t_star).positions
     again = checker.clearance(q_star[None], [sphere.state_at(t_star)])[0]
     assert again == pytest.approx(rep.min_clearance, abs=1e-9)
+
+
+def test_very_short_motion_is_validated_with_enough_samples():
+    w = np.array([[0.0, 0.0], [1e-8, 0.0]])
+    traj = time_parameterize(w, [1.0, 1.0], [1.0, 1.0], [5.0, 5.0])
+    assert traj.duration < 1e-2
+    top = time_parameterize(w, [1.0, 1.0], [1.0, 1.0])
+    assert top.duration < 1e-3
+    assert validate(top, Limits([1.0, 1.0], [1.0, 1.0])).n_samples == 4
+    rep = validate(traj, Limits([1.0, 1.0], [1.0, 1.0], [5.0, 5.0]), waypoints=w)
+    assert rep.n_samples >= 4 and rep.within_limits() and rep.end_error == 0.0
