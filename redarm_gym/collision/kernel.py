@@ -1,16 +1,18 @@
-"""The compiled per-configuration query: FK, capsule placement, floor, self, obstacles (BVH).
+"""The compiled queries: capsule placement, floor, self, obstacles (BVH), segment bisection.
 
-For each configuration the kernel places the arm's capsules with the robot's FK kernel, checks the
-floor and the self-collision pairs (with a bounding-sphere pre-test), then the obstacles: with
-the hierarchy (``use_tree``) it refits the arm tree (and the obstacle tree when obstacles move per
-configuration) and descends both trees together, skipping node pairs whose boxes are farther
-apart than what can still matter (preliminary detection) and running the exact primitive test at
-leaf pairs (accurate intersection); without it, it tests every capsule-obstacle pair.
+For each configuration ``query_kernel`` places the arm's capsules (``place_capsules``), checks the
+floor and the self-collision pairs (with a bounding-sphere pre-test), then the obstacles. With the
+hierarchy (``use_tree``) and at least ``TREE_MIN_OBSTACLES`` obstacles it refits the arm tree
+(and the obstacle tree when obstacles move per configuration) and descends both trees together,
+skipping node pairs whose boxes are farther apart than what can still matter (preliminary
+detection) and running the exact primitive test at leaf pairs (accurate intersection). With
+fewer obstacles one AABB test per capsule-obstacle pair replaces the descent; without the
+hierarchy every pair gets the exact test (brute force, for comparison).
+``edge_kernel`` is the depth-first version of the conservative segment check of ``edge``.
 
 Modes: ``MODE_ANY`` stops at the first pair closer than ``margin`` and writes 1.0/0.0;
 ``MODE_MIN`` writes the minimum pair distance minus ``margin`` [m].
 """
-
 from __future__ import annotations
 
 import math
