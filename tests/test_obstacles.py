@@ -148,3 +148,12 @@ def test_random_obstacles_reproducible() -> None:
     for o in a:
         pos = o.position_at(t)
         assert np.all(pos >= LO - 1e-9) and np.all(pos <= HI + 1e-9)
+
+
+def test_importable_first_in_a_fresh_interpreter() -> None:
+    """obstacles -> collision primitives must not cycle back through the checker."""
+    import subprocess
+    import sys
+
+    code = "import redarm_gym.obstacles as o; from redarm_gym.collision import CollisionChecker"
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
