@@ -1,7 +1,8 @@
 """Speed and scenario statistics of ``redarm_gym/Avoid-v0``; prints one JSON document.
 
-Default run (speed): env steps/s at the default settings without rendering (random actions,
-``gym.make`` wrappers included, auto-reset on episode end), the median ``reset`` time, the
+Default run (speed; wall-clock rates, plus CPU-time rates of this process, which are less
+sensitive to a shared machine): env steps/s at the default settings without rendering (random
+actions, ``gym.make`` wrappers included, auto-reset on episode end), the median ``reset`` time, the
 steps/s of SB3's ``SubprocVecEnv`` with 2 processes, and, as a peer measured in the same run,
 the control steps/s the same arm would give stepped by PyBullet's dynamics with position
 motors at 240 Hz (12 ``stepSimulation`` per 50 ms control step).
@@ -40,30 +41,32 @@ def steps_per_second(n_steps: int, seed: int) -> dict:
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(n_steps)]
     episodes = 0
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for a in actions:
         _, _, term, trunc, _ = env.step(a)
         if term or trunc:
             env.reset()
             episodes += 1
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     env.close()
-    return {"steps": n_steps, "episodes_ended": episodes, "wall_s": wall,
-            "steps_per_s": n_steps / wall}
+    return {"steps": n_steps, "episodes_ended": episodes, "wall_s": wall, "cpu_s": cpu,
+            "steps_per_s": n_steps / wall, "steps_per_cpu_s": n_steps / cpu}
 
 
 def reset_times(n_resets: int, seed: int) -> dict:
     env = gym.make(ENV_ID)
     env.reset(seed=seed)  # compile / warm up
-    times = []
+    times, cpu = [], []
     for s in range(seed, seed + n_resets):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         env.reset(seed=s)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     env.close()
     ms = np.array(times) * 1e3
     return {"resets": n_resets, "median_ms": float(np.median(ms)),
-            "p90_ms": float(np.percentile(ms, 90)), "max_ms": float(ms.max())}
+            "p90_ms": float(np.percentile(ms, 90)), "max_ms": float(ms.max()),
+            "median_cpu_ms": float(np.median(cpu) * 1e3)}
 
 
 def subproc_steps_per_second(n_steps: int, n_envs: int, seed: int) -> dict:
