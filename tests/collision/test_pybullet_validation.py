@@ -15,6 +15,7 @@ import pytest
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.envs.world import quaternion_from_matrix
+from redarm_gym.obstacles import ConstantVelocity, MovingObstacle, Patrol
 from redarm_gym.robot import RedArm, spec
 
 N_SCENES = 40
@@ -59,6 +60,13 @@ class BulletWorld:
                                             baseOrientation=orn, physicsClientId=self.client)
             pybullet.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=self.client)
             self.obstacles.append(body)
+        self.orientations = [pybullet.getBasePositionAndOrientation(
+            b, physicsClientId=self.client)[1] for b in self.obstacles]
+
+    def move_obstacles(self, centers: np.ndarray) -> None:
+        """Place obstacle k's centre at centers[k] [m] (orientation unchanged)."""
+        for body, c, orn in zip(self.obstacles, centers.tolist(), self.orientations, strict=True):
+            pybullet.resetBasePositionAndOrientation(body, c, orn, physicsClientId=self.client)
 
     def distances(self, q: np.ndarray) -> tuple[float, float]:
         """(min distance to the obstacles, min distance of floor and self pairs) [m]."""
@@ -134,6 +142,37 @@ def test_self_and_floor_collision_match(comparison) -> None:
     assert (pb < 0).sum() > 100  # the random postures do reach the floor or fold onto themselves
     assert np.all((ours < 0) | (pb >= 0))  # no false negatives
     assert np.mean((ours < 0) & (pb >= 0)) <= 0.01
+    both = (pb > 0) & (ours > 0)
+    np.testing.assert_allclose(ours[both], pb[both], atol=TOLERANCE)
+
+
+def test_moving_obstacles_match_pybullet(arm: RedArm, make_scene) -> None:
+    """Obstacles on their motion models, one time per configuration: same verdicts, same
+    clearance as PyBullet with the bodies moved to ``position_at(t)``."""
+    rng = np.random.default_rng(81)
+    lo, hi = np.array([-9.0, -9.0, 0.0]), np.array([9.0, 9.0, 9.0])
+    shapes = make_scene(rng, 3)
+    moving = [
+        MovingObstacle(shapes[0], ConstantVelocity(rng.normal(0, 0.5, 3), lo, hi)),
+        MovingObstacle(shapes[1], Patrol(np.stack([shapes[1].center, rng.uniform(lo, hi)]), 0.4)),
+        MovingObstacle(shapes[2]),
+    ]
+    checker = CollisionChecker(arm)
+    world = BulletWorld(arm)
+    try:
+        world.set_obstacles(shapes)
+        q = rng.uniform(arm.lower, arm.upper, (2000, 6))
+        t = rng.uniform(0.0, 60.0, 2000)
+        ours = checker.clearance(q, moving, times=t)
+        hit = checker.in_collision(q, moving, times=t)
+        pb = np.empty(len(q))
+        for k in range(len(q)):
+            world.move_obstacles(np.stack([o.position_at(t[k]) for o in moving]))
+            pb[k] = min(world.distances(q[k]))
+    finally:
+        world.close()
+    assert 0.1 < (pb < 0).mean() < 0.9
+    np.testing.assert_array_equal(hit, pb < 0)
     both = (pb > 0) & (ours > 0)
     np.testing.assert_allclose(ours[both], pb[both], atol=TOLERANCE)
 
