@@ -83,22 +83,3 @@ class AccelerationConstraint(LinearConstraint):
         g = np.concatenate([self.max_acceleration, self.max_acceleration])
         return canlinear_colloc_to_interpolate(qs, qss, np.zeros_like(qs), F, g, None, None,
                                                gridpoints, identical=True)
-
-
-class StopConstraint(LinearConstraint):
-    """sd = 0 at the given path positions (cusps of the path)."""
-
-    def __init__(self, stops: np.ndarray, dof: int) -> None:
-        super().__init__()
-        self.stops = np.asarray(stops, dtype=float)
-        self.dof = dof
-
-    def get_dof(self) -> int:
-        return self.dof
-
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        xbound = np.zeros((gridpoints.shape[0], 2))
-        xbound[:, 1] = np.inf
-        for s in self.stops:
-            xbound[np.argmin(np.abs(gridpoints - s)), 1] = 0.0
-        return None, None, None, None, None, None, xbound

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from ruckig import InputParameter, Result, Ruckig
+from ruckig import InputParameter, Result, Ruckig, RuckigError
 from ruckig import Trajectory as RuckigTrajectory
 
 from trajectory.errors import InfeasibleTrajectoryError
@@ -115,7 +115,10 @@ def _line_pieces(origin: np.ndarray, direction: np.ndarray, length: float, v0: f
     inp.current_position, inp.current_velocity, inp.current_acceleration = [0.0], [v0], [0.0]
     inp.target_position, inp.target_velocity, inp.target_acceleration = [length], [v1], [0.0]
     inp.max_velocity, inp.max_acceleration, inp.max_jerk = [lim[0]], [lim[1]], [lim[2]]
-    result = otg.calculate(inp, out)
+    try:
+        result = otg.calculate(inp, out)
+    except RuckigError as exc:  # e.g. an input Ruckig judges inconsistent
+        raise InfeasibleTrajectoryError(f"Ruckig rejected a line: {exc}") from exc
     if result not in (Result.Working, Result.Finished):
         raise InfeasibleTrajectoryError(f"Ruckig failed ({result}) on a line of length {length}")
     times, p, v, a, j = ruckig_pieces(out, 1)

@@ -52,14 +52,14 @@ class BlendedPath:
         zero = np.zeros(dof)
         for i in range(1, len(w) - 1):
             y1, y2 = unit[i - 1], unit[i]
-            angle = float(np.arccos(np.clip(y1 @ y2, -1.0, 1.0)))
+            gap = float(np.linalg.norm(y2 - y1))  # = 2 sin(angle / 2)
+            angle = 2.0 * float(np.arcsin(min(1.0, 0.5 * gap)))
             is_cusp = angle > np.pi - REVERSAL_ANGLE
             if angle < STRAIGHT_ANGLE or is_cusp:
                 pieces.append(self._line(start, w[i], zero))
                 cusp_after.append(is_cusp)
                 start = w[i].copy()
                 continue
-            gap = float(np.linalg.norm(y2 - y1))
             ell = min(0.5 * seg_len[i - 1], 0.5 * seg_len[i], 16.0 * self.tolerance / (3.0 * gap))
             pieces.append(self._line(start, w[i] - ell * y1, zero))
             pieces.append((w[i].copy(), y1.copy(), y2 - y1, ell, 2.0 * ell, angle))

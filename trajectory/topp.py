@@ -13,6 +13,7 @@ calls the dynamics once per gridpoint; this one calls it three times for the who
 
 from __future__ import annotations
 
+import itertools
 import logging
 from collections.abc import Callable
 
@@ -65,6 +66,24 @@ def effort_coefficients(path: BlendedPath, s: np.ndarray, inverse_dynamics: Inve
     return a, b, grav
 
 
+class _SubPath:
+    """The part [lo, hi] of a path, for toppra (which needs gridpoints spanning the interval)."""
+
+    def __init__(self, path: BlendedPath, lo: float, hi: float) -> None:
+        self.path, self.lo, self.hi = path, lo, hi
+
+    @property
+    def dof(self) -> int:
+        return self.path.dof
+
+    @property
+    def path_interval(self) -> np.ndarray:
+        return np.array([self.lo, self.hi])
+
+    def __call__(self, s: object, order: int = 0) -> np.ndarray:
+        return self.path(s, order)
+
+
 def topp_ra(
     path: BlendedPath,
     limits: Limits,
@@ -73,14 +92,15 @@ def topp_ra(
 ) -> np.ndarray:
     """Time-optimal path velocities sd (N,) at ``gridpoints`` (N,), rest to rest.
 
-    Raises :class:`InfeasibleTrajectoryError` when toppra finds no parameterisation.
+    The path is cut at its cusps (reversals, where the motion must stop): each part is a
+    separate rest-to-rest TOPP-RA problem. Raises :class:`InfeasibleTrajectoryError` when
+    toppra finds no parameterisation.
     """
     import toppra.algorithm  # lazy: toppra imports matplotlib.pyplot at import
 
     from trajectory._toppra_constraints import (
         AccelerationConstraint,
         EffortConstraint,
-        StopConstraint,
         VelocityConstraint,
     )
 
@@ -92,16 +112,20 @@ def topp_ra(
             raise InfeasibleTrajectoryError(
                 "max_effort was given without inverse_dynamics: cannot evaluate efforts")
         constraints.append(EffortConstraint(inverse_dynamics, limits.max_effort))
-    if path.cusps.size:
-        constraints.append(StopConstraint(path.cusps, path.dof))
-    algo = toppra.algorithm.TOPPRA(constraints, path, gridpoints=gridpoints,
-                                   solver_wrapper="seidel")
-    _, sd, _ = algo.compute_parameterization(0.0, 0.0)
-    if sd is None or not np.all(np.isfinite(sd)):
-        raise InfeasibleTrajectoryError(
-            "TOPP-RA found no feasible parameterisation of the path under the given limits "
-            f"(toppra: {algo.problem_data.return_code})"
-        )
-    sd = np.maximum(np.asarray(sd, dtype=float), 0.0)
-    sd[0] = sd[-1] = 0.0
+    stops = [int(np.argmin(np.abs(gridpoints - c))) for c in path.cusps]
+    cuts = sorted({0, len(gridpoints) - 1, *stops})
+    sd = np.zeros(len(gridpoints))
+    for lo, hi in itertools.pairwise(cuts):
+        grid = gridpoints[lo:hi + 1]
+        algo = toppra.algorithm.TOPPRA(constraints, _SubPath(path, grid[0], grid[-1]),
+                                       gridpoints=grid, solver_wrapper="seidel")
+        try:
+            _, part, _ = algo.compute_parameterization(0.0, 0.0)
+        except (ArithmeticError, RuntimeError) as exc:  # numerical failure inside toppra
+            raise InfeasibleTrajectoryError(f"TOPP-RA failed numerically: {exc}") from exc
+        if part is None or not np.all(np.isfinite(part)):
+            raise InfeasibleTrajectoryError(
+                "TOPP-RA found no feasible parameterisation of the path under the given "
+                f"limits (toppra: {algo.problem_data.return_code})")
+        sd[lo + 1:hi] = np.maximum(np.asarray(part, dtype=float)[1:-1], 0.0)
     return sd

@@ -19,7 +19,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from ruckig import InputParameter, OutputParameter, Result, Ruckig
+from ruckig import InputParameter, OutputParameter, Result, Ruckig, RuckigError
 from ruckig import Trajectory as RuckigTrajectory
 
 from trajectory.base import Trajectory
@@ -119,7 +119,10 @@ class OnlineTracker:
             inp.target_velocity = ref.velocities
             inp.target_acceleration = ref.accelerations
             inp.minimum_duration = None if at_end else steps * dt
-            result = otg.calculate(inp, self._merge)
+            try:
+                result = otg.calculate(inp, self._merge)
+            except RuckigError as exc:
+                raise InfeasibleTrajectoryError(f"Ruckig merge rejected: {exc}") from exc
             if result not in (Result.Working, Result.Finished):
                 raise InfeasibleTrajectoryError(f"Ruckig merge failed ({result})")
             if at_end or self._merge.duration <= steps * dt * (1.0 + 1e-9):
@@ -139,7 +142,10 @@ class OnlineTracker:
         """Advance one control period and return the new commanded state."""
         dt = self.control_dt
         if self._mode == "target":
-            result = self._otg.update(self._inp, self._out)
+            try:
+                result = self._otg.update(self._inp, self._out)
+            except RuckigError as exc:
+                raise InfeasibleTrajectoryError(f"Ruckig update rejected: {exc}") from exc
             if result not in (Result.Working, Result.Finished):
                 raise InfeasibleTrajectoryError(f"Ruckig update failed ({result})")
             out = self._out

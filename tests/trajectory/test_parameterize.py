@@ -169,3 +169,22 @@ def test_bad_input_raises_clear_errors(arm, kwargs, error, message):
     with pytest.raises(error, match=message):
         time_parameterize(**args)
 
+
+
+def _generic_path(kind, seed):
+    rng = np.random.default_rng(seed)
+    if kind == "1d-reversals":  # every interior waypoint is a cusp (stop)
+        return rng.uniform(-2.0, 2.0, size=(30, 1))
+    if kind == "grid-zigzag":  # unit steps incl. zeros: repeats, collinear runs, reversals
+        return np.cumsum(rng.choice([-1, 0, 1], size=(33, 2)) * 0.1, axis=0)
+    return np.cumsum(rng.normal(size=(20, 3)) * 1e-4, axis=0)  # "tiny": sub-mm path
+
+
+@pytest.mark.parametrize("kind", ["1d-reversals", "grid-zigzag", "tiny"])
+def test_generic_dof_paths_with_cusps_repeats_and_tiny_scales(kind):
+    w = _generic_path(kind, seed=7)
+    dof = w.shape[1]
+    v, a, j = np.full(dof, 1.5), np.full(dof, 2.0), np.full(dof, 15.0)
+    for jerk in (None, j):
+        traj = time_parameterize(w, v, a, jerk, path_tolerance=3e-3)
+        _check(traj, w, Limits(v, a, jerk))
