@@ -10,10 +10,13 @@ distance, hence the clearance c(s), is therefore Lipschitz in s with L = D + v_m
 (a rigid motion common to two links does not change their distance, so self pairs obey the same
 bound). On an interval [s0, s1] with end clearances c0, c1 >= 0:
     min c >= (c0 + c1 - L (s1 - s0)) / 2,
-so the interval is free when that bound is > 0. Otherwise it is bisected (all open intervals of
-a level in one batched query). The segment is reported in collision if a sample has c < 0, or
-if an interval whose displacement bound L (s1 - s0) is below ``resolution`` [m] cannot be proven
-free (the arm is then within ``resolution`` of contact), or after ``max_samples`` samples.
+so the interval is free when that bound is > 0. Otherwise it is bisected (compiled and depth
+first with static obstacles, ``kernel.edge_kernel``; breadth first with one batched clearance query
+per level when obstacles move). The prismatic extensions in w are those of the joint limits, or
+of the segment's ends when they lie beyond the limits. The segment is reported in collision if a
+sample has c < 0, or if an interval whose displacement bound L (s1 - s0) is below ``resolution``
+[m] cannot be proven free (the arm is then within ``resolution`` of contact), or after
+``max_samples`` samples.
 ``edge_in_collision`` == False is therefore a proof that the segment is collision-free.
 """
 
@@ -66,10 +69,22 @@ class EdgeBound:
     resolution: float = 1e-3  # [m]
     max_samples: int = 200_000
 
+    lower: np.ndarray | None = None  # (6,) joint range the weights are valid for
+    upper: np.ndarray | None = None
+
     @classmethod
     def from_spec(cls, arm: RedArm) -> EdgeBound:
-        return cls(weights=joint_displacement_weights(np.asarray(arm.lower),
-                                                      np.asarray(arm.upper)))
+        lower, upper = np.asarray(arm.lower), np.asarray(arm.upper)
+        return cls(weights=joint_displacement_weights(lower, upper), lower=lower, upper=upper)
+
+    def weights_for(self, ends: np.ndarray) -> np.ndarray:
+        """The weights, recomputed over a wider range if the ends (2, 6) leave the limits."""
+        if self.lower is None or self.upper is None:
+            return self.weights
+        lo, hi = ends.min(axis=0), ends.max(axis=0)
+        if np.all(lo >= self.lower) and np.all(hi <= self.upper):
+            return self.weights
+        return joint_displacement_weights(np.minimum(lo, self.lower), np.maximum(hi, self.upper))
 
     def segment_in_collision(self, checker: CollisionChecker, q_a: object, q_b: object,
                              obstacles: Sequence[ObstacleLike],
@@ -88,9 +103,10 @@ class EdgeBound:
         if not np.isfinite(ends).all():
             raise CollisionQueryError("q_a or q_b contains NaN or inf values")
         qa, qb = ends[0], ends[1]
+        weights = self.weights_for(ends)
         moving = any(isinstance(o, MovingObstacle) for o in obstacles)
         if compiled and not moving:
-            return checker.static_edge_in_collision(qa, qb, obstacles, self.weights,
+            return checker.static_edge_in_collision(qa, qb, obstacles, weights,
                                                     self.resolution, self.max_samples)
         if times is None:
             if moving:
@@ -103,7 +119,7 @@ class EdgeBound:
             t_a, t_b = float(tt[0]), float(tt[1])
         v_max = max((o.max_speed for o in obstacles if isinstance(o, MovingObstacle)),
                     default=0.0)
-        lipschitz = float(self.weights @ np.abs(qb - qa)) + v_max * abs(t_b - t_a)
+        lipschitz = float(weights @ np.abs(qb - qa)) + v_max * abs(t_b - t_a)
 
         def clearance(s: np.ndarray) -> np.ndarray:
             q = qa + s[:, None] * (qb - qa)

@@ -84,3 +84,13 @@ def test_compiled_and_python_bisection_agree(arm, checker, make_scene) -> None:
         slow = checker.edge_bound.segment_in_collision(checker, qa, qb, obs, None, compiled=False)
         agree += fast == slow
     assert agree == 80
+
+
+def test_weights_widen_beyond_the_limits(arm, checker) -> None:
+    bound = checker.edge_bound
+    inside = np.stack([arm.lower, arm.upper])
+    assert bound.weights_for(inside) is bound.weights
+    beyond = inside.copy()
+    beyond[1, 2] += 1.0  # d3 one metre past its upper limit
+    wide = bound.weights_for(beyond)
+    assert np.all(wide >= bound.weights) and wide[0] > bound.weights[0]
