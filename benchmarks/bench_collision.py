@@ -171,6 +171,7 @@ def main() -> None:
     steps = rng.normal(scale=0.05, size=(n_edges, 6)) * (arm.upper - arm.lower)
     starts = q[:n_edges]
     ends = np.clip(starts + steps, arm.lower, arm.upper)
+    checker.edge_in_collision(starts[0], ends[0], obs3)  # compile / load cache
     checks0 = checker.n_checks
     t0 = time.perf_counter()
     blocked = [checker.edge_in_collision(a, b, obs3) for a, b in zip(starts, ends, strict=True)]
