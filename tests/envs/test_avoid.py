@@ -315,3 +315,23 @@ def test_velocity_mode_moves_at_the_commanded_speed():
     assert u.qd[0] == pytest.approx(0.5 * u.arm.max_velocity[0])
     np.testing.assert_array_equal(u.qd[1:], 0.0)
     env.close()
+
+
+def test_sb3_her_replay_buffer_runs():
+    """SB3 SAC with HerReplayBuffer relabels goals through the env's vectorised
+    ``compute_reward`` (a few hundred steps, tiny networks)."""
+    import torch
+    from stable_baselines3 import SAC, HerReplayBuffer
+
+    torch.set_num_threads(1)
+    env = gym.make(AVOID, n_obstacles=1, max_episode_steps=40)
+    model = SAC("MultiInputPolicy", env, replay_buffer_class=HerReplayBuffer,
+                replay_buffer_kwargs={"n_sampled_goal": 2, "goal_selection_strategy": "future"},
+                learning_starts=50, batch_size=32, policy_kwargs={"net_arch": [16]}, seed=0,
+                device="cpu")
+    model.learn(90)
+    assert model.replay_buffer.size() > 0
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.contains(action)
+    env.close()

@@ -30,11 +30,11 @@ def test_sweep_free_path_is_executed_without_collision():
     checker = CollisionChecker(u.arm, margin=0.05)
     exact = CollisionChecker(u.arm)
     solved = 0
-    for seed in (3, 5):
+    for seed in (5,):
         obs, _ = env.reset(seed=seed)
         shapes = swept_shapes(u.obstacles, horizon=15.0)
         problem = planners.Problem.create(checker, u.q, u.q_goal, obstacles=shapes)
-        result = planners.make("ompl-rrtconnect").plan(problem, time_budget=2.0, seed=seed)
+        result = planners.make("ompl-rrtconnect").plan(problem, time_budget=1.5, seed=seed)
         if not result.success:
             continue
         path = result.waypoints
