@@ -220,3 +220,36 @@ class CollisionChecker:
         obstacles at a time linear along the segment.
         """
         return self.edge_bound.segment_in_collision(self, q_a, q_b, obstacles, times)
+
+    def edges_in_collision(self, Q_a: object, Q_b: object,
+                           obstacles: Sequence[ObstacleLike] = (),
+                           times: object = None) -> np.ndarray:
+        """``edge_in_collision`` for each pair of rows of Q_a, Q_b (N, 6) -> bool (N,).
+
+        With static obstacles the whole batch runs compiled (~1 us per edge less overhead than
+        single calls); with moving ones ``times`` (N, 2) gives (t_a, t_b) per edge.
+        """
+        qa, qb = np.asarray(Q_a, dtype=np.float64), np.asarray(Q_b, dtype=np.float64)
+        if qa.ndim != 2 or qa.shape[1] != 6 or qb.shape != qa.shape:
+            raise CollisionQueryError(
+                f"Q_a and Q_b must have the same shape (N, 6), got {qa.shape} and {qb.shape}"
+            )
+        if not (np.isfinite(qa).all() and np.isfinite(qb).all()):
+            raise CollisionQueryError("Q_a or Q_b contains NaN or inf values")
+        packed = self._packed(obstacles)
+        if packed.moving:
+            tt = np.asarray(times, dtype=np.float64) if times is not None else None
+            if tt is None or tt.shape != (qa.shape[0], 2):
+                raise CollisionQueryError(
+                    f"times must have shape ({qa.shape[0]}, 2) with MovingObstacle obstacles"
+                )
+            return np.array([self.edge_in_collision(a, b, packed.obstacles, times=(t[0], t[1]))
+                             for a, b, t in zip(qa, qb, tt, strict=True)], dtype=bool)
+        bound = self.edge_bound
+        weights = bound.weights_for(np.concatenate([qa, qb])) if qa.size else bound.weights
+        out = np.empty(qa.shape[0], dtype=np.bool_)
+        self.n_checks += kernel.edges_kernel(
+            np.ascontiguousarray(qa), np.ascontiguousarray(qb), weights, bound.resolution,
+            bound.max_samples, self._arm, packed.arrays, packed.center0[0], self.margin,
+            self.use_hierarchy, self._counters, out)
+        return out

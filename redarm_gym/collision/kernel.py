@@ -340,3 +340,17 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
         s0[top + 2], s1[top + 2], c0[top + 2], c1[top + 2] = a, sm, ca, cm
         top += 2
     return False, samples
+
+
+@numba.njit(cache=True)
+def edges_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution: float,
+                 max_samples: int, arm: tuple, obs: tuple, centers: np.ndarray, margin: float,
+                 use_tree: bool, counters: np.ndarray, out: np.ndarray) -> int:
+    """``edge_kernel`` for each row pair of qa, qb (N, 6) into ``out`` (N,); total samples."""
+    total = 0
+    for i in range(qa.shape[0]):
+        hit, samples = edge_kernel(qa[i], qb[i], weights, resolution, max_samples, arm, obs,
+                                   centers, margin, use_tree, counters)
+        out[i] = hit
+        total += samples
+    return total

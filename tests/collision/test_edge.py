@@ -94,3 +94,28 @@ def test_weights_widen_beyond_the_limits(arm, checker) -> None:
     beyond[1, 2] += 1.0  # d3 one metre past its upper limit
     wide = bound.weights_for(beyond)
     assert np.all(wide >= bound.weights) and wide[0] > bound.weights[0]
+
+
+def test_batched_edges_equal_single_edges(arm, checker, make_scene) -> None:
+    rng = np.random.default_rng(13)
+    obs = make_scene(rng, 3, (0.2, 0.8))
+    qa = rng.uniform(arm.lower, arm.upper, (60, 6))
+    qb = np.clip(qa + rng.normal(scale=0.08, size=(60, 6)) * (arm.upper - arm.lower),
+                 arm.lower, arm.upper)
+    single = [checker.edge_in_collision(a, b, obs) for a, b in zip(qa, qb, strict=True)]
+    n0 = checker.n_checks
+    batch = checker.edges_in_collision(qa, qb, obs)
+    assert checker.n_checks > n0
+    np.testing.assert_array_equal(batch, single)
+    assert 0 < batch.sum() < 60
+    assert checker.edges_in_collision(np.zeros((0, 6)), np.zeros((0, 6)), obs).shape == (0,)
+    lo, hi = np.array([-12.0, -12, 0]), np.array([12.0, 12, 12])
+    moving = [MovingObstacle(obs[0], ConstantVelocity((0.2, 0, 0), lo, hi))]
+    times = np.tile([0.0, 1.0], (60, 1))
+    want = [checker.edge_in_collision(a, b, moving, times=(0.0, 1.0))
+            for a, b in zip(qa, qb, strict=True)]
+    np.testing.assert_array_equal(checker.edges_in_collision(qa, qb, moving, times=times), want)
+    with pytest.raises(CollisionQueryError, match="times must have shape"):
+        checker.edges_in_collision(qa, qb, moving)
+    with pytest.raises(CollisionQueryError, match="same shape"):
+        checker.edges_in_collision(qa, qb[:3], obs)
