@@ -19,6 +19,11 @@ from planners.rl.metadata import ModelMetadata
 EVAL_FIELDS = ("timesteps", "success_rate", "collision_rate", "mean_return", "mean_length")
 
 
+def _rank(row: dict[str, float]) -> tuple[float, float, float]:
+    """Order of evaluations: success rate, then fewer collisions, then return."""
+    return (row["success_rate"], -row["collision_rate"], row["mean_return"])
+
+
 class CheckpointEvery(BaseCallback):
     """Save a checkpoint every ``every`` env steps (counted over all envs)."""
 
@@ -41,7 +46,8 @@ class SuccessEval(BaseCallback):
     """Every ``every`` env steps, run ``episodes`` episodes on seeds ``seed, seed + 1, ...``.
 
     Logs ``eval/success_rate`` (and collision rate, return, length) to the SB3 logger, appends a
-    row to ``out_dir/eval.csv`` and saves ``best_model`` whenever the success rate improves.
+    row to ``out_dir/eval.csv`` and saves ``best_model`` whenever the evaluation improves:
+    higher success rate, ties broken by lower collision rate, then higher return.
     """
 
     def __init__(
@@ -56,7 +62,7 @@ class SuccessEval(BaseCallback):
         super().__init__()
         self.make_env, self.every, self.episodes, self.seed = make_env, int(every), episodes, seed
         self.out_dir, self.template = Path(out_dir), template
-        self.best = -1.0
+        self.best: tuple[float, float, float] | None = None
         self._last = 0
         self._env: gym.Env | None = None
         self.history: list[dict[str, float]] = []
@@ -69,7 +75,7 @@ class SuccessEval(BaseCallback):
             with csv_path.open() as f:
                 rows = list(csv.DictReader(f))
             self.history = [{k: float(v) for k, v in r.items()} for r in rows]
-            self.best = max((r["success_rate"] for r in self.history), default=-1.0)
+            self.best = max((_rank(r) for r in self.history), default=None)
         elif self.every > 0 and self.num_timesteps == 0:
             self.evaluate_now()  # the untrained policy: first point of the curve
 
@@ -97,8 +103,8 @@ class SuccessEval(BaseCallback):
                 w.writeheader()
             w.writerow(row)
         self.history.append(row)
-        if s.success_rate > self.best:
-            self.best = s.success_rate
+        if self.best is None or _rank(row) > self.best:
+            self.best = _rank(row)
             save_model(self.model, self.out_dir / "best_model.zip", self.template)
         return row
 

@@ -80,3 +80,18 @@ def test_eval_scripted_policies_table(tmp_path: Path, capsys) -> None:
     assert names == list(SCRIPTED)
     for name in SCRIPTED:
         assert f"| {name} " in text
+
+
+def test_shipped_model_evaluates_out_of_the_box(tmp_path: Path, capsys) -> None:
+    model = MODELS / "avoid_sac_her.zip"
+    if not model.is_file():
+        pytest.skip(f"{model} not shipped yet")
+    _real_env_or_skip("redarm_gym/Avoid-v0")
+    out = tmp_path / "eval.json"
+    with pytest.warns(UserWarning, match="collision_penalty"):  # trained with a larger penalty
+        rc = main(["eval", "--policy", f"sb3:{model}", "--episodes", "2", "--json", str(out)])
+    assert rc == 0
+    (row,) = json.loads(out.read_text())["policies"]
+    assert row["episodes"] == 2 and row["mean_length"] > 0
+    meta = json.loads(model.with_suffix(".json").read_text())
+    assert meta["env_id"] == "redarm_gym/Avoid-v0" and meta["num_timesteps"] > 0

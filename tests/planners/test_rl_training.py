@@ -59,7 +59,7 @@ def test_short_training_improves_over_untrained(trained) -> None:
 
 
 def test_saved_files_and_metadata(trained) -> None:
-    out, _ = trained
+    out, result = trained
     for name in ("model.zip", "model.json", "best_model.zip", "eval.csv", "run.json",
                  "checkpoints/step_1000.zip", "checkpoints/replay_buffer.pkl"):
         assert (out / name).is_file(), name
@@ -71,6 +71,11 @@ def test_saved_files_and_metadata(trained) -> None:
     run = json.loads((out / "run.json").read_text())
     assert run["invocations"][0]["env_steps_per_s"] > 0
     assert len((out / "eval.csv").read_text().splitlines()) == 1 + 2
+    # best_model is the evaluation ranked first by (success, fewer collisions, return)
+    rank = [(h["success_rate"], -h["collision_rate"], h["mean_return"], h["timesteps"])
+            for h in result.eval_history]
+    best = json.loads((out / "best_model.json").read_text())
+    assert best["num_timesteps"] == max(rank)[3]
 
 
 def test_save_load_round_trip_same_actions(trained) -> None:
