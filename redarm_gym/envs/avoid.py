@@ -76,7 +76,9 @@ class AvoidEnv(gym.Env):
 
     ## Rewards
     ``reward_type="dense"``: ``-||achieved_goal - desired_goal||`` [m] per step; ``"sparse"``:
-    -1 per step, 0 once within ``success_tolerance``. A collision adds ``-collision_penalty``.
+    -1 per step, 0 once within ``success_tolerance``. A collision adds ``-collision_penalty``
+    (default 1000: more than the discounted distance cost of a whole episode, ~10 m / (1 -
+    0.99), so ending an episode by a collision never pays).
     ``compute_reward(achieved_goal, desired_goal, info)`` is vectorised (for HER).
 
     ## Starting State
@@ -101,7 +103,7 @@ class AvoidEnv(gym.Env):
     ``gym.make("redarm_gym/Avoid-v0", render_mode=None, n_obstacles=3,
     obstacle_shape="mixed", obstacle_motion="patrol", obstacle_speed_range=(0.2, 0.6),
     obstacle_size_range=(0.3, 0.6), reward_type="dense", control_mode="position_increment",
-    control_freq=20.0, physics_substeps=4, success_tolerance=0.05, collision_penalty=100.0,
+    control_freq=20.0, physics_substeps=4, success_tolerance=0.05, collision_penalty=1000.0,
     near_goal=False, render_width=480, render_height=360)``. ``obstacle_shape`` in
     {"sphere", "box", "mixed"}; ``obstacle_motion`` in {"patrol", "constant_velocity",
     "static", "mixed"}; sizes are sphere radii / box half extents [m]; speeds [m/s];
@@ -129,7 +131,7 @@ class AvoidEnv(gym.Env):
                  obstacle_size_range: tuple[float, float] = (0.3, 0.6),
                  reward_type: str = "dense", control_mode: str = "position_increment",
                  control_freq: float = 20.0, physics_substeps: int = 4,
-                 success_tolerance: float = 0.05, collision_penalty: float = 100.0,
+                 success_tolerance: float = 0.05, collision_penalty: float = 1000.0,
                  near_goal: bool = False, render_width: int = 480,
                  render_height: int = 360) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):

@@ -163,6 +163,8 @@ class World:
                 col, vis = self._shape(key)
                 body = pb.createMultiBody(0.0, col, vis, basePosition=shape.center.tolist(),
                                           baseOrientation=orn, physicsClientId=cid)
+                # Bullet's default margin rounds box edges (0.7 mm at a 1 m box's corner)
+                pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=cid)
             pb.setCollisionFilterGroupMask(body, -1, _OBSTACLE_GROUP, _ROBOT_GROUP,
                                            physicsClientId=cid)
             self._obstacle_bodies.append(body)
@@ -233,7 +235,7 @@ class World:
         low, high = points.min(axis=0), points.max(axis=0)
         radius = max(0.5 * float(np.linalg.norm(high - low)), 2.0)
         self._camera = (tuple(0.5 * (low + high)),
-                        1.15 * radius / math.tan(math.radians(0.5 * _FOV_DEG)), yaw, pitch)
+                        0.9 * radius / math.tan(math.radians(0.5 * _FOV_DEG)), yaw, pitch)
 
     def render(self, width: int, height: int) -> np.ndarray:
         """An RGB frame (height, width, 3) uint8 from TinyRenderer, camera of ``frame_camera``."""
