@@ -1,13 +1,13 @@
 """``CollisionChecker``: batched collision and signed clearance of the arm among obstacles.
 
-Every query includes the floor (z = 0, links not in ``spec.FLOOR_EXCLUDED``) and self-collision
-(capsule pairs of links not in ``spec.SELF_COLLISION_EXCLUDED``). Obstacles are ``Sphere``/``Box``
-(static) or ``MovingObstacle`` (then ``times`` is required). A configuration is in collision when
-some pair of primitives is closer than ``margin`` [m]: ``clearance = min pair distance - margin``
-and ``in_collision = clearance < 0``. The obstacle pairs go through the AABB hierarchy of
+Every query includes the floor (z = 0, links not in ``spec.FLOOR_EXCLUDED``), the optional
+workspace walls and self-collision (capsule pairs of links not in
+``spec.SELF_COLLISION_EXCLUDED``). Obstacles are ``Sphere``/``Box`` (static) or
+``MovingObstacle`` (then ``times`` is required). A configuration is in collision when some pair
+of primitives is closer than ``margin`` [m]: ``clearance = min pair distance - margin`` and
+``in_collision = clearance < 0``. The obstacle pairs go through the AABB hierarchy of
 ``bvh``/``kernel`` unless ``use_hierarchy=False`` (brute force, for comparisons).
 """
-
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -36,6 +36,22 @@ def _as_configs(q: object) -> tuple[np.ndarray, tuple[int, ...]]:
         raise CollisionQueryError("Q contains NaN or inf values")
     batch = arr.shape[:-1]
     return np.ascontiguousarray(arr.reshape(-1, 6)), batch
+
+
+def _walls(workspace: tuple[object, object] | None) -> np.ndarray:
+    """Workspace walls (2, 3) = (low, high) [m]; +-inf entries mean no wall on that side."""
+    if workspace is None:
+        return np.array([[-np.inf] * 3, [np.inf] * 3])
+    try:
+        walls = np.array([np.broadcast_to(np.asarray(w, dtype=np.float64), (3,))
+                          for w in workspace])
+    except (ValueError, TypeError):
+        walls = np.empty(0)
+    if walls.shape != (2, 3) or np.isnan(walls).any() or not np.all(walls[0] < walls[1]):
+        raise CollisionQueryError(
+            f"workspace must be (low, high), two 3-vectors with low < high [m], got {workspace!r}"
+        )
+    return walls
 
 
 class _Packed:
@@ -108,15 +124,19 @@ class CollisionChecker:
     """Collision queries of ``arm`` among obstacles, the floor and itself.
 
     ``margin`` [m] >= 0 inflates every pair: a pair closer than ``margin`` counts as colliding.
+    ``workspace`` = (low, high) [m] (optional, entries may be +-inf) adds walls: every moving link
+    must stay inside that axis-aligned box (signed distance to its faces, like the floor).
     ``n_checks`` counts the configurations evaluated; ``n_primitive_tests`` the exact
     capsule-obstacle tests and ``n_box_tests`` the node-pair box tests of the hierarchy.
     """
 
     def __init__(self, arm: RedArm | None = None, margin: float = 0.0,
-                 use_hierarchy: bool = True) -> None:
+                 use_hierarchy: bool = True,
+                 workspace: tuple[object, object] | None = None) -> None:
         margin = float(margin)
         if not (np.isfinite(margin) and margin >= 0.0):
             raise CollisionQueryError(f"margin must be a finite number >= 0 [m], got {margin!r}")
+        self.workspace = _walls(workspace)
         self.arm = RedArm() if arm is None else arm
         self.margin = margin
         self.use_hierarchy = bool(use_hierarchy)
@@ -131,7 +151,7 @@ class CollisionChecker:
         world = self.capsules_in_world(self.arm.q_home)
         self._a_child, self._a_prim = build_tree(0.5 * (world[:, :3] + world[:, 3:]))
         self._arm = (self._joints, self._cap_link, self._cap_local, self._cap_r, self._floor,
-                     self._self_pairs, self._a_child, self._a_prim)
+                     self._self_pairs, self._a_child, self._a_prim, self.workspace)
         self._cache: dict[tuple[int, ...], _Packed] = {}
         self._counters = np.zeros(2, dtype=np.int64)
         self.n_checks = 0

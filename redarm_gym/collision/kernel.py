@@ -1,9 +1,10 @@
 """The compiled queries: capsule placement, floor, self, obstacles (BVH), segment bisection.
 
 For each configuration ``query_kernel`` places the arm's capsules (``place_capsules``), checks the
-floor and the self-collision pairs (with a bounding-sphere pre-test), then the obstacles. With the
-hierarchy (``use_tree``) and at least ``TREE_MIN_OBSTACLES`` obstacles it refits the arm tree
-(and the obstacle tree when obstacles move per configuration) and descends both trees together,
+floor, the optional workspace walls and the self-collision pairs (with a bounding-sphere
+pre-test), then the obstacles. With the hierarchy (``use_tree``) and at least
+``TREE_MIN_OBSTACLES`` obstacles it refits the arm tree (and the obstacle tree when obstacles
+move per configuration) and descends both trees together,
 skipping node pairs whose boxes are farther apart than what can still matter (preliminary
 detection) and running the exact primitive test at leaf pairs (accurate intersection). With
 fewer obstacles one AABB test per capsule-obstacle pair replaces the descent; without the
@@ -144,13 +145,15 @@ def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, m
                  mode: int, use_tree: bool, out: np.ndarray, counters: np.ndarray) -> None:
     """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
 
-    arm = (joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim);
+    arm = (joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim, walls)
+    with walls (2, 3) = workspace (low, high) [m], +-inf where there is no wall;
     obs = (kind, rot, half, ext, o_child, o_prim). ob_center is (K, M, 3) with K = 1 (one time
     for all) or K = N (one time per configuration). counters[0] += exact capsule-obstacle
     tests, counters[1] += box tests. One function with local counters on purpose: measured
     ~1.4x faster than the same body in a called function writing to ``counters``.
     """
-    joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim = arm
+    joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim, walls = arm
+    has_walls = np.isfinite(walls).any()
     ob_kind, o_child, o_prim = obs[0], obs[4], obs[5]
     n = q.shape[0]
     n_caps = cap_link.shape[0]
@@ -184,6 +187,13 @@ def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, m
             d = min(world[c, 2], world[c, 5]) - cap_r[c]
             if d < best:
                 best = d
+        if has_walls:  # the moving links stay inside the box [walls[0], walls[1]]
+            for c in range(n_caps):
+                if cap_link[c] > 0:
+                    for ax in range(3):
+                        best = min(best,
+                                   min(world[c, ax], world[c, 3 + ax]) - walls[0, ax] - cap_r[c],
+                                   walls[1, ax] - max(world[c, ax], world[c, 3 + ax]) - cap_r[c])
         hit = any_mode and best < margin
         # self-collision, bounding spheres first
         if not hit:

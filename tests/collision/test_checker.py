@@ -178,3 +178,26 @@ def test_per_configuration_times_are_chunked(arm, checker, monkeypatch) -> None:
     monkeypatch.setattr(checker_module, "_CHUNK", 64)
     np.testing.assert_array_equal(checker.clearance(q, obs, times=t), whole)
     assert checker.in_collision(np.zeros((0, 6)), obs, times=np.zeros(0)).shape == (0,)
+
+
+def test_workspace_walls(arm, make_scene) -> None:
+    rng = np.random.default_rng(14)
+    obs = make_scene(rng, 2)
+    q = rng.uniform(arm.lower, arm.upper, (2000, 6))
+    low, high = np.array([-np.inf, -3.0, -np.inf]), np.array([6.0, np.inf, 7.5])
+    walled = CollisionChecker(arm, workspace=(low, high))
+    plain = CollisionChecker(arm)
+    w = plain.capsules_in_world(q)
+    moving = plain.geometry.link > 0
+    r = plain.geometry.radius[moving]
+    ends = w[:, moving]
+    lo_ends = np.minimum(ends[..., :3], ends[..., 3:]) - r[:, None]
+    hi_ends = np.maximum(ends[..., :3], ends[..., 3:]) + r[:, None]
+    to_walls = np.minimum((lo_ends - low).min(axis=(1, 2)), (high - hi_ends).min(axis=(1, 2)))
+    want = np.minimum(plain.clearance(q, obs), to_walls)
+    np.testing.assert_allclose(walled.clearance(q, obs), want, atol=1e-12)
+    np.testing.assert_array_equal(walled.in_collision(q, obs), want < 0)
+    assert (to_walls < 0).any() and (to_walls > 0).any()
+    assert walled.in_collision(q, obs).sum() > plain.in_collision(q, obs).sum()
+    with pytest.raises(CollisionQueryError, match="workspace"):
+        CollisionChecker(arm, workspace=((0, 0, 0), (1, -1, 1)))
