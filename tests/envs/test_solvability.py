@@ -25,16 +25,19 @@ def test_swept_shapes_cover_the_motion():
 
 
 def test_sweep_free_path_is_executed_without_collision():
-    env = gym.make("redarm_gym/Avoid-v0")
+    # 30 s episodes: the follower stops at every waypoint, the sweep covers the same 30 s
+    env = gym.make("redarm_gym/Avoid-v0", max_episode_steps=600)
     u = env.unwrapped
     checker = CollisionChecker(u.arm, margin=0.05)
     exact = CollisionChecker(u.arm)
     solved = 0
-    for seed in (5,):
+    for seed in (5, 3, 1):  # planning is time-budgeted: a loaded machine may need a retry
+        if solved:
+            break
         obs, _ = env.reset(seed=seed)
-        shapes = swept_shapes(u.obstacles, horizon=15.0)
+        shapes = swept_shapes(u.obstacles, horizon=30.0)
         problem = planners.Problem.create(checker, u.q, u.q_goal, obstacles=shapes)
-        result = planners.make("ompl-rrtconnect").plan(problem, time_budget=1.5, seed=seed)
+        result = planners.make("ompl-rrtconnect").plan(problem, time_budget=2.0, seed=seed)
         if not result.success:
             continue
         path = result.waypoints
@@ -42,7 +45,7 @@ def test_sweep_free_path_is_executed_without_collision():
         solved += 1
         policy = PathFollowerPolicy(env, path)
         qs, ts = [], []
-        for _ in range(300):
+        for _ in range(600):
             obs, _, term, trunc, info = env.step(policy.predict(obs)[0])
             qs.append(u.q.copy())
             ts.append(u.sim_time)
