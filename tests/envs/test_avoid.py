@@ -335,3 +335,13 @@ def test_sb3_her_replay_buffer_runs():
     action, _ = model.predict(obs, deterministic=True)
     assert env.action_space.contains(action)
     env.close()
+
+
+def test_close_releases_the_client_and_is_idempotent():
+    env = gym.make(AVOID)
+    env.reset(seed=0)
+    world = env.unwrapped._world
+    assert world.connected
+    env.close()
+    assert not world.connected
+    env.close()
