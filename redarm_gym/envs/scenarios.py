@@ -126,6 +126,10 @@ class ScenarioConfig:
                 raise EnvConfigError(f"{name} must be a finite number >= 0, got {v!r}")
         if not isinstance(self.near_goal, bool):
             raise EnvConfigError(f"near_goal must be True or False, got {self.near_goal!r}")
+        if self.near_goal and self.n_obstacles:
+            raise EnvConfigError(
+                "near_goal=True needs n_obstacles=0: obstacles cannot cross a 0.15-0.6 m motion "
+                "while keeping the start and goal postures clear")
 
 
 @dataclass(frozen=True, eq=False)
@@ -324,4 +328,6 @@ def generate(rng: np.random.Generator, arm: RedArm, config: ScenarioConfig,
             continue
         return Scenario(q_start=q_start, q_goal=q_goal, goal_position=p_goal,
                         obstacles=tuple(obstacles), naive_motion=motion)
-    raise RuntimeError(f"no valid scenario in {_MAX_ATTEMPTS} attempts; relax {config}")
+    raise RuntimeError(f"no valid scenario in {_MAX_ATTEMPTS} attempts (obstacles could not be "
+                       f"placed clear of the start and goal postures); use fewer or smaller "
+                       f"obstacles than {config}")

@@ -77,6 +77,7 @@ def test_near_goal_variant():
     ({"speed_range": 3}, "speed_range must be a pair"),
     ({"size_range": (0.0, 0.3)}, "size_range must satisfy 0.05 <="),
     ({"near_goal": "yes"}, "near_goal must be True or False"),
+    ({"near_goal": True}, "near_goal=True needs n_obstacles=0"),
 ])
 def test_bad_config_is_rejected(kwargs, message):
     with pytest.raises(EnvConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
