@@ -1,8 +1,11 @@
 """Planner and scripted-policy benchmark: prints one JSON document (tables on stderr).
 
 Static planning: ``--static N`` seeded scenarios of ``redarm_gym/Avoid-v0`` (env seeds
-``seed0 .. seed0 + N - 1``), obstacles frozen at reset (``Problem.from_env(env, frozen=True)``),
-every planner with the same ``--budget`` and planner seed = scenario index; the returned paths
+``seed0 .. seed0 + N - 1``), obstacles frozen at reset (``Problem.from_env(env, frozen=True)``);
+``--hard N``: the same scenarios with every obstacle frozen at four times of its crossing of
+the naive straight-line motion (12 obstacles on the way; scenarios whose start or goal then
+collide are skipped); ``--dense N``: as hard, with 6 obstacles of 0.5-0.9 m (24 on the way).
+In every set every planner has the same ``--budget`` and planner seed = scenario index; paths
 are re-checked against PyBullet's contacts (the env's ground truth) densely along each
 segment. Ratios are to OMPL RRTConnect + simplification measured in the same run.
 
@@ -12,7 +15,8 @@ Per-step policy time, replanning time and tracking error (max over joints of
 |q - q_reference| and the tool position error [m]) are reported.
 
 Example (the numbers in the issue note):
-    .venv/bin/python benchmarks/bench_planners.py --static 100 --episodes 200 --ablations
+    .venv/bin/python benchmarks/bench_planners.py --static 100 --hard 100 --dense 50 \
+        --ablations --episodes 200 --paper-episodes 20
 """
 
 from __future__ import annotations
@@ -43,9 +47,13 @@ ABLATIONS: dict[str, dict] = {
 }
 
 
-def static_problems(n: int, seed0: int, hard: bool = False) -> tuple[list, object]:
+DENSE_ENV = {"n_obstacles": 6, "obstacle_size_range": (0.5, 0.9)}
+
+
+def static_problems(n: int, seed0: int, hard: bool = False, env_kwargs: dict | None = None
+                    ) -> tuple[list, object]:
     """``n`` frozen problems of the env seeds seed0.. (``hard``: see ``hard_problem``)."""
-    env = gym.make(ENV_ID)
+    env = gym.make(ENV_ID, **(env_kwargs or {}))
     problems = []
     s = seed0
     while len(problems) < n:
@@ -176,6 +184,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--static", type=int, default=100, help="static scenarios (0 = skip)")
     ap.add_argument("--hard", type=int, default=100,
                     help="hard static scenarios: obstacles frozen on the naive path (0 = skip)")
+    ap.add_argument("--dense", type=int, default=50,
+                    help="dense hard scenarios: 6 obstacles of 0.5-0.9 m (env seeds seed0+5000..)")
     ap.add_argument("--seed0", type=int, default=0, help="first env seed of the static sets")
     ap.add_argument("--budget", type=float, default=1.0, help="planning budget [s]")
     ap.add_argument("--planners", default=",".join(planners.planner_names()))
@@ -192,13 +202,18 @@ def main(argv: list[str] | None = None) -> int:
     names = args.planners.split(",")
     if "ompl-rrtconnect" not in names:
         names.append("ompl-rrtconnect")
-    for key, n, hard in (("static", args.static, False), ("static_hard", args.hard, True)):
+    sets = (("static", args.static, False, None, args.seed0),
+            ("static_hard", args.hard, True, None, args.seed0),
+            ("static_dense", args.dense, True, DENSE_ENV, args.seed0 + 5000))
+    for key, n, hard, env_kwargs, seed0 in sets:
         if not n:
             continue
-        problems, env = static_problems(n, args.seed0, hard)
+        problems, env = static_problems(n, seed0, hard, env_kwargs)
         rows = run_static(problems, env, names, args.budget)
         add_ratios(rows, rows["ompl-rrtconnect"])
-        static = {"scenarios": n, "first_env_seed": args.seed0, "hard": hard,
+        static = {"scenarios": n, "first_env_seed": seed0, "hard": hard,
+                  "env_kwargs": {k: list(v) if isinstance(v, tuple) else v
+                                 for k, v in (env_kwargs or {}).items()},
                   "planner_seed": "scenario index", "budget_s": args.budget, "table": rows}
         if args.ablations:
             abl = run_static(problems, env, list(ABLATIONS), args.budget, ABLATIONS)
@@ -229,7 +244,7 @@ def fmt(v: object, spec: str) -> str:
 
 
 def _print_tables(report: dict) -> None:
-    for key in ("static", "static_hard"):
+    for key in ("static", "static_hard", "static_dense"):
         _print_static(report.get(key), key)
     for name, r in report.get("episodes", {}).items():
         print(f"\npolicy {name}: success {r['success_rate']:.3f}, collisions {r['collisions']}, "
