@@ -96,12 +96,16 @@ def test_shapes_and_single_configuration(arm, checker) -> None:
     assert checker.clearance(arm.q_home) > 0
 
 
-def test_floor_and_self_collision_detected(arm, checker) -> None:
+def test_floor_clearance_hand_computed(arm, checker) -> None:
+    """Boom horizontal (theta2 = -90 deg), wrist pointing down (theta5 = 90 deg): the tool flange
+    is at z = d1 - |d6| = 0.30 m and the tool capsule (radius 0.18 m) is the lowest part."""
     q = arm.q_home.copy()
-    q[1] = -135 * np.pi / 180  # boom low: the wrist and tool reach down
-    q[2], q[3], q[4] = arm.upper[2], arm.upper[3], 0.0
-    tool_z = arm.fk(q)[2, 3]
-    assert checker.in_collision(q) == (tool_z - 0.18 < 0 or checker.clearance(q) < 0)
+    q[1], q[4] = -np.pi / 2, np.pi / 2
+    tool_radius = spec.LINKS[-1].capsules[0].radius
+    expected = spec.D1 + spec.D6 - tool_radius
+    assert np.isclose(checker.clearance(q), expected, atol=1e-12)
+    lowered = CollisionChecker(arm, margin=expected + 0.01)  # inflate past the floor gap
+    assert lowered.in_collision(q) and not checker.in_collision(q)
     # a sphere at the tool flange collides, one far away does not
     tool = arm.fk(arm.q_home)[:3, 3]
     assert checker.in_collision(arm.q_home, [Sphere(center=tool, radius=0.05)])
