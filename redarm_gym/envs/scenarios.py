@@ -149,18 +149,24 @@ def _sample_start(rng: np.random.Generator, arm: RedArm) -> np.ndarray:
 
 
 def _sample_goal(rng: np.random.Generator, arm: RedArm, q_start: np.ndarray,
-                 cfg: ScenarioConfig) -> np.ndarray | None:
+                 p_start: np.ndarray, cfg: ScenarioConfig
+                 ) -> tuple[np.ndarray, np.ndarray] | None:
+    """(q_goal, target tool position [m]) or None; the distance test runs before the IK."""
     pad = 0.05 * (arm.upper - arm.lower)
     lo, hi = arm.lower + pad, arm.upper - pad
     if cfg.near_goal:
         q = np.clip(q_start + rng.uniform(-0.08, 0.08, 6) * (arm.upper - arm.lower), lo, hi)
     else:
         q = rng.uniform(lo, hi)
+    target = arm.fk(q)[:3, 3]
+    dist = float(np.linalg.norm(target - p_start))
+    if (not 0.15 <= dist <= 0.6) if cfg.near_goal else dist < cfg.min_goal_distance:
+        return None
     try:
-        q = np.asarray(arm.ik(arm.fk(q)[:3, 3], q_prev=q_start), dtype=np.float64)
+        q = np.asarray(arm.ik(target, q_prev=q_start), dtype=np.float64)
     except UnreachableError:
         return None
-    return q if bool(arm.within_limits(q)) else None
+    return (q, target) if bool(arm.within_limits(q)) else None
 
 
 def _triangle(x: float, length: float) -> float:
@@ -304,15 +310,10 @@ def generate(rng: np.random.Generator, arm: RedArm, config: ScenarioConfig,
     """A scenario drawn from ``rng`` (see the module docstring for the recipe)."""
     for _ in range(_MAX_ATTEMPTS):
         q_start = _sample_start(rng, arm)
-        q_goal = _sample_goal(rng, arm, q_start, config)
-        if q_goal is None:
+        goal = _sample_goal(rng, arm, q_start, arm.fk(q_start)[:3, 3], config)
+        if goal is None:
             continue
-        p_start, p_goal = arm.fk(np.stack([q_start, q_goal]))[:, :3, 3]
-        dist = float(np.linalg.norm(p_goal - p_start))
-        if config.near_goal and not 0.15 <= dist <= 0.6:
-            continue
-        if not config.near_goal and dist < config.min_goal_distance:
-            continue
+        q_goal, p_goal = goal
         if not np.all(collision_free(np.stack([q_start, q_goal]), [], None)):
             continue
         motion = StraightLineMotion(q_start, q_goal, arm.max_velocity, arm.max_acceleration)
