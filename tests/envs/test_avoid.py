@@ -345,3 +345,27 @@ def test_close_releases_the_client_and_is_idempotent():
     env.close()
     assert not world.connected
     env.close()
+
+
+def test_urdf_is_loaded_once_and_reset_only_resets_state(monkeypatch):
+    import pybullet
+
+    env = gym.make(AVOID)
+    env.reset(seed=0)
+    robot = env.unwrapped._world.robot
+
+    def no_reload(*args, **kwargs):
+        raise AssertionError("reset must not load the URDF again")
+
+    monkeypatch.setattr(pybullet, "loadURDF", no_reload)
+    for seed in range(1, 6):
+        env.reset(seed=seed)
+        env.step(np.zeros(6, np.float32))
+    assert env.unwrapped._world.robot == robot
+    env.close()
+
+
+def test_human_mode_without_display_is_a_clear_error(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(EnvConfigError, match="needs a display"):
+        gym.make(AVOID, render_mode="human")
