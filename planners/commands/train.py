@@ -38,6 +38,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="output folder (model, logs, checkpoints)")
     parser.add_argument("--env-id", default="redarm_gym/Avoid-v0")
     parser.add_argument("--env-kwargs", type=_json_dict, default={}, help="JSON object")
+    parser.add_argument("--reward", choices=("env", "progress"), default="env",
+                        help="training reward: the env's, or progress + collision penalty "
+                        "+ success bonus (planners.rl.rewards)")
+    parser.add_argument("--reward-kwargs", type=_json_dict, default={},
+                        help="JSON object for the progress reward (collision_penalty, ...)")
     parser.add_argument("--hyperparams", type=_json_dict, default={},
                         help="JSON object overriding SB3 keyword arguments")
     parser.add_argument("--net-arch", type=_net_arch, default=(256, 256), help="e.g. 256,256")
@@ -56,10 +61,12 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from planners.rl import Algorithm, RLError, TrainConfig, train
+    from planners.rl.rewards import RewardChoice
 
     config = TrainConfig(
         algo=Algorithm.parse(args.algo), out_dir=Path(args.out), total_timesteps=args.timesteps,
         env_id=args.env_id, env_kwargs=args.env_kwargs, her=args.her, n_envs=args.n_envs,
+        reward=RewardChoice(args.reward), reward_kwargs=args.reward_kwargs,
         seed=args.seed, net_arch=args.net_arch, hyperparams=args.hyperparams,
         eval_freq=args.eval_freq, eval_episodes=args.eval_episodes, eval_seed=args.eval_seed,
         checkpoint_freq=args.checkpoint_freq, resume=args.resume,

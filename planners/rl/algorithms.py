@@ -93,6 +93,8 @@ def build_model(
         kwargs["replay_buffer_kwargs"] = {
             "n_sampled_goal": 4,
             "goal_selection_strategy": "future",
+            # relabelled rewards need info (collision flag, progress reward's previous goal)
+            "copy_info_dict": True,
             **kwargs.get("replay_buffer_kwargs", {}),
         }
     if algo is Algorithm.TD3 and "action_noise" not in kwargs:

@@ -2,8 +2,9 @@
 
 What the agent is given: exactly the env's observation dict (``observation``,
 ``achieved_goal``, ``desired_goal``) as any user of ``gym.make`` gets it; it never reads
-``env.unwrapped`` (no obstacle list, no goal configuration, no checker). The reward is the
-env's reward; HER relabels goals with the env's own ``compute_reward``.
+``env.unwrapped`` (no obstacle list, no goal configuration, no checker). The training reward
+is the env's (``reward="env"``) or the progress reward of ``rewards`` (``"progress"``); HER
+relabels goals with the ``compute_reward`` of that reward. Evaluation always uses the env.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from planners.rl.envs import DEFAULT_ENV_ID, make_env, make_vec_env
 from planners.rl.errors import EnvMismatchError, RLError
 from planners.rl.metadata import ModelMetadata, command_line, jsonable
 from planners.rl.policy import model_zip
+from planners.rl.rewards import RewardChoice
 
 
 @dataclass(frozen=True)
@@ -36,6 +38,8 @@ class TrainConfig:
     env_id: str = DEFAULT_ENV_ID
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     her: bool = False
+    reward: RewardChoice = RewardChoice.ENV  # training reward (see ``rewards``)
+    reward_kwargs: dict[str, Any] = field(default_factory=dict)
     n_envs: int = 1
     seed: int = 0
     net_arch: tuple[int, ...] = (256, 256)
@@ -83,7 +87,7 @@ def _check_resume_settings(config: TrainConfig) -> None:
     if not path.is_file():
         return
     saved = json.loads(path.read_text())["config"]
-    for key in ("algo", "env_id", "env_kwargs", "her"):
+    for key in ("algo", "env_id", "env_kwargs", "her", "reward", "reward_kwargs"):
         now = jsonable(asdict(config)[key])
         if saved.get(key) != now:
             raise EnvMismatchError(
@@ -112,9 +116,11 @@ def train(config: TrainConfig) -> TrainResult:
     template = ModelMetadata.from_env(
         probe, algo=config.algo.value, her=config.her, num_timesteps=0, seed=config.seed,
         command_line=command_line(),
+        extra={"reward": config.reward.value, "reward_kwargs": jsonable(config.reward_kwargs)},
     )
     probe.close()
-    vec = make_vec_env(config.env_id, config.env_kwargs, config.n_envs, config.seed)
+    vec = make_vec_env(config.env_id, config.env_kwargs, config.n_envs, config.seed,
+                       config.reward, config.reward_kwargs)
     tb = out / "tb" if config.tensorboard else None
     try:
         if config.resume:

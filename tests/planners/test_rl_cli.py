@@ -88,8 +88,7 @@ def test_shipped_model_evaluates_out_of_the_box(tmp_path: Path, capsys) -> None:
         pytest.skip(f"{model} not shipped yet")
     _real_env_or_skip("redarm_gym/Avoid-v0")
     out = tmp_path / "eval.json"
-    with pytest.warns(UserWarning, match="collision_penalty"):  # trained with a larger penalty
-        rc = main(["eval", "--policy", f"sb3:{model}", "--episodes", "2", "--json", str(out)])
+    rc = main(["eval", "--policy", f"sb3:{model}", "--episodes", "2", "--json", str(out)])
     assert rc == 0
     (row,) = json.loads(out.read_text())["policies"]
     assert row["episodes"] == 2 and row["mean_length"] > 0

@@ -169,3 +169,15 @@ def test_ppo_runs(tmp_path: Path) -> None:
     result = train(_config(tmp_path, 256, algo=Algorithm.PPO, her=False, eval_freq=0,
                            env_id=POINT_ID, hyperparams={"n_steps": 128, "batch_size": 64}))
     assert result.num_timesteps >= 256
+
+
+def test_progress_reward_with_her_relabels(tmp_path: Path) -> None:
+    from planners.rl.rewards import RewardChoice
+
+    result = train(_config(tmp_path, 400, env_id=POINT_ID, reward=RewardChoice.PROGRESS,
+                           eval_freq=0, checkpoint_freq=0, hyperparams={"learning_starts": 100}))
+    assert result.num_timesteps == 400  # HER's compute_reward found prev_achieved_goal in info
+    buffer = result.model.replay_buffer
+    assert buffer.copy_info_dict and "prev_achieved_goal" in buffer.infos[0][0]
+    meta = json.loads((tmp_path / "model.json").read_text())
+    assert meta["extra"]["reward"] == "progress"
