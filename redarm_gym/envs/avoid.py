@@ -23,6 +23,11 @@ from redarm_gym.obstacles import MovingObstacle
 from redarm_gym.robot import RedArm
 
 CLEARANCE_QUERY = 5.0  # [m] ``min_clearance`` is capped at this distance
+# Longest physics substep [s]: the arm's points move at most ~7.4 m/s (Jacobian column norms x
+# max_velocity, max over 20,000 random configurations) and an obstacle at a few m/s, so in
+# 0.05 s nothing moves by more than ~0.45 m, less than the 0.72 m needed to pass through the
+# thinnest arm capsule (r = 0.16 m) plus the thinnest default obstacle (0.2 m) undetected.
+MAX_SUBSTEP = 0.05
 _TRACK_CHUNK_STEPS = 20  # obstacle motion is tabulated this many control steps at a time
 
 
@@ -95,8 +100,9 @@ class AvoidEnv(gym.Env):
 
     ## Episode End
     Terminated on a collision of the arm with an obstacle, the floor or itself (checked at every
-    physics substep, ``info["collision"] = True``) or on success: the tool within
-    ``success_tolerance`` (default 0.05 m) of the target without collision. Truncated after
+    physics substep, 12.5 ms by default and at most ``MAX_SUBSTEP`` = 0.05 s, so nothing can
+    pass through an obstacle of the default sizes unseen; ``info["collision"] = True``) or on
+    success: the tool within ``success_tolerance`` (default 0.05 m) of the target without collision. Truncated after
     ``max_episode_steps`` (300 = 15 s at 20 Hz) by ``gym.make``'s ``TimeLimit``.
 
     ## Arguments
@@ -156,6 +162,11 @@ class AvoidEnv(gym.Env):
         self.control_mode = parse_choice(ControlMode, control_mode, "control_mode")
         self.control_dt = 1.0 / float(_positive(control_freq, "control_freq"))
         self.physics_substeps = int(_positive(physics_substeps, "physics_substeps", True))
+        if self.control_dt / self.physics_substeps > MAX_SUBSTEP + 1e-12:
+            raise EnvConfigError(
+                f"a physics substep of {self.control_dt / self.physics_substeps:.3f} s is longer "
+                f"than {MAX_SUBSTEP} s (contacts could be missed): raise physics_substeps to at "
+                f"least {math.ceil(self.control_dt / MAX_SUBSTEP)} for control_freq={control_freq}")
         self.success_tolerance = float(_positive(success_tolerance, "success_tolerance"))
         penalty = collision_penalty
         if isinstance(penalty, bool) or not isinstance(penalty, int | float) or not (

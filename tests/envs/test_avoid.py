@@ -250,6 +250,7 @@ def test_bad_actions_raise_and_leave_state_unchanged(action, message):
     ({"render_mode": "rgb"}, "render_mode must be None, 'rgb_array' or 'human'"),
     ({"control_freq": 0}, "control_freq must be a positive finite number"),
     ({"physics_substeps": 2.5}, "physics_substeps must be a positive integer"),
+    ({"control_freq": 2.0}, "raise physics_substeps to at least 10"),
     ({"n_obstacles": 99}, r"n_obstacles must be an integer in \[0, 16\]"),
     ({"collision_penalty": -1.0}, "collision_penalty must be a finite number >= 0"),
     ({"obstacle_speed_range": (1.0, 0.5)}, "speed_range must satisfy"),
