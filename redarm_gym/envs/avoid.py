@@ -102,8 +102,9 @@ class AvoidEnv(gym.Env):
     Terminated on a collision of the arm with an obstacle, the floor or itself (checked at every
     physics substep, 12.5 ms by default and at most ``MAX_SUBSTEP`` = 0.05 s, so nothing can
     pass through an obstacle of the default sizes unseen; ``info["collision"] = True``) or on
-    success: the tool within ``success_tolerance`` (default 0.05 m) of the target without collision. Truncated after
-    ``max_episode_steps`` (300 = 15 s at 20 Hz) by ``gym.make``'s ``TimeLimit``.
+    success: the tool within ``success_tolerance`` (default 0.05 m) of the target without
+    collision. Truncated after ``max_episode_steps`` (300 = 15 s at 20 Hz) by ``gym.make``'s
+    ``TimeLimit``.
 
     ## Arguments
     ``gym.make("redarm_gym/Avoid-v0", render_mode=None, n_obstacles=3,
