@@ -227,6 +227,10 @@ class AvoidEnv(gym.Env):
         elif len(scenario.obstacles) > self.scenario_config.n_obstacles:
             raise EnvConfigError(f"the scenario has {len(scenario.obstacles)} obstacles, the env "
                                  f"{self.scenario_config.n_obstacles} slots")
+        elif not (self.arm.within_limits(scenario.q_start)
+                  and self.arm.within_limits(scenario.q_goal)):
+            raise EnvConfigError("the scenario's q_start and q_goal must be inside the joint "
+                                 f"limits [{self.arm.lower}, {self.arm.upper}]")
         self.scenario = scenario
         self.obstacles = list(scenario.obstacles)
         self.q = scenario.q_start.astype(np.float64).copy()

@@ -134,13 +134,35 @@ class ScenarioConfig:
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """One episode's set-up: start, goal (configuration and tool position [m]), obstacles."""
+    """One episode's set-up: start, goal (configuration and tool position [m]), obstacles.
+
+    ``naive_motion`` (the timed straight line start -> goal) may be omitted for a hand-made
+    scenario; it is then computed from the spec's limits.
+    """
 
     q_start: np.ndarray
     q_goal: np.ndarray
     goal_position: np.ndarray
-    obstacles: tuple[MovingObstacle, ...]
-    naive_motion: StraightLineMotion
+    obstacles: tuple[MovingObstacle, ...] = ()
+    naive_motion: StraightLineMotion | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("q_start", "q_goal"):
+            q = np.array(getattr(self, name), dtype=np.float64)
+            if q.shape != (6,) or not np.all(np.isfinite(q)):
+                raise EnvConfigError(f"{name} must be 6 finite numbers, got {q!r}")
+            object.__setattr__(self, name, q)
+        p = np.array(self.goal_position, dtype=np.float64)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise EnvConfigError(f"goal_position must be 3 finite numbers [m], got {p!r}")
+        object.__setattr__(self, "goal_position", p)
+        object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        if not all(isinstance(ob, MovingObstacle) for ob in self.obstacles):
+            raise EnvConfigError("obstacles must be MovingObstacle instances")
+        if self.naive_motion is None:
+            lim = RedArm()
+            object.__setattr__(self, "naive_motion", StraightLineMotion(
+                self.q_start, self.q_goal, lim.max_velocity, lim.max_acceleration))
 
 
 def _sample_start(rng: np.random.Generator, arm: RedArm) -> np.ndarray:

@@ -370,3 +370,22 @@ def test_human_mode_without_display_is_a_clear_error(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     with pytest.raises(EnvConfigError, match="needs a display"):
         gym.make(AVOID, render_mode="human")
+
+
+def test_hand_made_scenario_is_validated():
+    env = gym.make(AVOID, n_obstacles=1)
+    u = env.unwrapped
+    q = u.arm.q_home.copy()
+    sc = Scenario(q_start=q, q_goal=q, goal_position=u.arm.fk(q)[:3, 3])
+    assert sc.naive_motion.duration == 0.0
+    env.reset(options={"scenario": sc})
+    bad = q.copy()
+    bad[0] = 3.0
+    with pytest.raises(EnvConfigError, match="inside the joint limits"):
+        env.reset(options={"scenario": Scenario(q_start=bad, q_goal=q, goal_position=(1, 2, 3))})
+    with pytest.raises(EnvConfigError, match="q_start must be 6 finite numbers"):
+        Scenario(q_start=q[:5], q_goal=q, goal_position=(1, 2, 3))
+    with pytest.raises(EnvConfigError, match="has 2 obstacles, the env 1 slots"):
+        ob = MovingObstacle(Sphere(center=(20, 0, 1), radius=0.3))
+        env.reset(options={"scenario": Scenario(q, q, (1, 2, 3), (ob, ob))})
+    env.close()
