@@ -54,6 +54,40 @@ def servo_substep(q: np.ndarray, qd: np.ndarray, v_cmd: np.ndarray, dt: float,
         qd[i] = v_new
 
 
+@numba.njit(cache=True, nogil=True)
+def _rollout_kernel(q0: np.ndarray, qd0: np.ndarray, v_cmd: np.ndarray, dt: float,
+                    lower: np.ndarray, upper: np.ndarray, max_acceleration: np.ndarray,
+                    out_q: np.ndarray, out_qd: np.ndarray) -> None:
+    for c in range(v_cmd.shape[0]):
+        q = q0.copy()
+        qd = qd0.copy()
+        for k in range(v_cmd.shape[1]):
+            servo_substep(q, qd, v_cmd[c, k], dt, lower, upper, max_acceleration)
+            out_q[c, k] = q
+            out_qd[c, k] = qd
+
+
+def servo_rollout(q: np.ndarray, qd: np.ndarray, v_cmd: np.ndarray, dt: float,
+                  lower: np.ndarray, upper: np.ndarray, max_acceleration: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """The env's servo applied to n candidate command sequences from one state.
+
+    ``v_cmd`` (n, K, 6): the commanded velocity of each of K substeps of ``dt`` [s] (repeat a
+    control period's command ``physics_substeps`` times). Returns positions and velocities
+    (n, K, 6) after each substep, exactly as ``AvoidEnv.step`` would produce them.
+    """
+    v = np.ascontiguousarray(v_cmd, dtype=np.float64)
+    if v.ndim != 3 or v.shape[2] != 6:
+        raise ValueError(f"v_cmd must have shape (n, K, 6), got {v.shape}")
+    out_q = np.empty_like(v)
+    out_qd = np.empty_like(v)
+    _rollout_kernel(np.asarray(q, dtype=np.float64), np.asarray(qd, dtype=np.float64), v,
+                    float(dt), np.asarray(lower, dtype=np.float64),
+                    np.asarray(upper, dtype=np.float64),
+                    np.asarray(max_acceleration, dtype=np.float64), out_q, out_qd)
+    return out_q, out_qd
+
+
 def command_velocity(action: np.ndarray, q: np.ndarray, velocity_mode: bool,
                      control_dt: float, lower: np.ndarray, upper: np.ndarray,
                      max_velocity: np.ndarray) -> np.ndarray:

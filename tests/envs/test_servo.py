@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from redarm_gym.envs.servo import command_velocity, servo_substep
+from redarm_gym.envs.servo import command_velocity, servo_rollout, servo_substep
 from redarm_gym.robot import RedArm
 
 ARM = RedArm()
@@ -74,3 +74,29 @@ def test_servo_motion_stays_within_effort_limits():
     ratio = np.abs(tau) / ARM.max_effort
     assert ratio.max() < 1.0
     assert ratio.max() > 0.2  # the test exercises real loads
+
+
+def test_rollout_matches_the_env_step():
+    """servo_rollout predicts exactly the joint states the env reaches."""
+    import gymnasium as gym
+
+    import redarm_gym  # noqa: F401  (registers the env)
+
+    env = gym.make("redarm_gym/Avoid-v0", n_obstacles=0).unwrapped
+    env.reset(seed=1)
+    rng = np.random.default_rng(5)
+    actions = rng.uniform(-1, 1, (30, 6))
+    n_sub, dt = env.physics_substeps, env.control_dt / env.physics_substeps
+    q0, qd0 = env.q.copy(), env.qd.copy()
+    commands = []
+    for a in actions:
+        v = command_velocity(a, env.q, False, env.control_dt, ARM.lower, ARM.upper,
+                             ARM.max_velocity)
+        commands.append(np.repeat(v[None], n_sub, axis=0))
+        env.step(a)
+    # position-increment commands depend on q; replaying the recorded ones must match
+    q_pred, qd_pred = servo_rollout(q0, qd0, np.concatenate(commands)[None], dt, ARM.lower,
+                                    ARM.upper, ARM.max_acceleration)
+    np.testing.assert_array_equal(q_pred[0, -1], env.q)
+    np.testing.assert_array_equal(qd_pred[0, -1], env.qd)
+    env.close()
