@@ -25,7 +25,8 @@ _ROBOT_GROUP, _FLOOR_GROUP, _OBSTACLE_GROUP = 1, 2, 4
 _OBSTACLE_RGBA = (0.85, 0.25, 0.2, 0.9)
 _FLOOR_RGBA = (0.75, 0.75, 0.72, 1.0)
 _GOAL_RGBA = (0.1, 0.8, 0.2, 1.0)
-_PARKED = (0.0, 0.0, -1000.0)  # [m] where unused obstacle bodies wait
+_PARKED = (0.0, 0.0, -1000.0)  # [m] where unused obstacle bodies wait (5 m apart along x)
+_MAX_PARKED = 64  # more unused bodies are removed instead
 _FOV_DEG = 45.0
 
 
@@ -97,6 +98,7 @@ class World:
         self._obstacle_keys: list[tuple] = []
         self._shape_cache: dict[tuple, tuple[int, int]] = {}
         self._pool: dict[tuple, list[int]] = {}
+        self._n_parked = 0
         self._goal_marker = -1
         self._camera: tuple = ((3.5, 0.0, 2.5), 14.0, 35.0, -22.0)
         self._body_to_obstacle: dict[int, int] = {}
@@ -140,14 +142,21 @@ class World:
         """Replace the obstacle bodies by ``shapes`` (their geometry and pose at t = 0).
 
         Bodies of a size seen before are taken from a pool of parked bodies (creating a body
-        costs ~0.3 ms); parked bodies sit far below the floor with collisions disabled.
+        costs ~0.3 ms); parked bodies sit far below the floor, apart, with collisions disabled;
+        at most ``_MAX_PARKED`` are kept.
         """
         cid = self._cid
         for key, body in zip(self._obstacle_keys, self._obstacle_bodies, strict=True):
+            if self._n_parked >= _MAX_PARKED:
+                pb.removeBody(body, physicsClientId=cid)  # its shape stays cached
+                continue
             pb.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=cid)
-            pb.resetBasePositionAndOrientation(body, _PARKED, (0.0, 0.0, 0.0, 1.0),
+            # parked apart from each other: overlapping AABBs would cost broadphase time
+            parked = (_PARKED[0] + 5.0 * body, _PARKED[1], _PARKED[2])
+            pb.resetBasePositionAndOrientation(body, parked, (0.0, 0.0, 0.0, 1.0),
                                                physicsClientId=cid)
             self._pool.setdefault(key, []).append(body)
+            self._n_parked += 1
         self._obstacle_bodies, self._obstacle_keys, self._orientations = [], [], []
         self._body_to_obstacle = {}
         for k, shape in enumerate(shapes):
@@ -157,6 +166,7 @@ class World:
             free = self._pool.get(key)
             if free:
                 body = free.pop()
+                self._n_parked -= 1
                 pb.resetBasePositionAndOrientation(body, shape.center.tolist(), orn,
                                                    physicsClientId=cid)
             else:

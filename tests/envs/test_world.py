@@ -100,3 +100,18 @@ def test_render_frame(tmp_path):
     assert img.shape == (120, 160, 3) and img.dtype == np.uint8
     assert img.std() > 5  # not a blank frame
     assert not w.connected
+
+
+def test_parked_bodies_are_bounded(world):
+    import pybullet as pb
+
+    from redarm_gym.envs.world import _MAX_PARKED
+
+    for k in range(120):  # 120 distinct sizes, 2 at a time
+        world.set_obstacles([Sphere(center=(20, 0, 1), radius=0.2 + 0.001 * k),
+                             Sphere(center=(22, 0, 1), radius=0.5 + 0.001 * k)])
+    world.set_obstacles([])
+    n_bodies = pb.getNumBodies(physicsClientId=world._cid)
+    assert n_bodies <= _MAX_PARKED + 2  # + robot and floor
+    world.set_robot_state(ARM.q_home)
+    assert world.contacts() == []  # parked bodies never touch the arm
