@@ -16,9 +16,10 @@ same scenario):
    ``hit_offset`` times its size. It travels roughly against the direction the arm's point
    moves; its motion model (``Patrol`` back and forth along a 1-2 m segment,
    ``ConstantVelocity`` reflected in the workspace box, or ``Static``) is phased so that it
-   is there at t_k. Sizes: sphere radii rounded to 1 cm, box half extents to 5 cm, boxes
-   yawed about z. A candidate is rejected while it comes within ``clearance_margin`` of the
-   start configuration during the first ``start_clear_time`` (default: the whole 15 s
+   is there at t_k. Sizes: sphere radii rounded to 5 cm, box half extents to 10 cm (few
+   distinct sizes, so the PyBullet world reuses its bodies), boxes yawed about z. A
+   candidate is rejected while it comes within ``clearance_margin`` of the start
+   configuration during the first ``start_clear_time`` (default: the whole 15 s
    ``horizon``) or of the goal configuration at any time of the ``horizon`` (checked every
    0.25 s), so waiting at the start and arriving at the goal are safe, and a path around the
    obstacles' swept volumes can exist (``redarm_gym.envs.solvability`` checks that offline).
@@ -50,6 +51,9 @@ _MAX_ATTEMPTS = 200
 _CANDIDATES = 16  # hit points drawn at once per obstacle
 _MAX_CHECKED = 4  # candidates per batch that pass the pre-filter and get the full check
 _BATCHES = 3  # batches of candidates per obstacle before the scenario is redrawn
+# Size quanta [m]: few distinct sizes let the PyBullet world reuse its obstacle bodies
+_SPHERE_STEP = 0.05
+_BOX_STEP = 0.1
 
 
 class ObstacleShape(str, Enum):
@@ -211,11 +215,11 @@ def _make_shape(rng: np.random.Generator, kind: ObstacleShape, center: np.ndarra
     if kind is ObstacleShape.MIXED:
         kind = ObstacleShape.SPHERE if rng.random() < 0.5 else ObstacleShape.BOX
     if kind is ObstacleShape.SPHERE:
-        return Sphere(center=center, radius=max(round(size, 2), 0.01))
+        return Sphere(center=center, radius=max(round(size / _SPHERE_STEP) * _SPHERE_STEP, 0.05))
     yaw = rng.uniform(-math.pi, math.pi)
     c, s = math.cos(yaw), math.sin(yaw)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    half = np.maximum(np.round(size * rng.uniform(0.7, 1.0, 3) / 0.05) * 0.05, 0.05)
+    half = np.maximum(np.round(size * rng.uniform(0.7, 1.0, 3) / _BOX_STEP) * _BOX_STEP, 0.05)
     return Box(center=center, half_extents=half, rotation=rot)
 
 

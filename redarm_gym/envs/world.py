@@ -26,7 +26,7 @@ _OBSTACLE_RGBA = (0.85, 0.25, 0.2, 0.9)
 _FLOOR_RGBA = (0.75, 0.75, 0.72, 1.0)
 _GOAL_RGBA = (0.1, 0.8, 0.2, 1.0)
 _PARKED = (0.0, 0.0, -1000.0)  # [m] where unused obstacle bodies wait (5 m apart along x)
-_MAX_PARKED = 64  # more unused bodies are removed instead
+_MAX_PARKED = 160  # more unused bodies are removed instead
 _FOV_DEG = 45.0
 
 
