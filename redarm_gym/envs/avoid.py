@@ -62,8 +62,11 @@ class AvoidEnv(gym.Env):
     reach ~10 m) must bring its tool to a target position while obstacles (spheres and boxes)
     move through its workspace. PyBullet (DIRECT client per env) is the ground truth for
     contacts; the joints are driven kinematically by a velocity- and acceleration-limited servo
-    (``redarm_gym.envs.servo``; effort limits are not enforced), the obstacles by their motion
-    models (``redarm_gym.obstacles``).
+    that brakes for the joint limits (``redarm_gym.envs.servo``; within these limits the
+    inverse dynamics stays below the spec's efforts, at most 47 % along bang-bang motions, so
+    effort limits hold too), the obstacles by their motion models (``redarm_gym.obstacles``).
+    Kinematic driving was chosen over PyBullet's motors: links of 150 kg to 3 t need small
+    steps and tuned gains to track stably, and dynamics at 240 Hz run ~3x slower.
 
     ## Action Space
     ``Box(-1, 1, (6,), float32)``, one entry per joint (theta1, theta2, d3, d4, theta5, theta6).
