@@ -92,7 +92,7 @@ JOINTS: tuple[JointSpec, ...] = (
               max_effort=1.2e5),  # ASSUMPTION: slewing drive, inertial load only (vertical axis)
     JointSpec("theta2", JointType.REVOLUTE, 0.0, -90 * _DEG, D2, 0.0, -135 * _DEG, -90 * _DEG,
               max_velocity=0.25, max_acceleration=0.35, max_jerk=1.75,
-              max_effort=3.0e5),  # ASSUMPTION: luffing cylinder, ~1.5x the worst static boom moment
+              max_effort=3.0e5),  # ASSUMPTION: luffing cylinder, 2.2x worst static load 134 kN m
     JointSpec("d3", JointType.PRISMATIC, 0.0, -90 * _DEG, 0.0, 0.0, 325 * _MM, 2625 * _MM,
               max_velocity=0.5, max_acceleration=0.8, max_jerk=4.0,
               max_effort=4.0e4),  # ASSUMPTION: telescoping cylinder, lifts the sections at 45 deg
