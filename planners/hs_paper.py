@@ -28,7 +28,14 @@ from planners.problem import Problem
 
 
 class PaperHarmonySearch(Planner):
-    """Section 3.2 harmony search: one HS optimisation per step towards the target."""
+    """Section 3.2 harmony search: one HS optimisation per step towards the target.
+
+    Parameters (the paper gives none; these are the project's choices): ``hms`` = 10
+    harmonies, ``hmcr`` = 0.9, ``par`` = 0.3, ``bw`` = 0.3 (x eps, per joint), ``eps`` = 0.05
+    (x joint range, per joint: e.g. 0.079 rad for theta1, 0.115 m for d3), ``improvisations``
+    = 30 new harmonies per step, ``max_steps`` = 400 steps (the iteration limit), ``patience``
+    = 15 steps without a decrease of f before declaring the greedy search stuck.
+    """
 
     name = "hs-paper"
 
