@@ -23,6 +23,8 @@ same scenario):
    ``horizon``) or of the goal configuration at any time of the ``horizon`` (checked every
    0.25 s), so waiting at the start and arriving at the goal are safe, and a path around the
    obstacles' swept volumes can exist (``redarm_gym.envs.solvability`` checks that offline).
+   With ``near_goal`` the obstacles are distractors: aimed 0.5-1.5 m beyond contact with the
+   arm (a 0.15-0.6 m motion cannot be crossed while its ends stay clear).
 """
 
 from __future__ import annotations
@@ -130,10 +132,6 @@ class ScenarioConfig:
                 raise EnvConfigError(f"{name} must be a finite number >= 0, got {v!r}")
         if not isinstance(self.near_goal, bool):
             raise EnvConfigError(f"near_goal must be True or False, got {self.near_goal!r}")
-        if self.near_goal and self.n_obstacles:
-            raise EnvConfigError(
-                "near_goal=True needs n_obstacles=0: obstacles cannot cross a 0.15-0.6 m motion "
-                "while keeping the start and goal postures clear")
 
 
 @dataclass(frozen=True, eq=False)
@@ -314,8 +312,11 @@ def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
         t_hit = motion.duration * (0.25 + 0.4 * (k + rng.random(_CANDIDATES)) / n)
         sizes = rng.uniform(*cfg.size_range, size=_CANDIDATES)
         points, headings = _hit_candidates(rng, arm, motion, t_hit)
-        hits = points + (_unit_rows(rng, _CANDIDATES) * (sizes * cfg.hit_offset
-                                                         * rng.random(_CANDIDATES))[:, None])
+        if cfg.near_goal:  # a short motion cannot be crossed clear of its ends: distractors
+            offset = sizes * math.sqrt(3.0) + 0.5 + rng.random(_CANDIDATES)
+        else:
+            offset = sizes * cfg.hit_offset * rng.random(_CANDIDATES)
+        hits = points + _unit_rows(rng, _CANDIDATES) * offset[:, None]
         # cheap pre-filter: the obstacle's bounding sphere must clear the start and goal arms
         need = sizes * math.sqrt(3.0) + cfg.clearance_margin
         ok = (_arm_clearance(arms[0], hits) > need) & (_arm_clearance(arms[1], hits) > need)

@@ -59,6 +59,14 @@ def test_obstacles_cross_the_naive_motion():
     assert hits >= 8
 
 
+def test_near_goal_with_distractor_obstacles():
+    cfg = ScenarioConfig(n_obstacles=2, near_goal=True)
+    for seed in range(3):
+        sc = generate(np.random.default_rng(seed), ARM, cfg, collision_free)
+        assert len(sc.obstacles) == 2
+        assert 0.15 <= np.linalg.norm(ARM.fk(sc.q_start)[:3, 3] - sc.goal_position) <= 0.6
+
+
 def test_near_goal_variant():
     cfg = ScenarioConfig(n_obstacles=0, near_goal=True)
     for seed in range(5):
@@ -77,7 +85,6 @@ def test_near_goal_variant():
     ({"speed_range": 3}, "speed_range must be a pair"),
     ({"size_range": (0.0, 0.3)}, "size_range must satisfy 0.05 <="),
     ({"near_goal": "yes"}, "near_goal must be True or False"),
-    ({"near_goal": True}, "near_goal=True needs n_obstacles=0"),
 ])
 def test_bad_config_is_rejected(kwargs, message):
     with pytest.raises(EnvConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
