@@ -25,7 +25,7 @@ from planners.base import Clock, Planner, check_positive, check_unit_interval
 from planners.harmony import HarmonyMemory
 from planners.paths import SWEEP_WEIGHTS, shortcut
 from planners.problem import Problem
-from planners.result import COST_WEIGHTS
+from planners.result import COST_WEIGHTS, path_cost
 
 
 class ImprovedHarmonySearch(Planner):
@@ -109,23 +109,18 @@ class ImprovedHarmonySearch(Planner):
 
         if self.direct_edge and edge_free(problem.start, problem.goal):
             return np.stack([problem.start, problem.goal])
-        best_path: np.ndarray | None = None
-        best_cost = np.inf
         iteration = 0
         run = 0
-        while not clock.done(iteration):
+        while not clock.done(iteration):  # restarts with more via points until one run succeeds
             n_via = 1 + run % self.max_via
             run += 1
             found, iteration = self._run(problem, clock, rng, n_via, iteration, edge_free)
             if found is not None:
                 path = (shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
                         if self.do_shortcut else found)
-                cost = float(np.sum(np.linalg.norm(np.diff(path, axis=0) * COST_WEIGHTS, 1)))
-                if cost < best_cost:
-                    best_path, best_cost = path, cost
-                    clock.record(cost)
-                return best_path
-        return best_path
+                clock.record(path_cost(path))  # the cost of the path that is returned
+                return path
+        return None
 
     def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
              iteration: int, edge_free: object) -> tuple[np.ndarray | None, int]:
@@ -161,7 +156,6 @@ class ImprovedHarmonySearch(Planner):
                 path = np.vstack([problem.start, x.reshape(n_via, 6), problem.goal])
                 if all(edge_free(a, b) for a, b in itertools.pairwise(path)):
                     verified, verified_cost = path, fx
-                    clock.record(float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1))))
                     if polish_left is None:
                         polish_left = self.polish
                     break

@@ -93,10 +93,19 @@ class _OMPLPlanner(Planner):
         ss.setPlanner(planner)
         if self.optimizing:
             ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-        remaining = clock.budget - clock.elapsed()
         # Anytime planners keep a share of the budget for the simplification.
         reserve = self.simplify_fraction * 0.2 if self.optimizing and self.simplify else 0.0
-        ss.solve(max(remaining * (1.0 - reserve), 1e-3))
+        deadline = clock.budget * (1.0 - reserve)  # [s] since plan() started
+        if self.optimizing:
+            # Solve in growing slices (OMPL's planners continue their tree across solve calls)
+            # so that cost_history says when each better path appeared: the nanobind bindings
+            # accept no intermediate-solution callback. Time resolution: 25 % of elapsed time.
+            while (left := deadline - clock.elapsed()) > 0:
+                ss.solve(min(left, max(2e-3, 0.25 * clock.elapsed())))
+                if ss.haveExactSolutionPath():
+                    clock.record(float(ss.getSolutionPath().length()))
+        else:
+            ss.solve(max(deadline - clock.elapsed(), 1e-3))
         if not ss.haveExactSolutionPath():
             return None
         clock.record(float(ss.getSolutionPath().length()))

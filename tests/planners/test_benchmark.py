@@ -85,3 +85,24 @@ def test_search_does_not_depend_on_the_budget(name: str) -> None:
     b = planner.plan(problem, time_budget=600.0, max_iterations=30, seed=7)
     assert a.success == b.success
     np.testing.assert_array_equal(a.waypoints, b.waypoints)
+
+
+@pytest.mark.parametrize("name", ["hs", "pso", "rrtstar", "ompl-rrtconnect", "ompl-rrtstar"])
+def test_cost_history_is_the_returned_path_cost_over_time(name: str) -> None:
+    """Fig. 8 reads cost_history as "cost of the path plan() would return if stopped then":
+    non-increasing in cost, increasing in time, ending at the returned cost."""
+    import gymnasium as gym
+
+    import planners
+    import redarm_gym  # noqa: F401
+
+    env = gym.make("redarm_gym/Avoid-v0")
+    for seed in (1, 2):
+        env.reset(seed=seed)
+        r = planners.make(name).plan(planners.Problem.from_env(env, frozen=True),
+                                     time_budget=0.3, seed=seed)
+        assert r.success, (name, seed, r.message)
+        t, c = np.array(r.cost_history).T
+        assert np.all(np.diff(t) >= 0) and np.all(np.diff(c) <= 1e-12), r.cost_history
+        assert c[-1] == pytest.approx(r.cost) and t[-1] <= r.planning_time
+    env.close()
