@@ -41,6 +41,7 @@ import numpy as np
 from planners.base import Planner
 from planners.problem import Problem
 from redarm_gym.collision import CollisionChecker
+from redarm_gym.envs.servo import servo_rollout as env_servo_rollout
 
 
 @dataclass
@@ -62,26 +63,17 @@ def servo_rollout(q: np.ndarray, qd: np.ndarray, v_first: np.ndarray, dt: float,
                   max_acceleration: np.ndarray, n_first: int = 1) -> np.ndarray:
     """Positions (n, n_sub (n_first + n_brake), 6) of the env's servo law for n commands.
 
-    The first ``n_first`` periods command the velocity ``v_first`` (n, 6), the next
-    ``n_brake`` periods command zero velocity (braking); per substep the velocity moves
-    towards the command by at most max_acceleration * dt / n_sub and the position integrates
-    it (trapezoid), clipped to the limits (as ``redarm_gym.envs.servo.servo_substep``).
+    The first ``n_first`` control periods (``dt`` [s], ``n_sub`` substeps each) command the
+    velocity ``v_first`` (n, 6), the next ``n_brake`` periods command zero velocity (braking).
+    The motion law is the env's own (``redarm_gym.envs.servo.servo_rollout``), so the
+    prediction is exactly what ``AvoidEnv.step`` will do, braking before the joint limits
+    included.
     """
-    h = dt / n_sub
-    n = len(v_first)
-    pos = np.broadcast_to(q, (n, 6)).copy()
-    vel = np.broadcast_to(qd, (n, 6)).copy()
-    dv_max = max_acceleration * h
-    out = []
-    for k in range(n_sub * (n_first + n_brake)):
-        cmd = v_first if k < n_sub * n_first else 0.0
-        v_new = vel + np.clip(cmd - vel, -dv_max, dv_max)
-        pos = pos + 0.5 * (vel + v_new) * h
-        hit = (pos >= upper) | (pos <= lower)
-        pos = np.clip(pos, lower, upper)
-        vel = np.where(hit, 0.0, v_new)
-        out.append(pos)
-    return np.stack(out, axis=1)
+    v_first = np.asarray(v_first, dtype=np.float64)
+    v_cmd = np.zeros((len(v_first), n_sub * (n_first + n_brake), 6))
+    v_cmd[:, : n_sub * n_first] = v_first[:, None, :]
+    positions, _ = env_servo_rollout(q, qd, v_cmd, dt / n_sub, lower, upper, max_acceleration)
+    return positions
 
 
 class PlanFollower:
@@ -93,7 +85,7 @@ class PlanFollower:
                  check_horizon: float = 8.0, max_lag: float = 0.25,
                  safety_margin: float = 0.1, tight_margin: float = 0.03,
                  min_clearance: float = 0.03,
-                 safety_steps: int = 4, n_candidates: int = 24, n_substeps: int = 4,
+                 safety_steps: int = 4, n_candidates: int = 24,
                  retry_steps: int = 4, escape_steps: int = 20,
                  comfortable_clearance: float = 0.3, long_sweep: float = 6.0,
                  slowdowns: tuple[float, ...] = (1.0, 1.5, 2.5), min_horizon: float = 2.0,
@@ -110,7 +102,6 @@ class PlanFollower:
         self.min_clearance = float(min_clearance)
         self.safety_steps = int(safety_steps)
         self.n_candidates = int(n_candidates)
-        self.n_substeps = int(n_substeps)
         self.retry_steps = int(retry_steps)
         self.escape_steps = int(escape_steps)
         self.comfortable_clearance = float(comfortable_clearance)
@@ -374,10 +365,11 @@ class PlanFollower:
         n_brake = self.safety_steps if n_brake is None else n_brake
         targets = np.clip(q + actions * arm.max_velocity * dt, arm.lower, arm.upper)
         v_cmd = (targets - q) / dt
-        qs = servo_rollout(q, np.asarray(u.qd, dtype=np.float64), v_cmd, dt, self.n_substeps,
+        n_sub = int(u.physics_substeps)  # the env's substeps: the rollout is its exact law
+        qs = servo_rollout(q, np.asarray(u.qd, dtype=np.float64), v_cmd, dt, n_sub,
                            n_brake, arm.lower, arm.upper, arm.max_acceleration, n_first)
         n, m = qs.shape[:2]
-        times = t + dt / self.n_substeps * np.arange(1, m + 1)
+        times = t + dt / n_sub * np.arange(1, m + 1)
         clear = u.checker.clearance(qs.reshape(-1, 6), u.obstacles, times=np.tile(times, n))
         return clear.reshape(n, m).min(axis=1)
 
