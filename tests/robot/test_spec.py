@@ -14,8 +14,48 @@ def test_limits_and_home_posture(arm: RedArm) -> None:
     assert bool(arm.within_limits(arm.q_home))
     for a in (arm.max_velocity, arm.max_acceleration, arm.max_jerk, arm.max_effort):
         assert a.shape == (6,) and np.all(a > 0)
-    # Eq. (9): the initial posture and the travels span [3.275, 7.325] m
-    assert spec.D3_INITIAL + spec.D4_INITIAL == pytest.approx(spec.S_INITIAL)
+
+
+DEG, MM = math.pi / 180.0, 1e-3
+
+
+def test_joint_limits_match_table_1(arm: RedArm) -> None:
+    """Table 1's ranges, typed in the paper's units (deg, mm) and converted here."""
+    lower = [-45 * DEG, -135 * DEG, 325 * MM, 2950 * MM, 0 * DEG, -360 * DEG]
+    upper = [45 * DEG, -90 * DEG, 2625 * MM, 5700 * MM, 90 * DEG, 360 * DEG]
+    np.testing.assert_allclose(arm.lower, lower, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(arm.upper, upper, rtol=0, atol=1e-12)
+
+
+def test_dh_constants_match_table_1() -> None:
+    """Table 1: d1 = 1630, d2 = 825, d6 = -1330 mm; alpha_{i-1} = 0, -90, -90, 0, 90, 90 deg;
+    every a_{i-1} = 0; prismatic d3, d4 with theta = 0."""
+    types = [j.type for j in spec.JOINTS]
+    assert types == [spec.JointType.REVOLUTE, spec.JointType.REVOLUTE, spec.JointType.PRISMATIC,
+                     spec.JointType.PRISMATIC, spec.JointType.REVOLUTE, spec.JointType.REVOLUTE]
+    np.testing.assert_allclose([j.d for j in spec.JOINTS],
+                               [1630 * MM, 825 * MM, 0.0, 0.0, 0.0, -1330 * MM], atol=1e-12)
+    np.testing.assert_allclose([j.alpha_prev for j in spec.JOINTS],
+                               [0.0, -90 * DEG, -90 * DEG, 0.0, 90 * DEG, 90 * DEG], atol=1e-12)
+    np.testing.assert_allclose([j.a_prev for j in spec.JOINTS], 0.0, atol=0)
+    np.testing.assert_allclose([j.theta for j in spec.JOINTS], 0.0, atol=0)
+
+
+def test_eq_9_constants() -> None:
+    """Eq. (9): initial d3 = 1475, d4 = 3825 mm (S = 5300 mm), S in [3275, 7325] mm, travels
+    2300 and 1750 mm."""
+    assert spec.D3_INITIAL == pytest.approx(1475 * MM)
+    assert spec.D4_INITIAL == pytest.approx(3825 * MM)
+    assert spec.S_INITIAL == pytest.approx(5300 * MM)
+    assert spec.S_RULE_MIN == pytest.approx(3275 * MM)
+    assert spec.S_RULE_MAX == pytest.approx(7325 * MM)
+    assert spec.D3_TRAVEL == pytest.approx(2300 * MM)
+    assert spec.D4_TRAVEL == pytest.approx(1750 * MM)
+    np.testing.assert_allclose(spec.Q_HOME[2:4], [1475 * MM, 3825 * MM], atol=1e-12)
+
+
+def test_eq_9_rule_is_consistent_with_the_limits(arm: RedArm) -> None:
+    """S's range spans the two travels and starts at the sum of the prismatic lower limits."""
     assert spec.S_RULE_MAX - spec.S_RULE_MIN == pytest.approx(spec.D3_TRAVEL + spec.D4_TRAVEL)
     assert spec.S_RULE_MIN == pytest.approx(arm.lower[2] + arm.lower[3])
 
