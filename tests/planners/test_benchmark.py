@@ -83,8 +83,10 @@ def test_search_does_not_depend_on_the_budget(name: str) -> None:
     planner = planners.make(name)
     a = planner.plan(problem, time_budget=60.0, max_iterations=30, seed=7)
     b = planner.plan(problem, time_budget=600.0, max_iterations=30, seed=7)
-    assert a.success == b.success
+    # the same search: same verdict, same path, same number of collision checks
+    assert (a.success, a.n_collision_checks) == (b.success, b.n_collision_checks)
     np.testing.assert_array_equal(a.waypoints, b.waypoints)
+    assert [c for _, c in a.cost_history] == [c for _, c in b.cost_history]
 
 
 @pytest.mark.parametrize("name", ["hs", "pso", "rrtstar", "ompl-rrtconnect", "ompl-rrtstar"])
