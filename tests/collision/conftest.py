@@ -1,20 +1,9 @@
-"""Shared fixtures of the collision tests: the arm, a checker and seeded random scenes."""
+"""Fixtures of the collision tests: seeded random scenes (``arm``, ``checker``: tests/conftest.py)."""
 
 import pytest
 
-from redarm_gym.collision import CollisionChecker
 from redarm_gym.obstacles import random_workspace_shapes
 from redarm_gym.robot import RedArm
-
-
-@pytest.fixture(scope="session")
-def arm() -> RedArm:
-    return RedArm()
-
-
-@pytest.fixture(scope="session")
-def checker(arm: RedArm) -> CollisionChecker:
-    return CollisionChecker(arm)
 
 
 @pytest.fixture(scope="session")

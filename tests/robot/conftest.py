@@ -1,4 +1,4 @@
-"""Shared fixtures of the robot tests: the arm and a PyBullet client with its URDF loaded."""
+"""Fixtures of the robot tests: a PyBullet client with the URDF (``arm``: tests/conftest.py)."""
 
 from collections.abc import Iterator
 
@@ -7,11 +7,6 @@ import pytest
 
 from redarm_gym.robot import RedArm
 from redarm_gym.robot.spec import GRAVITY
-
-
-@pytest.fixture(scope="module")
-def arm() -> RedArm:
-    return RedArm()
 
 
 @pytest.fixture(scope="module")
