@@ -1,4 +1,4 @@
-"""Fixtures of the collision tests: seeded random scenes (``arm``, ``checker``: tests/conftest.py)."""
+"""Fixtures of the collision tests: seeded random scenes (arm, checker: tests/conftest.py)."""
 
 import pytest
 
