@@ -15,6 +15,7 @@ max_jerk=...)``): no switch violates them, since Ruckig starts from the exact cu
 
 from __future__ import annotations
 
+import enum
 import math
 from typing import NamedTuple
 
@@ -36,10 +37,20 @@ class TrackerState(NamedTuple):
     acceleration: np.ndarray
 
 
+class _Mode(enum.Enum):
+    """What ``update`` does next."""
+
+    IDLE = enum.auto()  # at rest at the target / the trajectory's end: hold
+    TARGET = enum.auto()  # Ruckig's online update towards the target state
+    MERGE = enum.auto()  # the precomputed Ruckig merge onto the trajectory
+    FOLLOW = enum.auto()  # the trajectory's samples on the control grid
+
+
 class OnlineTracker:
     """Ruckig-based follower at period ``control_dt`` [s] under velocity/acceleration/jerk limits.
 
-    ``merge_horizon`` [s]: the first horizon tried when joining a new trajectory.
+    ``merge_horizon`` [s] (finite, > 0): the first horizon tried when joining a new trajectory.
+    Raises :class:`TrajectoryError` for a bad ``control_dt`` or ``merge_horizon``.
     """
 
     def __init__(self, max_velocity: object, max_acceleration: object, max_jerk: object,
@@ -47,6 +58,8 @@ class OnlineTracker:
         self.limits = Limits(max_velocity, max_acceleration, max_jerk)
         if not (math.isfinite(control_dt) and control_dt > 0):
             raise TrajectoryError(f"control_dt must be > 0 s, got {control_dt}")
+        if not (math.isfinite(merge_horizon) and merge_horizon > 0):
+            raise TrajectoryError(f"merge_horizon must be finite and > 0 s, got {merge_horizon}")
         self.control_dt = float(control_dt)
         self.merge_horizon = float(merge_horizon)
         dof = self.limits.dof
@@ -58,7 +71,7 @@ class OnlineTracker:
             inp.max_velocity = self.limits.max_velocity
             inp.max_acceleration = self.limits.max_acceleration
             inp.max_jerk = self.limits.max_jerk
-        self._mode = "idle"
+        self._mode = _Mode.IDLE
         self.reset(np.zeros(dof))
 
     @property
@@ -73,7 +86,7 @@ class OnlineTracker:
     @property
     def done(self) -> bool:
         """True once the target / the end of the trajectory is reached (at rest)."""
-        return self._mode == "idle"
+        return self._mode is _Mode.IDLE
 
     def reset(self, position: object, velocity: object | None = None,
               acceleration: object | None = None) -> None:
@@ -83,7 +96,7 @@ class OnlineTracker:
         self._a = (np.zeros(self.dof) if acceleration is None
                    else self._vector(acceleration, "acceleration"))
         self._time = 0.0
-        self._mode = "idle"
+        self._mode = _Mode.IDLE
 
     def set_target(self, position: object, velocity: object | None = None) -> None:
         """Go to ``position`` (reaching ``velocity``, default rest) from the current state."""
@@ -95,7 +108,7 @@ class OnlineTracker:
                                else self._vector(velocity, "velocity"))
         inp.target_acceleration = np.zeros(self.dof)
         inp.minimum_duration = None
-        self._mode = "target"
+        self._mode = _Mode.TARGET
 
     def set_trajectory(self, trajectory: Trajectory, start_time: float = 0.0) -> None:
         """Follow ``trajectory`` from its time ``start_time`` [s], merging from the current
@@ -136,12 +149,12 @@ class OnlineTracker:
         self._check_reference(smp, trajectory.sample(tau).accelerations)
         self._ref = (smp.positions, smp.velocities, smp.accelerations)
         self._ref_i = 0
-        self._mode = "merge"
+        self._mode = _Mode.MERGE
 
     def update(self) -> TrackerState:
         """Advance one control period and return the new commanded state."""
         dt = self.control_dt
-        if self._mode == "target":
+        if self._mode is _Mode.TARGET:
             try:
                 result = self._otg.update(self._inp, self._out)
             except RuckigError as exc:
@@ -154,19 +167,19 @@ class OnlineTracker:
             self._a = np.array(out.new_acceleration)
             out.pass_to_input(self._inp)
             if result == Result.Finished:
-                self._mode = "idle"
-        elif self._mode == "merge":
+                self._mode = _Mode.IDLE
+        elif self._mode is _Mode.MERGE:
             self._merge_t += dt
             p, v, a = self._merge.at_time(min(self._merge_t, self._merge.duration))
             self._p, self._v, self._a = np.array(p), np.array(v), np.array(a)
             if self._merge_t >= self._merge_steps * dt - 1e-12:
-                self._mode = "follow" if self._ref[0].shape[0] else "idle"
-        elif self._mode == "follow":
+                self._mode = _Mode.FOLLOW if self._ref[0].shape[0] else _Mode.IDLE
+        elif self._mode is _Mode.FOLLOW:
             i = self._ref_i
             self._p, self._v, self._a = (x[i].copy() for x in self._ref)
             self._ref_i += 1
             if self._ref_i >= self._ref[0].shape[0]:
-                self._mode = "idle"
+                self._mode = _Mode.IDLE
         self._time += dt
         return self.state
 

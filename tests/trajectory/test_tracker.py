@@ -88,3 +88,10 @@ def test_bad_input(arm):
         tracker.reset(np.zeros(5))
     with pytest.raises(TrajectoryError, match="control_dt"):
         OnlineTracker(arm.max_velocity, arm.max_acceleration, arm.max_jerk, 0.0)
+
+
+@pytest.mark.parametrize("horizon", [0.0, -0.5, np.nan, np.inf])
+def test_bad_merge_horizon_raises(arm, horizon):
+    with pytest.raises(TrajectoryError, match="merge_horizon must be finite and > 0 s"):
+        OnlineTracker(arm.max_velocity, arm.max_acceleration, arm.max_jerk, DT,
+                      merge_horizon=horizon)
