@@ -3,25 +3,32 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from trajectory.base import Trajectory
 from trajectory.limits import Limits
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-def plot_trajectory(trajectory: Trajectory, limits: Limits | None = None,
-                    path: str | Path | None = None, rate: float = 200.0,
-                    joint_names: list[str] | None = None, title: str | None = None):
+
+def plot_trajectory(
+    trajectory: Trajectory,
+    limits: Limits | None = None,
+    path: str | Path | None = None,
+    rate: float = 200.0,
+    joint_names: list[str] | None = None,
+    title: str | None = None,
+) -> Figure:
     """Draw a 4 x dof grid (rows: q, qd, qdd, qddd; columns: joints) with dashed limit lines.
 
-    matplotlib is imported lazily with the Agg backend; with ``path`` the figure is saved
-    (PNG, ...) and closed. Returns the figure.
+    matplotlib is imported lazily. The figure is a bare ``matplotlib.figure.Figure``: pyplot's
+    state and the backend are left alone (in a notebook, display the returned figure). With
+    ``path`` the figure is also saved (PNG, ...). Returns the figure.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     t, smp = trajectory.sample_uniform(rate)
     dof = trajectory.dof
@@ -31,7 +38,8 @@ def plot_trajectory(trajectory: Trajectory, limits: Limits | None = None,
             ("acceleration", smp.accelerations,
              None if limits is None else limits.max_acceleration),
             ("jerk", smp.jerks, None if limits is None else limits.max_jerk)]
-    fig, axes = plt.subplots(4, dof, figsize=(2.6 * dof, 8.0), sharex=True, squeeze=False)
+    fig = Figure(figsize=(2.6 * dof, 8.0))
+    axes = fig.subplots(4, dof, sharex=True, squeeze=False)
     for r, (label, values, lim) in enumerate(rows):
         for j in range(dof):
             ax = axes[r, j]
@@ -52,5 +60,4 @@ def plot_trajectory(trajectory: Trajectory, limits: Limits | None = None,
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=110)
-        plt.close(fig)
     return fig

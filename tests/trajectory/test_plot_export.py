@@ -19,6 +19,23 @@ def test_plot_writes_one_png_figure(arm, tmp_path):
     assert len(fig.axes) == 4 * 6
 
 
+def test_plot_leaves_the_backend_and_pyplot_alone(arm):
+    import matplotlib
+    from matplotlib import _pylab_helpers
+    from matplotlib.figure import Figure
+
+    before = matplotlib.get_backend()
+    matplotlib.use("pdf")  # a caller's non-Agg backend (a notebook's inline one, say)
+    try:
+        n_figures = _pylab_helpers.Gcf.get_num_fig_managers()
+        fig = plot_trajectory(_traj(arm))
+        assert isinstance(fig, Figure)
+        assert matplotlib.get_backend() == "pdf"
+        assert _pylab_helpers.Gcf.get_num_fig_managers() == n_figures  # nothing left open
+    finally:
+        matplotlib.use(before)
+
+
 def test_npz_and_csv_round_trip(arm, tmp_path):
     traj = _traj(arm)
     data = np.load(export_npz(traj, tmp_path / "t.npz", rate=100.0))
