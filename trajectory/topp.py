@@ -13,8 +13,10 @@ calls the dynamics once per gridpoint; this one calls it three times for the who
 
 from __future__ import annotations
 
+import functools
 import itertools
 import logging
+import types
 from collections.abc import Callable
 
 import numpy as np
@@ -84,6 +86,17 @@ class _SubPath:
         return self.path(s, order)
 
 
+@functools.cache
+def _toppra_algorithm() -> types.ModuleType:
+    """Import ``toppra.algorithm`` (lazily: toppra imports matplotlib.pyplot at import) and, on
+    this first import only, quiet toppra's logger to errors (it logs every parameterisation);
+    a level the caller sets afterwards is kept."""
+    import toppra.algorithm
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    return toppra.algorithm
+
+
 def topp_ra(
     path: BlendedPath,
     limits: Limits,
@@ -96,15 +109,13 @@ def topp_ra(
     separate rest-to-rest TOPP-RA problem. Raises :class:`InfeasibleTrajectoryError` when
     toppra finds no parameterisation.
     """
-    import toppra.algorithm  # lazy: toppra imports matplotlib.pyplot at import
-
+    toppra_algorithm = _toppra_algorithm()
     from trajectory._toppra_constraints import (
         AccelerationConstraint,
         EffortConstraint,
         VelocityConstraint,
     )
 
-    logging.getLogger("toppra").setLevel(logging.ERROR)
     constraints = [VelocityConstraint(limits.max_velocity),
                    AccelerationConstraint(limits.max_acceleration)]
     if limits.max_effort is not None:
@@ -117,8 +128,8 @@ def topp_ra(
     sd = np.zeros(len(gridpoints))
     for lo, hi in itertools.pairwise(cuts):
         grid = gridpoints[lo:hi + 1]
-        algo = toppra.algorithm.TOPPRA(constraints, _SubPath(path, grid[0], grid[-1]),
-                                       gridpoints=grid, solver_wrapper="seidel")
+        algo = toppra_algorithm.TOPPRA(constraints, _SubPath(path, grid[0], grid[-1]),
+                                         gridpoints=grid, solver_wrapper="seidel")
         try:
             _, part, _ = algo.compute_parameterization(0.0, 0.0)
         except (ArithmeticError, RuntimeError) as exc:  # numerical failure inside toppra
