@@ -3,9 +3,18 @@
 from __future__ import annotations
 
 import abc
-from typing import NamedTuple
+import math
+from typing import TYPE_CHECKING, NamedTuple, TypeVar
 
 import numpy as np
+
+from trajectory.errors import TrajectoryError
+
+if TYPE_CHECKING:
+    from trajectory.path import BlendedPath
+
+T = TypeVar("T", bound="Trajectory")
+_PROVENANCE = ("waypoints", "path", "path_tolerance", "topp_duration")  # kept by time_scaled
 
 
 def _clamp_index(i: np.ndarray, n: int) -> np.ndarray:
@@ -30,7 +39,17 @@ class Trajectory(abc.ABC):
 
     ``sample`` clamps t to [0, duration]: before the start and after the end the arm rests at the
     first / last waypoint (zero velocity, acceleration and jerk).
+
+    What :func:`~trajectory.time_parameterize` made it from (``None`` on a trajectory built
+    otherwise; :meth:`time_scaled` keeps them): ``waypoints`` (M, dof) the merged waypoints,
+    ``path`` the blended path, ``path_tolerance`` its tolerance, ``topp_duration`` [s] the raw
+    TOPP-RA duration before any slowdown (the time-optimal reference).
     """
+
+    waypoints: np.ndarray | None = None
+    path: BlendedPath | None = None
+    path_tolerance: float | None = None
+    topp_duration: float | None = None
 
     @property
     @abc.abstractmethod
@@ -47,8 +66,24 @@ class Trajectory(abc.ABC):
         """States at flat times t (N,) inside [0, duration]."""
 
     @abc.abstractmethod
-    def time_scaled(self, factor: float) -> Trajectory:
-        """The same motion slowed down by ``factor`` >= 1 (duration * factor)."""
+    def _time_scaled(self: T, factor: float) -> T:
+        """The same motion slowed down by ``factor`` (checked: finite, >= 1)."""
+
+    def time_scaled(self: T, factor: float) -> T:
+        """The same motion slowed down by ``factor`` >= 1 (duration * factor): velocities / k,
+        accelerations / k^2, jerks / k^3; ``waypoints``, ``path``, ``path_tolerance`` and
+        ``topp_duration`` are kept. Raises :class:`TrajectoryError` for any other factor
+        (NaN, inf, < 1: speeding up would leave the limits the motion was timed for)."""
+        try:
+            k = float(factor)
+        except (TypeError, ValueError):
+            k = math.nan
+        if not (math.isfinite(k) and k >= 1.0):
+            raise TrajectoryError(f"time_scaled factor must be finite and >= 1, got {factor!r}")
+        out = self._time_scaled(k)
+        for name in _PROVENANCE:
+            setattr(out, name, getattr(self, name))
+        return out
 
     _start: np.ndarray  # set by subclasses: the exact end points
     _end: np.ndarray
@@ -67,7 +102,8 @@ class Trajectory(abc.ABC):
         """Positions, velocities, accelerations, jerks at times t [s] (...,) -> (..., dof)."""
         arr = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(arr)):
-            raise ValueError("sample times must be finite")
+            raise TrajectoryError(
+                f"sample times must be finite, got {int(np.sum(~np.isfinite(arr)))} NaN/inf")
         flat = arr.reshape(-1)
         clamped = np.minimum(np.maximum(flat, 0.0), self.duration)
         out = self._sample(clamped)

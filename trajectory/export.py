@@ -19,7 +19,7 @@ def sampled_columns(trajectory: Trajectory, rate: float = 1000.0) -> dict[str, n
 def export_npz(trajectory: Trajectory, path: str | Path, rate: float = 1000.0) -> Path:
     """Write t, q, qd, qdd, qddd (and the waypoints if known) to ``path`` (.npz)."""
     cols = sampled_columns(trajectory, rate)
-    wps = getattr(trajectory, "waypoints", None)
+    wps = trajectory.waypoints
     if wps is not None:
         cols["waypoints"] = np.asarray(wps)
     path = Path(path)

@@ -55,7 +55,7 @@ class PathFollowingTrajectory(Trajectory):
                 f[rows] = val
         return TrajectorySample(*fields)
 
-    def time_scaled(self, factor: float) -> PathFollowingTrajectory:
+    def _time_scaled(self, factor: float) -> PathFollowingTrajectory:
         return PathFollowingTrajectory(self.path, self.offsets * factor, self.is_blend,
                                        self.s_start, self.speed / factor,
-                                       self.lines.time_scaled(factor), self._start, self._end)
+                                       self.lines._time_scaled(factor), self._start, self._end)

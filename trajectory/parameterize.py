@@ -90,10 +90,8 @@ def time_parameterize(
             factor = required_slowdown(smp, check, effort_model)
             if factor > 1.0:
                 traj = traj.time_scaled(factor)
-    traj.waypoints = w
-    traj.path = path
-    traj.path_tolerance = float(path_tolerance)
-    traj.topp_duration = topp_duration
+    traj.waypoints, traj.path = w, path  # declared on Trajectory; time_scaled keeps them
+    traj.path_tolerance, traj.topp_duration = float(path_tolerance), topp_duration
     return traj
 
 

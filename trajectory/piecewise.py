@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from trajectory.base import Trajectory, TrajectorySample, _clamp_index
+from trajectory.errors import InfeasibleTrajectoryError
 
 
 class PiecewiseJerkTrajectory(Trajectory):
@@ -40,8 +41,8 @@ class PiecewiseJerkTrajectory(Trajectory):
             j.copy(),
         )
 
-    def time_scaled(self, factor: float) -> PiecewiseJerkTrajectory:
-        k = float(factor)
+    def _time_scaled(self, factor: float) -> PiecewiseJerkTrajectory:
+        k = factor
         return PiecewiseJerkTrajectory(self.times * k, self.p, self.v / k, self.a / k**2,
                                        self.j / k**3, self._start, self._end)
 
@@ -50,7 +51,9 @@ def ruckig_pieces(trajectory: object, dof: int) -> tuple[np.ndarray, ...]:
     """Convert a single-section ``ruckig.Trajectory`` to common-breakpoint cubic pieces.
 
     Returns ``(times (K + 1,), p, v, a, j (K, dof))`` with times relative to its start. Each
-    joint's profile is its brake phases (if any) followed by the seven jerk phases.
+    joint's profile is its brake phases (if any) followed by the seven jerk phases. Raises
+    :class:`InfeasibleTrajectoryError` if a joint has Ruckig's post-phase ``accel`` (a brake
+    profile bringing the final state within the limits), which is not converted.
     """
     phase_start, phase_j, phase_p, phase_v, phase_a = [], [], [], [], []
     for d, prof in enumerate(trajectory.profiles[0]):
@@ -61,7 +64,10 @@ def ruckig_pieces(trajectory: object, dof: int) -> tuple[np.ndarray, ...]:
         vv = [*brake.v, *prof.v[:7]] if brake.duration > 0.0 else list(prof.v[:7])
         aa = [*brake.a, *prof.a[:7]] if brake.duration > 0.0 else list(prof.a[:7])
         if prof.accel.duration > 0.0:
-            raise NotImplementedError(f"ruckig accel pre-phase on joint {d} is not supported")
+            raise InfeasibleTrajectoryError(
+                f"Ruckig's profile of joint {d} has an 'accel' post-phase "
+                f"({prof.accel.duration:.3g} s, bringing the final state within the limits), "
+                "which is not supported: give a target state within the limits")
         phase_start.append(np.concatenate([[0.0], np.cumsum(dur)[:-1]]))
         phase_j.append(np.asarray(jj))
         phase_p.append(np.asarray(pp))

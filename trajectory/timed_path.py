@@ -68,5 +68,5 @@ class TimedPath(Trajectory):
             p3 * sd_**3 + 3.0 * p2 * sd_ * sdd_,
         )
 
-    def time_scaled(self, factor: float) -> TimedPath:
+    def _time_scaled(self, factor: float) -> TimedPath:
         return TimedPath(self.path, self.gridpoints, self.sd / factor)

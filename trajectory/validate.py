@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from trajectory.base import Trajectory
+from trajectory.errors import InvalidLimitsError, TrajectoryError
 from trajectory.limits import Limits
 from trajectory.topp import InverseDynamics
 from trajectory.waypoints import polyline_deviation
@@ -65,13 +66,16 @@ def validate(
     """Sample ``trajectory`` at ``rate`` [Hz] and measure it against ``limits``.
 
     ``waypoints`` (M, dof): the planner's piecewise-linear path (default: the trajectory's own
-    ``waypoints`` attribute if it has one) for the deviation and the end-point errors.
+    ``waypoints``, set by time_parameterize) for the deviation and the end-point errors.
     ``clearance_fn(q (N, dof), t (N,)) -> (N,)`` [m]: a space-time clearance (e.g. a collision
     checker against moving obstacles at time t); its minimum along the motion is reported.
-    ``inverse_dynamics`` gives effort ratios when ``limits.max_effort`` is set.
+    ``inverse_dynamics`` gives the effort ratios; it is required when ``limits.max_effort`` is
+    set (:class:`InvalidLimitsError` otherwise: an effort limit is never silently unchecked).
     """
     if not (np.isfinite(rate) and rate > 0):
-        raise ValueError(f"rate must be a positive number of Hz, got {rate}")
+        raise TrajectoryError(f"rate must be a positive number of Hz, got {rate}")
+    if limits.max_effort is not None and inverse_dynamics is None:
+        raise InvalidLimitsError("max_effort needs inverse_dynamics(q, qd, qdd) to evaluate it")
     t, smp = trajectory.sample_uniform(rate, min_samples=4)  # 3rd differences need 4
     dt = float(t[1] - t[0])
     q = smp.positions
@@ -86,11 +90,11 @@ def validate(
     if limits.max_jerk is not None:
         jerk_ratio = ratio(smp.jerks, limits.max_jerk)
         fd_jerk = ratio(fd3, limits.max_jerk)
-    if limits.max_effort is not None and inverse_dynamics is not None:
+    if limits.max_effort is not None:
         tau = np.asarray(inverse_dynamics(q, smp.velocities, smp.accelerations), dtype=float)
         effort = ratio(tau, limits.max_effort)
     if waypoints is None:
-        waypoints = getattr(trajectory, "waypoints", None)
+        waypoints = trajectory.waypoints
     deviation = start_err = end_err = None
     if waypoints is not None:
         w = np.asarray(waypoints, dtype=float)

@@ -132,8 +132,6 @@ def test_effort_below_gravity_load_raises(arm, walk, toy_dynamics):
 
 
 def test_effort_with_the_arms_newton_euler_model(arm, walk):
-    if not hasattr(arm, "inverse_dynamics"):
-        pytest.skip("RedArm.inverse_dynamics not landed yet")
     w = walk(arm, 8, seed=11)
     traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk,
                              max_effort=arm.max_effort, inverse_dynamics=arm.inverse_dynamics)
@@ -147,6 +145,46 @@ def test_repeated_waypoints_are_merged(arm):
     traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration, arm.max_jerk)
     assert traj.waypoints.shape == (2, 6)
     np.testing.assert_array_equal(traj.sample(traj.duration).positions, w[-1])
+
+
+@pytest.mark.parametrize("jerk", [False, True], ids=["topp", "jerk"])
+def test_time_scaled_slows_down_and_keeps_what_the_trajectory_was_made_from(arm, jerk):
+    w = arm.q_home + np.array([[0.0] * 6, [0.1] * 6, [0.2, 0.0, 0.1, 0.2, 0.1, 0.3]])
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration,
+                             arm.max_jerk if jerk else None, path_tolerance=4e-3)
+    slow = traj.time_scaled(2.0)
+    assert slow.duration == pytest.approx(2.0 * traj.duration, rel=1e-12)
+    a, b = traj.sample(0.3 * traj.duration), slow.sample(0.6 * traj.duration)
+    np.testing.assert_allclose(b.positions, a.positions, atol=1e-12)
+    np.testing.assert_allclose(b.velocities, a.velocities / 2.0, atol=1e-12)
+    np.testing.assert_allclose(b.accelerations, a.accelerations / 4.0, atol=1e-12)
+    np.testing.assert_array_equal(slow.waypoints, traj.waypoints)
+    assert slow.path is traj.path
+    assert slow.path_tolerance == traj.path_tolerance == 4e-3
+    assert slow.topp_duration == traj.topp_duration
+    rep = validate(slow, Limits(arm.max_velocity, arm.max_acceleration))  # own waypoints
+    assert rep.max_path_deviation <= 4e-3 * (1 + 1e-9) and rep.end_error == 0.0
+
+
+@pytest.mark.parametrize("factor", [0.5, 0.0, -2.0, np.nan, np.inf, "fast"])
+def test_time_scaled_refuses_a_speed_up_or_a_non_finite_factor(arm, factor):
+    traj = time_parameterize(np.stack([arm.q_home, arm.q_home + 0.1]), arm.max_velocity,
+                             arm.max_acceleration, arm.max_jerk)
+    for t in (traj, traj.lines):  # PathFollowingTrajectory and its PiecewiseJerkTrajectory
+        with pytest.raises(TrajectoryError, match="factor must be finite and >= 1"):
+            t.time_scaled(factor)
+    topp = time_parameterize(np.stack([arm.q_home, arm.q_home + 0.1]), arm.max_velocity,
+                             arm.max_acceleration)  # TimedPath
+    with pytest.raises(TrajectoryError, match="factor must be finite and >= 1"):
+        topp.time_scaled(factor)
+
+
+@pytest.mark.parametrize("t", [np.nan, [0.0, np.inf]])
+def test_sample_at_non_finite_times_raises(arm, t):
+    traj = time_parameterize(np.stack([arm.q_home, arm.q_home + 0.1]), arm.max_velocity,
+                             arm.max_acceleration)
+    with pytest.raises(TrajectoryError, match="sample times must be finite, got 1 NaN/inf"):
+        traj.sample(t)
 
 
 @pytest.mark.parametrize(

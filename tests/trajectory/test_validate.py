@@ -6,7 +6,15 @@ import toppra
 import toppra.algorithm
 import toppra.constraint
 
-from trajectory import Limits, Trajectory, TrajectorySample, time_parameterize, validate
+from trajectory import (
+    InvalidLimitsError,
+    Limits,
+    Trajectory,
+    TrajectoryError,
+    TrajectorySample,
+    time_parameterize,
+    validate,
+)
 
 
 class ToppraSplineTrajectory(Trajectory):
@@ -29,7 +37,7 @@ class ToppraSplineTrajectory(Trajectory):
         q, qd, qdd = (self.spline(t, k) for k in range(3))
         return TrajectorySample(q, qd, qdd, self.spline.cspldd.derivative()(t))
 
-    def time_scaled(self, factor):
+    def _time_scaled(self, factor):
         raise NotImplementedError
 
 
@@ -76,7 +84,7 @@ def test_finite_differences_are_independent_of_the_reported_derivatives(arm):
             s = traj._sample(t)
             return TrajectorySample(s.positions, *(0.5 * x for x in s[1:]))
 
-        def time_scaled(self, factor):
+        def _time_scaled(self, factor):
             raise NotImplementedError
 
     lim = Limits(arm.max_velocity, arm.max_acceleration, arm.max_jerk)
@@ -138,3 +146,21 @@ def test_very_short_motion_is_validated_with_enough_samples():
     assert validate(top, Limits([1.0, 1.0], [1.0, 1.0])).n_samples == 4
     rep = validate(traj, Limits([1.0, 1.0], [1.0, 1.0], [5.0, 5.0]), waypoints=w)
     assert rep.n_samples >= 4 and rep.within_limits() and rep.end_error == 0.0
+
+
+def test_an_effort_limit_without_inverse_dynamics_is_refused_not_skipped(arm, toy_dynamics):
+    w = np.stack([arm.q_home, arm.q_home + 0.2])
+    traj = time_parameterize(w, arm.max_velocity, arm.max_acceleration)
+    tiny = Limits(arm.max_velocity, arm.max_acceleration, max_effort=np.full(6, 1e-3))
+    with pytest.raises(InvalidLimitsError, match="max_effort needs inverse_dynamics"):
+        validate(traj, tiny)
+    rep = validate(traj, tiny, inverse_dynamics=toy_dynamics)  # with the model: far over
+    assert rep.effort_ratio.max() > 1.0 and not rep.within_limits()
+
+
+@pytest.mark.parametrize("rate", [0.0, -5.0, np.nan, np.inf])
+def test_bad_rate_raises(arm, rate):
+    traj = time_parameterize(np.stack([arm.q_home, arm.q_home + 0.2]), arm.max_velocity,
+                             arm.max_acceleration)
+    with pytest.raises(TrajectoryError, match="rate must be a positive number of Hz"):
+        validate(traj, Limits(arm.max_velocity, arm.max_acceleration), rate=rate)
