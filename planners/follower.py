@@ -17,14 +17,14 @@ Per control step (``act``):
    control periods later.
 3. The action is the position increment to the plan's next sample,
    (q_next - q) / (max_velocity control_dt), clipped to [-1, 1].
-4. Safety filter: the env's servo (velocity ramps within the acceleration limits) is rolled
-   out for the plan's action over the next period; if the checker predicts a clearance below
-   ``min_clearance`` there, the plan is dropped and the action replaced by an evasive one.
-   Without a plan the follower holds still while holding keeps ``comfortable_clearance``
-   over the escape horizon, and otherwise takes the evasive action: the candidate (hold,
-   reversal, unit joint moves, clearance ascent, random) whose rollout, held for
-   ``escape_steps`` periods then braking, keeps the largest predicted clearance among those
-   safe over the next period and braking (``safety_steps``).
+4. Safety filter (``planners.safety.SafetyFilter``): the env's servo (velocity ramps within
+   the acceleration limits) is rolled out for the plan's action over the next period; if the
+   checker predicts a clearance below ``min_clearance`` there, the plan is dropped and the
+   action replaced by an evasive one. Without a plan the follower holds still while holding
+   keeps ``comfortable_clearance`` over the escape horizon, and otherwise takes the evasive
+   action: the candidate (hold, reversal, unit joint moves, clearance ascent, random) whose
+   rollout, held for ``escape_steps`` periods then braking, keeps the largest predicted
+   clearance among those safe over the next period and braking (``safety_steps``).
 
 The follower is privileged: it reads the live env (``env.unwrapped``: q, qd, sim_time, q_goal
 and the obstacles with their motion models), not only the observation.
@@ -40,8 +40,8 @@ import numpy as np
 
 from planners.base import Planner
 from planners.problem import Problem
+from planners.safety import SafetyFilter
 from redarm_gym.collision import CollisionChecker
-from redarm_gym.envs.servo import servo_rollout as env_servo_rollout
 
 
 @dataclass
@@ -58,22 +58,27 @@ class StepStats:
     tool_errors: list[float] = field(default_factory=list)  # |fk(q) - fk(q_ref)| [m]
 
 
-def servo_rollout(q: np.ndarray, qd: np.ndarray, v_first: np.ndarray, dt: float,
-                  n_sub: int, n_brake: int, lower: np.ndarray, upper: np.ndarray,
-                  max_acceleration: np.ndarray, n_first: int = 1) -> np.ndarray:
-    """Positions (n, n_sub (n_first + n_brake), 6) of the env's servo law for n commands.
+NO_MOTION = 1e-6  # [rad|m] a path whose waypoints all lie this close to its start: no motion
 
-    The first ``n_first`` control periods (``dt`` [s], ``n_sub`` substeps each) command the
-    velocity ``v_first`` (n, 6), the next ``n_brake`` periods command zero velocity (braking).
-    The motion law is the env's own (``redarm_gym.envs.servo.servo_rollout``), so the
-    prediction is exactly what ``AvoidEnv.step`` will do, braking before the joint limits
-    included.
+
+def time_path(waypoints: np.ndarray, arm: Any) -> Any:
+    """The jerk-limited timing of ``waypoints`` (K, 6) within the arm's limits, or None.
+
+    None when the path has no motion (every waypoint within ``NO_MOTION`` of the first: the
+    arm is already there) or when ``trajectory.time_parameterize`` finds no trajectory within
+    the limits (``InfeasibleTrajectoryError``). Any other error (malformed waypoints or
+    limits) is a bug and propagates.
     """
-    v_first = np.asarray(v_first, dtype=np.float64)
-    v_cmd = np.zeros((len(v_first), n_sub * (n_first + n_brake), 6))
-    v_cmd[:, : n_sub * n_first] = v_first[:, None, :]
-    positions, _ = env_servo_rollout(q, qd, v_cmd, dt / n_sub, lower, upper, max_acceleration)
-    return positions
+    import trajectory as trj
+
+    w = np.asarray(waypoints, dtype=np.float64)
+    if np.max(np.abs(w - w[:1]), initial=0.0) <= NO_MOTION:
+        return None
+    try:
+        return trj.time_parameterize(w, arm.max_velocity, arm.max_acceleration,
+                                     max_jerk=arm.max_jerk)
+    except trj.InfeasibleTrajectoryError:
+        return None
 
 
 class PlanFollower:
@@ -99,12 +104,10 @@ class PlanFollower:
         self.max_lag = float(max_lag)
         self.safety_margin = float(safety_margin)
         self.tight_margin = float(tight_margin)
-        self.min_clearance = float(min_clearance)
-        self.safety_steps = int(safety_steps)
-        self.n_candidates = int(n_candidates)
+        self.safety = SafetyFilter(min_clearance=min_clearance, safety_steps=safety_steps,
+                                   n_candidates=n_candidates, escape_steps=escape_steps,
+                                   comfortable_clearance=comfortable_clearance)
         self.retry_steps = int(retry_steps)
-        self.escape_steps = int(escape_steps)
-        self.comfortable_clearance = float(comfortable_clearance)
         self.long_sweep = float(long_sweep)
         self.slowdowns = tuple(float(x) for x in slowdowns)
         self.min_horizon = float(min_horizon)
@@ -174,12 +177,12 @@ class PlanFollower:
             action = np.clip((q_next - q) / (u.arm.max_velocity * dt), -1.0, 1.0)
             # The plan is valid over the horizon; the servo's motion over the next period
             # (which deviates a little from the plan) must be free as well.
-            if self._worst_clearance(u, q, action[None], t, n_brake=0)[0] < self.min_clearance:
+            if not self.safety.is_safe(u, q, action, t):
                 self.stats.n_safety_overrides += 1
-                action = self._fallback(u, q, t)
+                action = self.safety.fallback(u, q, t, self.last_action, self.rng)
                 self.trajectory = None  # the plan led into danger: plan afresh next step
         else:
-            action = self._fallback(u, q, t)
+            action = self.safety.fallback(u, q, t, self.last_action, self.rng)
         self.last_action = action
         self.stats.step_times.append(time.perf_counter() - t_start)
         return action
@@ -259,8 +262,6 @@ class PlanFollower:
         complete free one arriving first, else the one that moves free the longest (free time
         minus its delay) if that is at least ``min_horizon`` (re-planned for soon), else a
         sub-goal (``_evade``)."""
-        import trajectory as trj
-
         t_start = time.perf_counter()
         self.trajectory = None
         self.stats.n_replans += 1
@@ -278,10 +279,8 @@ class PlanFollower:
                 result = self.planner.plan(problem, time_budget=self.plan_budget, seed=seed)
                 if not result.success:
                     continue
-                try:
-                    traj = trj.time_parameterize(result.waypoints, arm.max_velocity,
-                                                 arm.max_acceleration, max_jerk=arm.max_jerk)
-                except ValueError:
+                traj = time_path(result.waypoints, arm)
+                if traj is None:
                     continue
                 self._set_plan(traj, float(u.control_dt))
                 for scale in self.slowdowns:
@@ -324,8 +323,6 @@ class PlanFollower:
         timed and space-time checked. The result is a partial plan, so the goal is re-planned
         for again after ``retry_steps``.
         """
-        import trajectory as trj
-
         arm, dt = u.arm, float(u.control_dt)
         for reach_time in self.evade_reach:
             reach = arm.max_velocity * reach_time
@@ -338,10 +335,8 @@ class PlanFollower:
             for i in np.argsort(-score)[:4]:
                 if score[i] <= 0.0:
                     break
-                try:
-                    traj = trj.time_parameterize(np.stack([q, subs[i]]), arm.max_velocity,
-                                                 arm.max_acceleration, max_jerk=arm.max_jerk)
-                except ValueError:
+                traj = time_path(np.stack([q, subs[i]]), arm)
+                if traj is None:
                     continue
                 self._set_plan(traj, dt)
                 self.t0, self.scale = t, 1.0
@@ -355,48 +350,3 @@ class PlanFollower:
                     return True
         self.trajectory = None
         return False
-
-    # -- safety ----------------------------------------------------------------------------
-    def _worst_clearance(self, u: Any, q: np.ndarray, actions: np.ndarray, t: float,
-                         n_first: int = 1, n_brake: int | None = None) -> np.ndarray:
-        """Worst predicted clearance [m] of each action (n, 6): held ``n_first`` periods (a
-        constant position increment is a constant velocity), then braking ``n_brake``."""
-        arm, dt = u.arm, float(u.control_dt)
-        n_brake = self.safety_steps if n_brake is None else n_brake
-        targets = np.clip(q + actions * arm.max_velocity * dt, arm.lower, arm.upper)
-        v_cmd = (targets - q) / dt
-        n_sub = int(u.physics_substeps)  # the env's substeps: the rollout is its exact law
-        qs = servo_rollout(q, np.asarray(u.qd, dtype=np.float64), v_cmd, dt, n_sub,
-                           n_brake, arm.lower, arm.upper, arm.max_acceleration, n_first)
-        n, m = qs.shape[:2]
-        times = t + dt / n_sub * np.arange(1, m + 1)
-        clear = u.checker.clearance(qs.reshape(-1, 6), u.obstacles, times=np.tile(times, n))
-        return clear.reshape(n, m).min(axis=1)
-
-    def _fallback(self, u: Any, q: np.ndarray, t: float) -> np.ndarray:
-        """An evasive action: the candidate whose longer rollout keeps the most clearance.
-
-        Candidates: hold, reversal of the last action, unit moves of each joint, the
-        direction of steepest clearance increase (finite differences) and random actions, at
-        full and half amplitude. Each is rolled out held for ``escape_steps`` periods and then
-        braking; among those that are safe over the next period and braking, the largest
-        worst-case clearance wins.
-        """
-        dt = float(u.control_dt)
-        h = 1e-3 * u.arm.max_velocity
-        probe = np.clip(q + np.vstack([np.diag(h), -np.diag(h)]), u.arm.lower, u.arm.upper)
-        c = u.checker.clearance(probe, u.obstacles, times=t + dt)
-        grad = (c[:6] - c[6:]) / (2 * h) * u.arm.max_velocity
-        norm = np.max(np.abs(grad))
-        ascent = grad / norm if norm > 0 else np.zeros(6)
-        base = np.vstack([-self.last_action, np.eye(6), -np.eye(6), ascent,
-                          self.rng.uniform(-1.0, 1.0, (self.n_candidates, 6))])
-        candidates = np.vstack([np.zeros(6), base, 0.5 * base])
-        short = self._worst_clearance(u, q, candidates, t)
-        long = self._worst_clearance(u, q, candidates, t, n_first=self.escape_steps)
-        score = np.where(short >= self.min_clearance, np.minimum(short, long), -np.inf)
-        if not np.any(np.isfinite(score)):
-            score = short
-        if score[0] >= self.comfortable_clearance:
-            return candidates[0]  # holding still is safe enough: wait for a plan
-        return candidates[int(np.argmax(score))]

@@ -7,6 +7,7 @@ obstacles' motion models, q, sim_time, q_goal), not only the observation; see
 
 from __future__ import annotations
 
+import inspect
 from typing import Any
 
 import numpy as np
@@ -25,6 +26,12 @@ def _unwrapped_envs(env: Any) -> list[Any]:
     return [env.unwrapped]
 
 
+# PlanFollower's keyword options (plan_budget and seed are make_policy's own).
+FOLLOWER_OPTIONS: tuple[str, ...] = tuple(
+    name for name in inspect.signature(PlanFollower).parameters
+    if name not in ("planner", "plan_budget", "seed"))
+
+
 class ScriptedPolicy:
     """SB3-style policy: ``predict(observation, state, episode_start, deterministic)``."""
 
@@ -32,14 +39,16 @@ class ScriptedPolicy:
                  planner_params: dict | None = None, **follower_params: Any) -> None:
         self.name = name
         self.env = env
+        unknown = sorted(set(follower_params) - set(FOLLOWER_OPTIONS))
+        if unknown:
+            raise PlannerParameterError(
+                f"unknown option(s) {', '.join(map(repr, unknown))} for make_policy; valid: "
+                f"plan_budget, seed, planner_params, {', '.join(FOLLOWER_OPTIONS)}")
+        # The unwrapped envs, read once: the followers read their live state every step.
         self._envs = _unwrapped_envs(env)
         planner = make(name, **(planner_params or {}))
         self.followers = [PlanFollower(planner, plan_budget=plan_budget, seed=seed + i,
                                        **follower_params) for i in range(len(self._envs))]
-
-    def _live(self) -> list[Any]:
-        """Re-read the envs (a VecEnv may be created around the env after the policy)."""
-        return self._envs
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
@@ -51,7 +60,7 @@ class ScriptedPolicy:
         first = np.asarray(first)
         batched = first.ndim == 2
         n = first.shape[0] if batched else 1
-        envs = self._live()
+        envs = self._envs
         if n != len(envs):
             raise PlannerParameterError(
                 f"got {n} observations for {len(envs)} env(s); pass the same (Vec)Env to "
@@ -73,8 +82,12 @@ class ScriptedPolicy:
 def make_policy(name: str, env: Any, **params: Any) -> ScriptedPolicy:
     """The scripted policy of planner ``name`` on ``env`` (gymnasium env or DummyVecEnv).
 
-    ``params``: ``plan_budget`` [s], ``seed``, ``planner_params`` (dict for ``make``) and the
-    ``PlanFollower`` options (``sweep_times``, ``check_horizon``, ``max_lag``, ``attempts``,
-    ``safety_steps``, ``n_candidates``).
+    ``params``: ``plan_budget`` [s] (per planning call), ``seed``, ``planner_params`` (dict for
+    ``make``) and the ``PlanFollower`` options (``FOLLOWER_OPTIONS``; see its module docstring):
+    ``sweep_times``, ``delays``, ``check_horizon``, ``max_lag``, ``safety_margin``,
+    ``tight_margin``, ``min_clearance``, ``safety_steps``, ``n_candidates``, ``retry_steps``,
+    ``escape_steps``, ``comfortable_clearance``, ``long_sweep``, ``slowdowns``,
+    ``min_horizon``, ``evade_reach``, ``evade_hold``, ``n_evade``. Any other option raises
+    ``PlannerParameterError`` listing the valid ones.
     """
     return ScriptedPolicy(name, env, **params)
