@@ -53,11 +53,21 @@ def check_unit_interval(name: str, value: float) -> float:
 
 def check_positive(name: str, value: float, integer: bool = False) -> float:
     """``value`` as a positive finite number (int if ``integer``) or a ``PlannerParameterError``."""
-    if integer and (isinstance(value, bool) or int(value) != value):
-        raise PlannerParameterError(f"{name} must be a positive integer, got {value!r}")
+    return _check_number(name, value, integer, allow_zero=False)
+
+
+def check_non_negative(name: str, value: float, integer: bool = False) -> float:
+    """``value`` as a finite number >= 0 (int if ``integer``) or a ``PlannerParameterError``."""
+    return _check_number(name, value, integer, allow_zero=True)
+
+
+def _check_number(name: str, value: float, integer: bool, allow_zero: bool) -> float:
+    kind = "non-negative" if allow_zero else "positive"
     v = float(value)
-    if not (math.isfinite(v) and v > 0):
-        raise PlannerParameterError(f"{name} must be positive and finite, got {value!r}")
+    if integer and (isinstance(value, bool) or not math.isfinite(v) or int(v) != v):
+        raise PlannerParameterError(f"{name} must be a {kind} integer, got {value!r}")
+    if not (math.isfinite(v) and (v >= 0 if allow_zero else v > 0)):
+        raise PlannerParameterError(f"{name} must be {kind} and finite, got {value!r}")
     return int(v) if integer else v
 
 

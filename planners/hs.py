@@ -21,11 +21,17 @@ import itertools
 
 import numpy as np
 
-from planners.base import Clock, Planner, check_positive, check_unit_interval
+from planners.base import (
+    Clock,
+    Planner,
+    check_non_negative,
+    check_positive,
+    check_unit_interval,
+)
 from planners.harmony import HarmonyMemory
 from planners.paths import SWEEP_WEIGHTS, shortcut
 from planners.problem import Problem
-from planners.result import COST_WEIGHTS, path_cost
+from planners.result import path_cost
 
 
 class ImprovedHarmonySearch(Planner):
@@ -66,10 +72,10 @@ class ImprovedHarmonySearch(Planner):
         self.stall = int(check_positive("stall", stall, integer=True))
         self.max_via = int(check_positive("max_via", max_via, integer=True))
         self.penalty = check_positive("penalty", penalty)
-        self.margin = float(margin)
+        self.margin = check_non_negative("margin", margin)
         self.resolution = check_positive("resolution", resolution)
-        self.polish = int(polish)
-        self.shortcuts = int(shortcuts)
+        self.polish = int(check_non_negative("polish", polish, integer=True))
+        self.shortcuts = int(check_non_negative("shortcuts", shortcuts, integer=True))
         self.direct_edge = bool(direct_edge)
         self.do_shortcut = bool(shortcut)
         self.clearance_objective = bool(clearance_objective)
@@ -84,7 +90,7 @@ class ImprovedHarmonySearch(Planner):
         goal = np.broadcast_to(problem.goal, (n, 1, 6))
         paths = np.concatenate([start, via, goal], axis=1)  # (n, K + 2, 6)
         seg = np.diff(paths, axis=1)  # (n, K + 1, 6)
-        cost = np.sum(np.linalg.norm(seg * COST_WEIGHTS, axis=2), axis=1)
+        cost = path_cost(paths)
         sweep = np.sum(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
         m = int(np.clip(np.ceil(sweep.max() / self.resolution), 2, 64))
         s = (np.arange(m) + 0.5) / m  # interior samples of each segment

@@ -8,20 +8,26 @@ our path cost (``COST_WEIGHTS`` = 1). RRTConnect is followed by OMPL's ``PathSim
 (``SimpleSetup.simplifySolution``: vertex reduction, shortcutting, B-spline smoothing), as a
 practitioner would; RRT* and Informed RRT* optimise path length until the budget is spent and
 are then simplified as well. The simplification time counts in the planning time and in the
-budget; OMPL stops on time only (``max_iterations`` is ignored). OMPL's RNG is
-process-global: ``seed`` is applied with ``RNG.setSeed`` only the first time (OMPL allows no
-re-seeding), so OMPL runs are not reproducible per seed within one process.
+budget; OMPL stops on time only, so ``plan(..., max_iterations=...)`` raises
+``PlannerParameterError``. OMPL's RNG is process-global: ``seed`` is applied with
+``RNG.setSeed`` only on the first call in a process (OMPL allows no re-seeding), so OMPL runs
+are NOT reproducible per seed; every ``PlanResult.message`` says so (``NOT_REPRODUCIBLE``).
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
 from planners.base import Clock, Planner, check_unit_interval
 from planners.errors import PlannerParameterError
 from planners.problem import Problem
+from planners.result import PlanResult
 
 _SEEDED = False
+NOT_REPRODUCIBLE = ("OMPL's process-global RNG is seeded once per process (first call): "
+                    "OMPL runs are not reproducible per seed")
 
 
 def _ompl():
@@ -52,6 +58,20 @@ class _OMPLPlanner(Planner):
         self.range = float(range)
         self.simplify = bool(simplify)
         self.simplify_fraction = check_unit_interval("simplify_fraction", simplify_fraction)
+
+    def plan(self, problem: Problem, time_budget: float = 1.0,
+             max_iterations: int | None = None, seed: int | None = None) -> PlanResult:
+        """``Planner.plan`` on time only: OMPL's planners have no iteration limit, so a
+        ``max_iterations`` raises ``PlannerParameterError``. ``seed`` seeds OMPL's global RNG
+        on the first call in the process only; the result's ``message`` says that the run is
+        not reproducible per seed."""
+        if max_iterations is not None:
+            raise PlannerParameterError(
+                f"{self.name} stops on time only: max_iterations is not supported by the OMPL "
+                f"planners (got {max_iterations!r}); pass time_budget alone")
+        result = super().plan(problem, time_budget=time_budget, seed=seed)
+        message = f"{result.message}; {NOT_REPRODUCIBLE}" if result.message else NOT_REPRODUCIBLE
+        return replace(result, message=message)
 
     def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator
                ) -> np.ndarray | None:

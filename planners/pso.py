@@ -19,7 +19,7 @@ from scipy.interpolate import BSpline
 from planners.base import Clock, Planner, check_positive
 from planners.errors import PlannerParameterError
 from planners.problem import Problem
-from planners.result import COST_WEIGHTS
+from planners.result import path_cost
 
 DEGREE = 5
 
@@ -34,6 +34,11 @@ class BSplinePSO(Planner):
                  penalty: float = 20.0, init_spread: float = 0.25) -> None:
         self.n_particles = int(check_positive("n_particles", n_particles, integer=True))
         self.n_control = int(check_positive("n_control", n_control, integer=True))
+        if self.n_control < DEGREE - 1:
+            # n_control + 2 control points must be at least DEGREE + 1 for a quintic basis.
+            raise PlannerParameterError(
+                f"n_control must be >= {DEGREE - 1} (a quintic B-spline needs {DEGREE + 1} "
+                f"control points, start and goal included), got {n_control!r}")
         self.n_samples = int(check_positive("n_samples", n_samples, integer=True))
         if self.n_samples < 2:
             raise PlannerParameterError(f"n_samples must be >= 2, got {n_samples!r}")
@@ -44,10 +49,6 @@ class BSplinePSO(Planner):
         self.penalty = check_positive("penalty", penalty)
         self.init_spread = check_positive("init_spread", init_spread)
         n_ctrl = self.n_control + 2
-        if n_ctrl < DEGREE + 1:
-            # Too few control points for a quintic: the basis would be undefined.
-            self.n_control = DEGREE - 1
-            n_ctrl = DEGREE + 1
         inner = np.linspace(0.0, 1.0, n_ctrl - DEGREE + 1)[1:-1]
         knots = np.concatenate([np.zeros(DEGREE + 1), inner, np.ones(DEGREE + 1)])
         u = np.linspace(0.0, 1.0, self.n_samples)
@@ -75,7 +76,7 @@ class BSplinePSO(Planner):
             ctrl = np.concatenate([np.broadcast_to(problem.start, (m, 1, 6)), particles,
                                    np.broadcast_to(problem.goal, (m, 1, 6))], axis=1)
             pts = self.curve(ctrl)
-            length = np.sum(np.linalg.norm(np.diff(pts, axis=1) * COST_WEIGHTS, axis=2), 1)
+            length = path_cost(pts)
             hit = checker.in_collision(pts.reshape(-1, 6), obstacles).reshape(m, -1)
             return length + self.penalty * hit.mean(axis=1), ~hit.any(axis=1)
 

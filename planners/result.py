@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planners.errors import PlannerParameterError
+
 # Per-joint weights of the joint-space path length: 1 per rad for revolute joints and 1 per m
 # for the prismatic joints d3, d4 ("1 m ~ 1 rad"); this is also OMPL's RealVectorStateSpace
 # metric, so costs of every planner are comparable as they are.
@@ -13,12 +15,18 @@ COST_WEIGHTS = np.ones(6)
 COST_WEIGHTS.setflags(write=False)
 
 
-def path_cost(waypoints: np.ndarray, weights: np.ndarray = COST_WEIGHTS) -> float:
-    """Weighted joint-space length sum_k ||W (q_{k+1} - q_k)||_2 of a (K, 6) path [rad/m mix]."""
+def path_cost(waypoints: np.ndarray, weights: np.ndarray = COST_WEIGHTS) -> float | np.ndarray:
+    """Weighted joint-space length sum_k ||W (q_{k+1} - q_k)||_2 of paths [rad/m mix].
+
+    ``waypoints`` (..., K, 6): a path of K waypoints or a batch of them; returns a float for
+    one path (K, 6), an array (...,) for a batch. A path of fewer than 2 waypoints costs 0;
+    another shape raises ``PlannerParameterError``.
+    """
     w = np.asarray(waypoints, dtype=np.float64)
-    if len(w) < 2:
-        return 0.0
-    return float(np.sum(np.linalg.norm(np.diff(w, axis=0) * weights, axis=1)))
+    if w.ndim < 2 or w.shape[-1] != 6:
+        raise PlannerParameterError(f"waypoints must have shape (..., K, 6), got {w.shape}")
+    cost = np.sum(np.linalg.norm(np.diff(w, axis=-2) * weights, axis=-1), axis=-1)
+    return float(cost) if w.ndim == 2 else cost
 
 
 @dataclass(frozen=True, eq=False)

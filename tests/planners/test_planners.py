@@ -108,3 +108,19 @@ def test_start_in_collision_fails_fast(blocked_problem, arm):
                            (Sphere(center=tool, radius=0.3),))
     result = planners.make("hs").plan(bad, time_budget=1.0, seed=0)
     assert not result.success and "collision" in result.message
+
+
+def test_path_cost_of_a_batch_of_paths():
+    rng = np.random.default_rng(0)
+    paths = rng.normal(size=(3, 2, 5, 6))
+    costs = path_cost(paths)
+    assert costs.shape == (3, 2)
+    for i in range(3):
+        for j in range(2):
+            expected = sum(np.linalg.norm(paths[i, j, k + 1] - paths[i, j, k]) for k in range(4))
+            assert costs[i, j] == pytest.approx(expected)
+    assert isinstance(path_cost(paths[0, 0]), float)
+    assert path_cost(paths[0, 0, :1]) == 0.0
+    np.testing.assert_array_equal(path_cost(paths[:, :, :1]), np.zeros((3, 2)))
+    with pytest.raises(planners.PlannerParameterError, match=r"\(\.\.\., K, 6\)"):
+        path_cost(np.zeros(6))

@@ -64,3 +64,39 @@ def test_bad_max_iterations(iterations, blocked_problem):
 def test_plan_needs_a_problem():
     with pytest.raises(PlannerParameterError, match="Problem"):
         planners.make("hs").plan("not a problem")
+
+
+@pytest.mark.parametrize("n_control", [1, 2, 3])
+def test_pso_needs_four_interior_control_points(n_control):
+    with pytest.raises(PlannerParameterError, match="n_control must be >= 4"):
+        planners.make("pso", n_control=n_control)
+    assert planners.make("pso", n_control=4).n_control == 4
+
+
+@pytest.mark.parametrize("params,match", [
+    ({"margin": -0.01}, "margin must be non-negative"),
+    ({"polish": -1}, "polish must be non-negative"),
+    ({"shortcuts": -2}, "shortcuts must be non-negative"),
+    ({"shortcuts": 1.5}, "shortcuts must be a non-negative integer"),
+    ({"margin": float("nan")}, "margin must be non-negative"),
+])
+def test_hs_rejects_negative_margin_polish_shortcuts(params, match):
+    with pytest.raises(PlannerParameterError, match=match):
+        planners.make("hs", **params)
+
+
+def test_hs_accepts_zero_margin_polish_shortcuts():
+    planner = planners.make("hs", margin=0.0, polish=0, shortcuts=0)
+    assert (planner.margin, planner.polish, planner.shortcuts) == (0.0, 0, 0)
+
+
+@pytest.mark.parametrize("name", [n for n in planners.planner_names() if n.startswith("ompl")])
+def test_ompl_rejects_max_iterations(name, blocked_problem):
+    with pytest.raises(PlannerParameterError, match="time only"):
+        planners.make(name).plan(blocked_problem, time_budget=0.1, max_iterations=10)
+
+
+def test_ompl_result_says_it_is_not_reproducible_per_seed(blocked_problem):
+    result = planners.make("ompl-rrtconnect").plan(blocked_problem, time_budget=0.5, seed=1)
+    assert result.success
+    assert "not reproducible per seed" in result.message
