@@ -27,12 +27,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from redarm_gym.collision.errors import GeometryError
-from redarm_gym.collision.primitives import Box, Sphere, random_shape, vec3
+from redarm_gym.collision.primitives import Primitive, random_shape, vec3
 
 if TYPE_CHECKING:  # pragma: no cover
     from redarm_gym.robot import RedArm
-
-Shape = Sphere | Box
 
 
 def _times(t: object) -> np.ndarray:
@@ -195,8 +193,8 @@ class MovingObstacle:
 
     __slots__ = ("_motion", "_shape")
 
-    def __init__(self, shape: Shape, motion: MotionModel | None = None) -> None:
-        if not isinstance(shape, Sphere | Box):
+    def __init__(self, shape: Primitive, motion: MotionModel | None = None) -> None:
+        if not isinstance(shape, Primitive):
             raise GeometryError(f"shape must be a Sphere or a Box, got {type(shape).__name__}")
         motion = Static() if motion is None else motion
         if not isinstance(motion, MotionModel):
@@ -206,7 +204,7 @@ class MovingObstacle:
         self._motion = motion
 
     @property
-    def shape(self) -> Shape:
+    def shape(self) -> Primitive:
         """The geometry at t = 0 (read-only: checkers cache obstacles by identity)."""
         return self._shape
 
@@ -223,7 +221,7 @@ class MovingObstacle:
         """Velocity of the centre at time t (float or (...,)) [s] -> (..., 3) [m/s]."""
         return self.motion.center_velocity_at(_times(t), self.shape.center)
 
-    def state_at(self, t: float) -> Shape:
+    def state_at(self, t: float) -> Primitive:
         """The shape translated to where it is at time ``t`` [s] (boxes never rotate)."""
         t_arr = _times(t)
         if t_arr.shape != ():
@@ -239,6 +237,10 @@ class MovingObstacle:
 
     def __repr__(self) -> str:
         return f"MovingObstacle({self.shape!r}, {self.motion!r})"
+
+
+Obstacle = Primitive | MovingObstacle
+"""What the collision queries accept: a static primitive or a ``MovingObstacle``."""
 
 
 def random_obstacles(
@@ -286,7 +288,7 @@ def random_obstacles(
 
 def random_workspace_shapes(rng: np.random.Generator, arm: RedArm, n: int,
                             size_range: tuple[float, float] = (0.2, 1.5),
-                            spread: float = 0.8) -> list[Shape]:
+                            spread: float = 0.8) -> list[Primitive]:
     """``n`` static shapes (``random_shape``, sizes uniform in ``size_range`` [m]) centred near
     the arm: at the origin of a random DH frame {1}..{5} of a random in-range configuration,
     plus Gaussian noise of std ``spread`` [m], reflected above the floor. With 3 shapes of

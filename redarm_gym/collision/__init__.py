@@ -9,12 +9,13 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from redarm_gym.collision.errors import CollisionQueryError, GeometryError
-from redarm_gym.collision.primitives import Box, Obstacle, Sphere
+from redarm_gym.collision.primitives import Box, Primitive, Sphere
 
 if TYPE_CHECKING:  # pragma: no cover
     from redarm_gym.collision.checker import CollisionChecker
 
-__all__ = ["Box", "CollisionChecker", "CollisionQueryError", "GeometryError", "Obstacle", "Sphere"]
+__all__ = ["Box", "CollisionChecker", "CollisionQueryError", "GeometryError", "Primitive",
+           "Sphere"]
 
 
 def __getattr__(name: str) -> Any:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from redarm_gym.collision import kernel
 from redarm_gym.robot import spec
 
 
@@ -28,10 +29,22 @@ class ArmGeometry:
     floor_capsules: np.ndarray  # (F,) int64, capsules checked against the floor
     self_pairs: np.ndarray  # (P, 2) int64, capsule pairs checked for self-collision
     joint_table: np.ndarray  # (6, 7): a, cos alpha, sin alpha, d, cos theta, sin theta, prismatic
+    local: np.ndarray  # (C, 6) [m] (p0, p1) side by side, C-contiguous, for the kernels
 
     @property
     def n_capsules(self) -> int:
         return int(self.link.shape[0])
+
+    def capsules_in_world(self, q2d: np.ndarray) -> np.ndarray:
+        """World capsule segments (N, C, 6) = (p0, p1) [m] of configurations q2d (N, 6).
+
+        ``q2d`` must be validated (finite float64); ``CollisionChecker.capsules_in_world`` is the
+        checked, any-batch-shape version.
+        """
+        q2d = np.ascontiguousarray(q2d, dtype=np.float64)
+        out = np.empty((q2d.shape[0], self.n_capsules, 6))
+        kernel.place_capsules_batch(q2d, self.joint_table, self.link, self.local, out)
+        return out
 
 
 def arm_geometry() -> ArmGeometry:
@@ -44,6 +57,7 @@ def arm_geometry() -> ArmGeometry:
             p1.append(cap.p1)
             radius.append(cap.radius)
     link_arr = np.array(links, dtype=np.int64)
+    p0_arr, p1_arr = np.array(p0, dtype=np.float64), np.array(p1, dtype=np.float64)
     floor = [k for k, li in enumerate(links) if li not in spec.FLOOR_EXCLUDED]
     pairs = [
         (a, b)
@@ -52,8 +66,8 @@ def arm_geometry() -> ArmGeometry:
     ]
     return ArmGeometry(
         link=link_arr,
-        p0=np.array(p0, dtype=np.float64),
-        p1=np.array(p1, dtype=np.float64),
+        p0=p0_arr,
+        p1=p1_arr,
         radius=np.array(radius, dtype=np.float64),
         floor_capsules=np.array(floor, dtype=np.int64),
         self_pairs=np.array(pairs, dtype=np.int64).reshape(-1, 2),
@@ -62,4 +76,5 @@ def arm_geometry() -> ArmGeometry:
              np.sin(j.theta), float(j.type is spec.JointType.PRISMATIC)]
             for j in spec.JOINTS
         ]),
+        local=np.ascontiguousarray(np.concatenate([p0_arr, p1_arr], axis=1)),
     )

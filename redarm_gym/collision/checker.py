@@ -19,23 +19,21 @@ from redarm_gym.collision.arm_geometry import arm_geometry
 from redarm_gym.collision.bvh import build_tree
 from redarm_gym.collision.edge import EdgeBound
 from redarm_gym.collision.errors import CollisionQueryError
-from redarm_gym.collision.primitives import Box, Sphere
-from redarm_gym.obstacles import MovingObstacle
+from redarm_gym.collision.primitives import Primitive, Sphere
+from redarm_gym.obstacles import MovingObstacle, Obstacle
 from redarm_gym.robot import RedArm
+from redarm_gym.robot.validation import as_batch
 
-ObstacleLike = Sphere | Box | MovingObstacle
 _CACHE_SIZE = 8
 _CHUNK = 65_536  # configurations per kernel call when obstacles move per configuration
 
 
 def _as_configs(q: object) -> tuple[np.ndarray, tuple[int, ...]]:
-    arr = np.asarray(q, dtype=np.float64)
-    if arr.ndim == 0 or arr.shape[-1] != 6:
-        raise CollisionQueryError(f"Q must have shape (..., 6), got {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise CollisionQueryError("Q contains NaN or inf values")
-    batch = arr.shape[:-1]
-    return np.ascontiguousarray(arr.reshape(-1, 6)), batch
+    """``robot.validation.as_batch`` (Q as (N, 6), batch shape), raising CollisionQueryError."""
+    try:
+        return as_batch(q, "Q")
+    except ValueError as err:
+        raise CollisionQueryError(str(err)) from None
 
 
 def _walls(workspace: tuple[object, object] | None) -> np.ndarray:
@@ -60,7 +58,7 @@ class _Packed:
     __slots__ = ("arrays", "center0", "child", "ext", "half", "kind", "moving", "obstacles",
                  "prim", "rot")
 
-    def __init__(self, obstacles: tuple[ObstacleLike, ...]) -> None:
+    def __init__(self, obstacles: tuple[Obstacle, ...]) -> None:
         m = len(obstacles)
         self.obstacles = obstacles  # keeps the objects alive: the cache key is their ids
         self.kind = np.empty(m, dtype=np.int64)
@@ -73,7 +71,7 @@ class _Packed:
             if isinstance(ob, MovingObstacle):
                 self.moving.append(i)
                 shape = ob.shape
-            elif isinstance(ob, Sphere | Box):
+            elif isinstance(ob, Primitive):
                 shape = ob
             else:
                 raise CollisionQueryError(
@@ -143,7 +141,7 @@ class CollisionChecker:
         self.geometry = arm_geometry()
         g = self.geometry
         self._cap_link = g.link
-        self._cap_local = np.ascontiguousarray(np.concatenate([g.p0, g.p1], axis=1))
+        self._cap_local = g.local
         self._cap_r = g.radius
         self._floor = g.floor_capsules
         self._self_pairs = g.self_pairs
@@ -172,14 +170,11 @@ class CollisionChecker:
     def capsules_in_world(self, q: object) -> np.ndarray:
         """World capsule segments (..., C, 6) = (p0, p1) [m] for configurations (..., 6)."""
         q2d, batch = _as_configs(q)
-        out = np.empty((q2d.shape[0], self.geometry.n_capsules, 6))
-        for k in range(q2d.shape[0]):
-            kernel.place_capsules(q2d, k, self._joints, self._cap_link, self._cap_local, out[k])
-        return out.reshape((*batch, self.geometry.n_capsules, 6))
+        return self.geometry.capsules_in_world(q2d).reshape((*batch, self.geometry.n_capsules, 6))
 
     # -- queries -----------------------------------------------------------------------------
-    def _packed(self, obstacles: Sequence[ObstacleLike]) -> _Packed:
-        if isinstance(obstacles, Sphere | Box | MovingObstacle):
+    def _packed(self, obstacles: Sequence[Obstacle]) -> _Packed:
+        if isinstance(obstacles, Primitive | MovingObstacle):
             raise CollisionQueryError("obstacles must be a sequence of obstacles, not one obstacle")
         if not isinstance(obstacles, list | tuple):
             obstacles = tuple(obstacles)
@@ -192,7 +187,7 @@ class CollisionChecker:
             self._cache[key] = packed
         return packed
 
-    def _run(self, q: object, obstacles: Sequence[ObstacleLike], times: object,
+    def _run(self, q: object, obstacles: Sequence[Obstacle], times: object,
              mode: int) -> tuple[np.ndarray, tuple[int, ...]]:
         q2d, batch = _as_configs(q)
         packed = self._packed(obstacles)
@@ -209,7 +204,7 @@ class CollisionChecker:
         return out, batch
 
     def static_edge_in_collision(self, q_a: np.ndarray, q_b: np.ndarray,
-                                 obstacles: Sequence[ObstacleLike], weights: np.ndarray,
+                                 obstacles: Sequence[Obstacle], weights: np.ndarray,
                                  resolution: float, max_samples: int) -> bool:
         """The compiled bisection of ``edge`` for obstacles that do not move (validated input)."""
         packed = self._packed(obstacles)
@@ -219,20 +214,20 @@ class CollisionChecker:
         self.n_checks += samples
         return bool(hit)
 
-    def in_collision(self, Q: object, obstacles: Sequence[ObstacleLike] = (),
+    def in_collision(self, Q: object, obstacles: Sequence[Obstacle] = (),
                      times: object = None) -> np.ndarray:
         """True where a configuration of Q (..., 6) collides (obstacles, floor, itself)."""
         out, batch = self._run(Q, obstacles, times, kernel.MODE_ANY)
         return (out > 0.5).reshape(batch)
 
-    def clearance(self, Q: object, obstacles: Sequence[ObstacleLike] = (),
+    def clearance(self, Q: object, obstacles: Sequence[Obstacle] = (),
                   times: object = None) -> np.ndarray:
         """Signed clearance [m] of Q (..., 6): min pair distance minus margin (< 0 = collision)."""
         out, batch = self._run(Q, obstacles, times, kernel.MODE_MIN)
         return out.reshape(batch)
 
     def edge_in_collision(self, q_a: object, q_b: object,
-                          obstacles: Sequence[ObstacleLike] = (),
+                          obstacles: Sequence[Obstacle] = (),
                           times: tuple[float, float] | None = None) -> bool:
         """Conservative check of the straight joint-space segment q_a -> q_b (see ``edge``).
 
@@ -242,7 +237,7 @@ class CollisionChecker:
         return self.edge_bound.segment_in_collision(self, q_a, q_b, obstacles, times)
 
     def edges_in_collision(self, Q_a: object, Q_b: object,
-                           obstacles: Sequence[ObstacleLike] = (),
+                           obstacles: Sequence[Obstacle] = (),
                            times: object = None) -> np.ndarray:
         """``edge_in_collision`` for each pair of rows of Q_a, Q_b (N, 6) -> bool (N,).
 

@@ -33,7 +33,8 @@ from redarm_gym.obstacles import MovingObstacle
 from redarm_gym.robot import spec
 
 if TYPE_CHECKING:  # pragma: no cover
-    from redarm_gym.collision.checker import CollisionChecker, ObstacleLike
+    from redarm_gym.collision.checker import CollisionChecker
+    from redarm_gym.obstacles import Obstacle
     from redarm_gym.robot import RedArm
 
 
@@ -87,7 +88,7 @@ class EdgeBound:
         return joint_displacement_weights(np.minimum(lo, self.lower), np.maximum(hi, self.upper))
 
     def segment_in_collision(self, checker: CollisionChecker, q_a: object, q_b: object,
-                             obstacles: Sequence[ObstacleLike],
+                             obstacles: Sequence[Obstacle],
                              times: tuple[float, float] | None, compiled: bool = True) -> bool:
         """See the module docstring. Without moving obstacles the bisection runs compiled
         (depth first, ``kernel.edge_kernel``) unless ``compiled=False``; with them it runs here

@@ -16,9 +16,13 @@ Modes: ``MODE_ANY`` stops at the first pair closer than ``margin`` and writes 1.
 """
 from __future__ import annotations
 
+import hashlib
 import math
-import os
+import shutil
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numba
 import numpy as np
@@ -30,21 +34,63 @@ from redarm_gym.collision.distance import (
     segment_segment_distance,
 )
 
+# numba's on-disk cache is stamped with the source of the file that defines a kernel only, but
+# these kernels compile in functions of ``distance`` and ``bvh``: after an edit there, numba would
+# load stale machine code (touching this file does not help: numba 0.68 stamps the content, not
+# the mtime). So the kernels are cached in a directory named by a hash of all three sources:
+# other sources, other directory. Stale directories of this checkout are removed. Nothing outside
+# the cache directory is written; with no writable cache directory the kernels are not cached.
+_CACHED_SOURCES = ("kernel.py", "distance.py", "bvh.py")
 
-def _invalidate_stale_cache() -> None:
-    """numba's on-disk cache of this module's kernels is keyed by this file's mtime only, but
-    the kernels inline functions of ``distance`` and ``bvh``: when one of those is newer, touch
-    this file so that numba recompiles instead of loading stale machine code."""
-    here = Path(__file__)
+
+def _cache_dir(here: Path, sources: tuple[str, ...] = _CACHED_SOURCES) -> str | None:
+    """The kernels' numba cache directory (created) for the current ``sources`` in ``here``.
+
+    First writable of ``NUMBA_CACHE_DIR`` (if set), ``here/__pycache__``, ``~/.cache/redarm_gym``;
+    None if no source can be read or no directory written.
+    """
     try:
-        newest = max((here.parent / f).stat().st_mtime for f in ("distance.py", "bvh.py"))
-        if here.stat().st_mtime < newest:
-            os.utime(here)
-    except OSError:  # read-only install: the sources do not change there
-        pass
+        digest = hashlib.sha256(b"".join((here / name).read_bytes() for name in sources))
+        bases = [Path(numba.config.CACHE_DIR)] if numba.config.CACHE_DIR else []
+        bases += [here / "__pycache__", Path.home() / ".cache" / "redarm_gym"]
+    except (OSError, RuntimeError):  # sources not on disk (zip, frozen) or no home directory
+        return None
+    tag = "kernel-" + hashlib.sha1(str(here.resolve()).encode()).hexdigest()[:8]
+    for base in bases:
+        path = base / f"{tag}-{digest.hexdigest()[:16]}"
+        try:
+            path.mkdir(parents=True, exist_ok=True)
+            tempfile.TemporaryFile(dir=path).close()
+        except OSError:
+            continue
+        for old in base.glob(f"{tag}-*"):
+            if old != path:
+                shutil.rmtree(old, ignore_errors=True)
+        return str(path)
+    return None
 
 
-_invalidate_stale_cache()
+_CACHE_DIR = _cache_dir(Path(__file__).parent)
+
+
+def _njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``numba.njit(**options)``, cached in ``_CACHE_DIR`` (not cached without one).
+
+    numba places a cache when the function is decorated, in ``config.CACHE_DIR`` if set: it is set
+    to ``_CACHE_DIR`` for that moment and restored.
+    """
+    def decorate(func: Callable[..., Any]) -> Any:
+        if _CACHE_DIR is None:
+            return numba.njit(**options)(func)
+        saved = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = _CACHE_DIR
+        try:
+            return numba.njit(cache=True, **options)(func)
+        finally:
+            numba.config.CACHE_DIR = saved
+
+    return decorate
+
 
 TREE_MIN_OBSTACLES = 8  # below this, a flat loop of per-pair AABB tests beats the traversal
 MODE_ANY = 0
@@ -53,7 +99,7 @@ SPHERE = 0
 BOX = 1
 
 
-@numba.njit(cache=True)
+@_njit()
 def place_capsules(q: np.ndarray, k: int, joints: np.ndarray, cap_link: np.ndarray,
                    cap_local: np.ndarray, world: np.ndarray) -> None:
     """World endpoints (C, 6) = (p0, p1) of the capsules for configuration q[k].
@@ -97,7 +143,15 @@ def place_capsules(q: np.ndarray, k: int, joints: np.ndarray, cap_link: np.ndarr
             c += 1
 
 
-@numba.njit(cache=True, inline="always")
+@_njit()
+def place_capsules_batch(q: np.ndarray, joints: np.ndarray, cap_link: np.ndarray,
+                         cap_local: np.ndarray, world: np.ndarray) -> None:
+    """``place_capsules`` for every configuration of q (N, 6) into world (N, C, 6)."""
+    for k in range(q.shape[0]):
+        place_capsules(q, k, joints, cap_link, cap_local, world[k])
+
+
+@_njit(inline="always")
 def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np.ndarray,
                       rot: np.ndarray, half: np.ndarray, stop_below: float,
                       skip_above: float) -> float:
@@ -110,7 +164,7 @@ def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np
                                        skip_above + r) - r
 
 
-@numba.njit(cache=True, inline="always")
+@_njit(inline="always")
 def _exact_pair(world: np.ndarray, c: int, r: float, obs: tuple, m: int, centers: np.ndarray,
                 margin: float, any_mode: bool, best: float) -> float:
     """min(best, exact distance of capsule c and obstacle m)."""
@@ -120,7 +174,7 @@ def _exact_pair(world: np.ndarray, c: int, r: float, obs: tuple, m: int, centers
                                        stop, skip))
 
 
-@numba.njit(cache=True, inline="always")
+@_njit(inline="always")
 def _refit_obstacles(centers: np.ndarray, ext: np.ndarray, child: np.ndarray, prim: np.ndarray,
                      prim_lo: np.ndarray, prim_hi: np.ndarray, lo: np.ndarray,
                      hi: np.ndarray) -> None:
@@ -131,7 +185,7 @@ def _refit_obstacles(centers: np.ndarray, ext: np.ndarray, child: np.ndarray, pr
     refit(child, prim, prim_lo, prim_hi, lo, hi)
 
 
-@numba.njit(cache=True, inline="always")
+@_njit(inline="always")
 def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
     """AABBs (C, 3) of the placed capsules."""
     for c in range(world.shape[0]):
@@ -140,7 +194,7 @@ def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.
             hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
 
 
-@numba.njit(cache=True)
+@_njit()
 def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, margin: float,
                  mode: int, use_tree: bool, out: np.ndarray, counters: np.ndarray) -> None:
     """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
@@ -299,7 +353,7 @@ def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, m
     counters[1] += n_boxes
 
 
-@numba.njit(cache=True)
+@_njit()
 def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution: float,
                 max_samples: int, arm: tuple, obs: tuple, centers: np.ndarray, margin: float,
                 use_tree: bool, counters: np.ndarray) -> tuple[bool, int]:
@@ -352,7 +406,7 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
     return False, samples
 
 
-@numba.njit(cache=True)
+@_njit()
 def edges_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution: float,
                  max_samples: int, arm: tuple, obs: tuple, centers: np.ndarray, margin: float,
                  use_tree: bool, counters: np.ndarray, out: np.ndarray) -> int:

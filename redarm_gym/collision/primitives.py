@@ -80,10 +80,11 @@ class Box:
         return Box(center=center, half_extents=self.half_extents, rotation=self.rotation)
 
 
-Obstacle = Sphere | Box
+Primitive = Sphere | Box
+"""A static obstacle primitive. ``redarm_gym.obstacles.Obstacle`` adds ``MovingObstacle``."""
 
 
-def random_shape(rng: np.random.Generator, center: object, size: float) -> Sphere | Box:
+def random_shape(rng: np.random.Generator, center: object, size: float) -> Primitive:
     """A sphere of diameter ``size`` [m] or (probability 1/2) a randomly rotated box whose edges
     are ``size`` times uniform factors in [0.4, 1], centred at ``center`` [m]."""
     if rng.random() < 0.5:

@@ -1,0 +1,47 @@
+"""The kernels' numba cache: keyed by the sources they compile in, never stale."""
+
+from pathlib import Path
+
+import numba
+import pytest
+
+from redarm_gym.collision import kernel
+
+
+@pytest.fixture
+def sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    monkeypatch.setattr(numba.config, "CACHE_DIR", "")
+    for name in ("a.py", "b.py"):
+        (tmp_path / name).write_text(f"# {name}\n")
+    return tmp_path
+
+
+def test_cache_dir_follows_every_source_and_prunes_stale_ones(sources: Path) -> None:
+    first = kernel._cache_dir(sources, ("a.py", "b.py"))
+    assert first is not None and Path(first).is_dir()
+    assert Path(first).parent == sources / "__pycache__"
+    assert kernel._cache_dir(sources, ("a.py", "b.py")) == first  # same sources, same place
+    (sources / "b.py").write_text("# b.py, edited\n")  # a dependency changes
+    second = kernel._cache_dir(sources, ("a.py", "b.py"))
+    assert second is not None and second != first
+    assert Path(second).is_dir() and not Path(first).exists()
+    assert sorted(p.name for p in (sources / "__pycache__").iterdir()) == [Path(second).name]
+
+
+def test_cache_dir_honours_numba_cache_dir(sources: Path, tmp_path_factory,
+                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    user = tmp_path_factory.mktemp("numba_cache")
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(user))
+    assert Path(kernel._cache_dir(sources, ("a.py", "b.py"))).parent == user
+
+
+def test_missing_source_disables_the_cache(sources: Path) -> None:
+    assert kernel._cache_dir(sources, ("a.py", "missing.py")) is None
+
+
+def test_kernels_are_cached_in_the_keyed_directory() -> None:
+    assert kernel._CACHE_DIR is not None
+    for name in ("place_capsules", "place_capsules_batch", "query_kernel", "edge_kernel",
+                 "edges_kernel"):
+        assert getattr(kernel, name)._cache.cache_path.startswith(kernel._CACHE_DIR)
+    assert numba.config.CACHE_DIR != kernel._CACHE_DIR  # restored after decorating
