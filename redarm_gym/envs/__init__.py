@@ -1,7 +1,7 @@
 """The Gymnasium env(s) of the arm among moving obstacles, their scenarios and PyBullet world."""
 
 from redarm_gym.envs.avoid import AvoidEnv, ControlMode, RewardType
-from redarm_gym.envs.errors import EnvConfigError, InvalidActionError
+from redarm_gym.envs.errors import EnvConfigError, InvalidActionError, ScenarioGenerationError
 from redarm_gym.envs.scenarios import ObstacleMotion, ObstacleShape, Scenario, ScenarioConfig
 from redarm_gym.envs.straight_line import (
     PathFollowerPolicy,
@@ -22,6 +22,7 @@ __all__ = [
     "RewardType",
     "Scenario",
     "ScenarioConfig",
+    "ScenarioGenerationError",
     "StraightLineMotion",
     "StraightLinePolicy",
 ]

@@ -100,6 +100,10 @@ class AvoidEnv(gym.Env):
     RRTConnect found a path around the obstacles' swept volumes for 50 of 50 seeds (0-49,
     2 s budget), and all 50 ran in the env to success without contact
     (``--solvable 50``; 30 s episodes there, the follower stops at every waypoint).
+    With ``near_goal=True`` the target is 0.15-0.6 m from the start tool position and the
+    obstacles are distractors aimed 0.5-1.5 m beyond contact with the arm (the scenario
+    generator's ``hit_offset`` does not apply there; ``ScenarioConfig`` rejects a non-default
+    one).
 
     ## Episode End
     Terminated on a collision of the arm with an obstacle, the floor or itself (checked at every
@@ -217,6 +221,15 @@ class AvoidEnv(gym.Env):
     # --- gymnasium API ------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
               ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """Start an episode: a new seeded scenario, or ``options["scenario"]`` replayed.
+
+        Returns ``(observation, info)``: the goal-conditioned observation dict (float32; joint
+        positions and velocities normalised, tool and target positions [m], obstacle slots) and
+        ``info`` as after a step (``is_success``, ``collision``, ``min_clearance`` [m],
+        ``path_length``, ``ee_error`` [m]). The arm is at rest at ``q_start``; ``sim_time`` = 0 s.
+        Raises ``EnvConfigError`` for unknown options or a scenario that does not fit the env,
+        ``ScenarioGenerationError`` if no scenario can be drawn for the configuration.
+        """
         super().reset(seed=seed)
         options = dict(options or {})
         scenario = options.pop("scenario", None)
@@ -260,6 +273,15 @@ class AvoidEnv(gym.Env):
 
     def step(self, action: object) -> tuple[dict[str, np.ndarray], float, bool, bool,
                                             dict[str, Any]]:
+        """Advance one control period (``control_dt`` [s], ``physics_substeps`` servo substeps).
+
+        Returns ``(observation, reward, terminated, truncated, info)``: the observation as in
+        ``reset``; the reward (dense: minus the tool-target distance [m]; sparse: -1 or 0; minus
+        ``collision_penalty`` on a collision); ``terminated`` on a collision or success;
+        ``truncated`` is always False here (``gym.make``'s ``TimeLimit`` truncates); ``info``
+        as in ``reset``. The substeps stop at the first contact. Raises
+        ``InvalidActionError`` (state unchanged) for a wrong shape or NaN/inf.
+        """
         a = self._check_action(action)
         arm = self.arm
         v_cmd = command_velocity(a, self.q, self.control_mode is ControlMode.VELOCITY,
@@ -322,6 +344,7 @@ class AvoidEnv(gym.Env):
         return None
 
     def close(self) -> None:
+        """Release the PyBullet client (idempotent); returns None."""
         self._world.close()
 
     # --- pickling (subprocess vector envs, deepcopy) ----------------------------------------
@@ -374,8 +397,9 @@ class AvoidEnv(gym.Env):
         return np.clip(a, -1.0, 1.0)
 
     def tool_position(self) -> np.ndarray:
-        """Current tool position in the base frame [m], (3,)."""
-        return self.arm.fk(self.q)[:3, 3]
+        """Current tool position in the base frame [m], (3,) (a copy of the FK cached at the
+        last reset/step)."""
+        return self._tool.copy()
 
     def _aim_camera(self) -> None:
         """Frame the base, the start and goal postures, the target and the obstacles at t = 0."""

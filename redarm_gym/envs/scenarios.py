@@ -24,7 +24,11 @@ same scenario):
    0.25 s), so waiting at the start and arriving at the goal are safe, and a path around the
    obstacles' swept volumes can exist (``redarm_gym.envs.solvability`` checks that offline).
    With ``near_goal`` the obstacles are distractors: aimed 0.5-1.5 m beyond contact with the
-   arm (a 0.15-0.6 m motion cannot be crossed while its ends stay clear).
+   arm (a 0.15-0.6 m motion cannot be crossed while its ends stay clear); ``hit_offset`` does
+   not apply then and must keep its default.
+
+When no scenario passes in ``_MAX_ATTEMPTS`` draws, ``generate`` raises
+``ScenarioGenerationError``.
 """
 
 from __future__ import annotations
@@ -36,11 +40,13 @@ from enum import Enum
 
 import numpy as np
 
+from redarm_gym.collision import distance
+from redarm_gym.collision.arm_geometry import arm_geometry
 from redarm_gym.collision.primitives import Box, Sphere
-from redarm_gym.envs.errors import EnvConfigError
+from redarm_gym.envs.errors import EnvConfigError, ScenarioGenerationError
 from redarm_gym.envs.straight_line import StraightLineMotion
 from redarm_gym.obstacles import ConstantVelocity, MotionModel, MovingObstacle, Patrol, Static
-from redarm_gym.robot import RedArm, UnreachableError, spec
+from redarm_gym.robot import RedArm, UnreachableError
 
 CollisionFree = Callable[[np.ndarray, Sequence[MovingObstacle], np.ndarray | None], np.ndarray]
 """(Q (N, 6), obstacles, times (N,) or None) -> bool (N,): True where Q at its time keeps
@@ -56,6 +62,7 @@ _BATCHES = 3  # batches of candidates per obstacle before the scenario is redraw
 # Size quanta [m]: few distinct sizes let the PyBullet world reuse its obstacle bodies
 _SPHERE_STEP = 0.05
 _BOX_STEP = 0.1
+_DEFAULT_HIT_OFFSET = 0.5
 
 
 class ObstacleShape(str, Enum):
@@ -105,7 +112,9 @@ class ScenarioConfig:
     size_range: tuple[float, float] = (0.3, 0.6)  # sphere radius / box half extent [m]
     near_goal: bool = False
     min_goal_distance: float = 2.0  # [m] tool start -> target
-    hit_offset: float = 0.5  # largest offset from the naive path, in units of the size
+    # largest offset from the naive path, in units of the size (not with near_goal, whose
+    # distractors are placed 0.5-1.5 m beyond contact instead)
+    hit_offset: float = _DEFAULT_HIT_OFFSET
     horizon: float = 15.0  # [s] episode length the goal must stay clear for
     start_clear_time: float = 15.0  # [s]
     clearance_margin: float = 0.1  # [m]
@@ -132,6 +141,10 @@ class ScenarioConfig:
                 raise EnvConfigError(f"{name} must be a finite number >= 0, got {v!r}")
         if not isinstance(self.near_goal, bool):
             raise EnvConfigError(f"near_goal must be True or False, got {self.near_goal!r}")
+        if self.near_goal and self.hit_offset != _DEFAULT_HIT_OFFSET:
+            raise EnvConfigError(
+                f"hit_offset applies only with near_goal=False (near-goal obstacles are "
+                f"distractors 0.5-1.5 m beyond contact), got hit_offset={self.hit_offset!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,33 +260,21 @@ def _make_motion(rng: np.random.Generator, kind: ObstacleMotion, hit_point: np.n
     return start, ConstantVelocity(speed * u, low, high)
 
 
+_ARM = arm_geometry()  # all capsules of the arm, as the collision checker has them
 # Capsule axes of the links obstacles are aimed at: spec link index, p0, p1 (link frames).
-_HIT_LINK = np.array([link for link in _HIT_LINKS for _ in spec.LINKS[link - 1].capsules])
-_HIT_P0 = np.array([c.p0 for link in _HIT_LINKS for c in spec.LINKS[link - 1].capsules])
-_HIT_P1 = np.array([c.p1 for link in _HIT_LINKS for c in spec.LINKS[link - 1].capsules])
-# All capsules of the arm: link index (0 = base), p0, p1 (link frames), radius.
-_ARM_LINK = np.array([i for i, ls in enumerate((spec.BASE, *spec.LINKS)) for _ in ls.capsules])
-_ARM_P0 = np.array([c.p0 for ls in (spec.BASE, *spec.LINKS) for c in ls.capsules])
-_ARM_P1 = np.array([c.p1 for ls in (spec.BASE, *spec.LINKS) for c in ls.capsules])
-_ARM_R = np.array([c.radius for ls in (spec.BASE, *spec.LINKS) for c in ls.capsules])
+_HIT = np.isin(_ARM.link, _HIT_LINKS)
+_HIT_LINK, _HIT_P0, _HIT_P1 = _ARM.link[_HIT], _ARM.p0[_HIT], _ARM.p1[_HIT]
 
 
-def _arm_capsules(arm: RedArm, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World end points (C, 3), (C, 3) [m] of the arm's capsule axes at q."""
-    frames = np.concatenate([np.eye(4)[None], arm.link_poses(q)])[_ARM_LINK]
-    a = np.einsum("cij,cj->ci", frames[:, :3, :3], _ARM_P0) + frames[:, :3, 3]
-    b = np.einsum("cij,cj->ci", frames[:, :3, :3], _ARM_P1) + frames[:, :3, 3]
-    return a, b
+def _arm_capsules(q: np.ndarray) -> np.ndarray:
+    """World capsule segments (C, 6) = (p0, p1) [m] of the arm at q (6,)."""
+    return _ARM.capsules_in_world(q[None])[0]
 
 
-def _arm_clearance(capsules: tuple[np.ndarray, np.ndarray], points: np.ndarray) -> np.ndarray:
-    """Distance [m] from points (M, 3) to the surface of the arm's capsules, (M,)."""
-    a, b = capsules
-    ab = b - a  # (C, 3)
-    rel = points[:, None, :] - a[None]  # (M, C, 3)
-    w = np.clip(np.einsum("mci,ci->mc", rel, ab) / np.maximum(np.sum(ab * ab, axis=1), 1e-12),
-                0.0, 1.0)
-    d = np.linalg.norm(rel - w[..., None] * ab[None], axis=2) - _ARM_R[None]
+def _arm_clearance(capsules: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Distance [m] from points (M, 3) to the surface of the arm's capsules (C, 6), (M,)."""
+    d = distance.capsule_sphere(capsules[None, :, :3], capsules[None, :, 3:], _ARM.radius,
+                                points[:, None], 0.0)  # a sphere of radius 0 is the point
     return d.min(axis=1)
 
 
@@ -303,7 +304,7 @@ def _keeps_clear(obstacle: MovingObstacle, scenario_q: np.ndarray, times: Sequen
 
 def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
                     motion: StraightLineMotion, q_start: np.ndarray, q_goal: np.ndarray,
-                    arms: tuple[tuple[np.ndarray, np.ndarray], ...], k: int,
+                    arms: tuple[np.ndarray, np.ndarray], k: int,
                     collision_free: CollisionFree) -> MovingObstacle | None:
     times = (np.linspace(0.0, cfg.start_clear_time, int(cfg.start_clear_time / 0.25) + 1),
              np.linspace(0.0, cfg.horizon, int(cfg.horizon / 0.25) + 1))
@@ -345,7 +346,7 @@ def generate(rng: np.random.Generator, arm: RedArm, config: ScenarioConfig,
             continue
         motion = StraightLineMotion(q_start, q_goal, arm.max_velocity, arm.max_acceleration)
         obstacles = []
-        arms = (_arm_capsules(arm, q_start), _arm_capsules(arm, q_goal))
+        arms = (_arm_capsules(q_start), _arm_capsules(q_goal))
         for k in range(config.n_obstacles):
             ob = _place_obstacle(rng, arm, config, motion, q_start, q_goal, arms, k,
                                  collision_free)
@@ -356,6 +357,6 @@ def generate(rng: np.random.Generator, arm: RedArm, config: ScenarioConfig,
             continue
         return Scenario(q_start=q_start, q_goal=q_goal, goal_position=p_goal,
                         obstacles=tuple(obstacles), naive_motion=motion)
-    raise RuntimeError(f"no valid scenario in {_MAX_ATTEMPTS} attempts (obstacles could not be "
-                       f"placed clear of the start and goal postures); use fewer or smaller "
-                       f"obstacles than {config}")
+    raise ScenarioGenerationError(
+        f"no valid scenario in {_MAX_ATTEMPTS} attempts (obstacles could not be placed clear of "
+        f"the start and goal postures); use fewer or smaller obstacles than {config}")

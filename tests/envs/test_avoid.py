@@ -389,3 +389,17 @@ def test_hand_made_scenario_is_validated():
         ob = MovingObstacle(Sphere(center=(20, 0, 1), radius=0.3))
         env.reset(options={"scenario": Scenario(q, q, (1, 2, 3), (ob, ob))})
     env.close()
+
+
+def test_tool_position_is_the_current_fk():
+    env = gym.make("redarm_gym/Avoid-v0")
+    u = env.unwrapped
+    obs, _ = env.reset(seed=4)
+    np.testing.assert_allclose(u.tool_position(), u.arm.fk(u.q)[:3, 3], atol=1e-12)
+    for _ in range(3):
+        obs, *_ = env.step(np.full(6, 0.7))
+    np.testing.assert_allclose(u.tool_position(), u.arm.fk(u.q)[:3, 3], atol=1e-12)
+    np.testing.assert_allclose(u.tool_position(), obs["achieved_goal"], atol=1e-5)
+    u.tool_position()[:] = 0.0  # a copy: the env's state is untouched
+    np.testing.assert_allclose(u.tool_position(), u.arm.fk(u.q)[:3, 3], atol=1e-12)
+    env.close()

@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from redarm_gym.collision import CollisionChecker
-from redarm_gym.envs.errors import EnvConfigError
+from redarm_gym.envs import scenarios
+from redarm_gym.envs.errors import EnvConfigError, ScenarioGenerationError
 from redarm_gym.envs.scenarios import ObstacleMotion, ScenarioConfig, generate
 from redarm_gym.obstacles import ConstantVelocity, Patrol, Static
-from redarm_gym.robot import RedArm
+from redarm_gym.robot import RedArm, spec
 
 ARM = RedArm()
 CHECKER = CollisionChecker(ARM, margin=0.1)
@@ -85,7 +86,36 @@ def test_near_goal_variant():
     ({"speed_range": 3}, "speed_range must be a pair"),
     ({"size_range": (0.0, 0.3)}, "size_range must satisfy 0.05 <="),
     ({"near_goal": "yes"}, "near_goal must be True or False"),
+    ({"near_goal": True, "hit_offset": 0.2}, "hit_offset applies only with near_goal=False"),
 ])
 def test_bad_config_is_rejected(kwargs, message):
     with pytest.raises(EnvConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
         ScenarioConfig(**kwargs)
+
+
+def test_impossible_config_raises_scenario_generation_error(monkeypatch):
+    """Obstacles of 6 m never clear the start and goal postures: a documented ValueError."""
+    monkeypatch.setattr(scenarios, "_MAX_ATTEMPTS", 5)
+    cfg = ScenarioConfig(n_obstacles=1, size_range=(6.0, 6.0))
+    with pytest.raises(ScenarioGenerationError, match="no valid scenario in 5 attempts"):
+        generate(np.random.default_rng(0), ARM, cfg, collision_free)
+    assert issubclass(ScenarioGenerationError, EnvConfigError)
+    assert issubclass(ScenarioGenerationError, ValueError)
+
+
+def test_arm_clearance_is_the_point_capsule_surface_distance():
+    """The pre-filter's distance against a direct evaluation from the spec's capsules."""
+    rng = np.random.default_rng(3)
+    q = rng.uniform(ARM.lower, ARM.upper)
+    points = rng.uniform(-3.0, 9.0, (50, 3))
+    frames = np.concatenate([np.eye(4)[None], ARM.link_poses(q)])
+    expected = np.full(50, np.inf)
+    for index, link in enumerate((spec.BASE, *spec.LINKS)):
+        rot, origin = frames[index, :3, :3], frames[index, :3, 3]
+        for cap in link.capsules:
+            a, b = rot @ cap.p0 + origin, rot @ cap.p1 + origin
+            w = np.clip((points - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+            d = np.linalg.norm(points - a - w[:, None] * (b - a), axis=1) - cap.radius
+            expected = np.minimum(expected, d)
+    got = scenarios._arm_clearance(scenarios._arm_capsules(q), points)
+    np.testing.assert_allclose(got, expected, atol=1e-9)
