@@ -45,16 +45,18 @@ class MotionModel(ABC):
 
     @abstractmethod
     def center_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
-        """Centre at times ``t`` (...,) [s] -> (..., 3) [m], starting from ``start`` (3,)."""
+        """Centre [m] (..., 3) in the base frame at times ``t`` (...,) [s], for the centre
+        ``start`` (3,) [m] at t = 0 s."""
 
     @abstractmethod
     def center_velocity_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
-        """Velocity of the centre at times ``t`` (...,) [s] -> (..., 3) [m/s]."""
+        """Velocity [m/s] (..., 3) of the centre at times ``t`` (...,) [s], for the centre
+        ``start`` (3,) [m] at t = 0 s (at a reflection or patrol turn: the velocity after it)."""
 
     @property
     @abstractmethod
     def max_speed(self) -> float:
-        """An upper bound of the speed of the centre at any time [m/s]."""
+        """An upper bound [m/s] of the speed of the centre at any time."""
 
     def check_start(self, start: np.ndarray) -> None:  # noqa: B027 (optional hook)
         """Raise ``GeometryError`` if the model cannot start from ``start``."""
@@ -65,13 +67,16 @@ class Static(MotionModel):
     """No motion."""
 
     def center_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """``start`` [m] at every time: (..., 3)."""
         return np.broadcast_to(start, (*np.shape(t), 3)).copy()
 
     def center_velocity_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """Zero velocity [m/s]: (..., 3)."""
         return np.zeros((*np.shape(t), 3))
 
     @property
     def max_speed(self) -> float:
+        """0 m/s."""
         return 0.0
 
 
@@ -112,16 +117,19 @@ class ConstantVelocity(MotionModel):
         return u, safe
 
     def center_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """Triangle wave of the module docstring, per axis: (..., 3) [m]."""
         u, span = self._unfold(t, start)
         x = self.bounds_low + np.where(u <= span, u, 2.0 * span - u)
         return np.where(self.velocity != 0, x, np.broadcast_to(start, x.shape))
 
     def center_velocity_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """``velocity`` with each component's sign flipped on the return legs: (..., 3) [m/s]."""
         u, span = self._unfold(t, start)
         return np.where(u < span, 1.0, -1.0) * self.velocity
 
     @property
     def max_speed(self) -> float:
+        """|velocity| [m/s] (reflections keep the speed)."""
         return float(np.linalg.norm(self.velocity))
 
 
@@ -172,12 +180,14 @@ class Patrol(MotionModel):
         return s, seg, forward
 
     def center_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """Point at arc length ``speed * t`` along the polyline, there and back: (..., 3) [m]."""
         s, seg, _ = self._arc(t)
         a, b = self.points[seg], self.points[seg + 1]
         w = (s - self._cum[seg]) / (self._cum[seg + 1] - self._cum[seg])
         return a + w[..., None] * (b - a)
 
     def center_velocity_at(self, t: np.ndarray, start: np.ndarray) -> np.ndarray:
+        """``speed`` along the current segment, forward or back: (..., 3) [m/s]."""
         _, seg, forward = self._arc(t)
         d = self.points[seg + 1] - self.points[seg]
         d = d / np.linalg.norm(d, axis=-1, keepdims=True)
@@ -185,6 +195,7 @@ class Patrol(MotionModel):
 
     @property
     def max_speed(self) -> float:
+        """``speed`` [m/s]."""
         return self.speed
 
 

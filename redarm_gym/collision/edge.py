@@ -75,6 +75,10 @@ class EdgeBound:
 
     @classmethod
     def from_spec(cls, arm: RedArm) -> EdgeBound:
+        """The bound for ``arm``'s joint limits: weights [m/rad] (revolute) and [m/m]
+        (prismatic) from ``joint_displacement_weights``, valid for segments inside
+        [``arm.lower``, ``arm.upper``] (``weights_for`` widens them otherwise); the default
+        ``resolution`` (1 mm) and ``max_samples``."""
         lower, upper = np.asarray(arm.lower), np.asarray(arm.upper)
         return cls(weights=joint_displacement_weights(lower, upper), lower=lower, upper=upper)
 

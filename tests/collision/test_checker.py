@@ -154,6 +154,10 @@ def test_bad_input(arm, checker) -> None:
         checker.in_collision(q, obs)
     with pytest.raises(CollisionQueryError, match=r"shape \(\.\.\., 6\)"):
         checker.clearance(np.zeros((3, 5)), obs)
+    with pytest.raises(CollisionQueryError, match="Q must be a numeric array"):
+        checker.in_collision("home", obs)
+    with pytest.raises(CollisionQueryError, match=r"shape \(\.\.\., 6\)"):
+        checker.capsules_in_world(1.0)
     with pytest.raises(CollisionQueryError, match="sequence of obstacles"):
         checker.in_collision(arm.q_home, obs[0])
     with pytest.raises(CollisionQueryError, match="Sphere, Box or MovingObstacle"):
