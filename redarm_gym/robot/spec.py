@@ -134,9 +134,12 @@ LINKS: tuple[LinkSpec, ...] = (
 # Link index convention: 0 = base, 1..6 = LINKS[0..5] (link i moves with joint i).
 # Pairs that touch by design and are never checked for self-collision:
 #   adjacent links (i, i+1); the nested telescoping sections (2, 4) (inner slides inside outer);
-#   (3, 5): the middle section's tip meets the wrist knuckle when d4 is at its minimum.
+#   (3, 5): the middle section's tip meets the wrist knuckle when d4 is at its minimum;
+#   (1, 3), (1, 4): the back ends of the telescoping sections retract to the pivot, where they
+#   meet the column's shoulder capsule (for d3 < 0.6 m), but they stay inside the outer boom
+#   (r 0.32 m > 0.25 m > 0.19 m), which encloses them and is itself adjacent to the column.
 SELF_COLLISION_EXCLUDED: frozenset[tuple[int, int]] = frozenset(
-    {(0, 1), (1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (2, 4), (3, 5)}
+    {(0, 1), (1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (2, 4), (3, 5), (1, 3), (1, 4)}
 )
 # The base and the column cannot reach the floor; they stand on it by design.
 FLOOR_EXCLUDED: frozenset[int] = frozenset({0, 1})

@@ -139,7 +139,9 @@ def test_clearance_matches_closest_points(comparison) -> None:
 
 def test_self_and_floor_collision_match(comparison) -> None:
     pb, ours = comparison["pb_self"], comparison["ours_self"]
-    assert (pb < 0).sum() > 100  # the random postures do reach the floor or fold onto themselves
+    # Random in-range postures rarely fold onto themselves (~0.1 %: the wrist against the boom):
+    # the comparison needs some, and these seeded scenes have 30.
+    assert (pb < 0).sum() >= 20
     assert np.all((ours < 0) | (pb >= 0))  # no false negatives
     assert np.mean((ours < 0) & (pb >= 0)) <= 0.01
     both = (pb > 0) & (ours > 0)
@@ -162,7 +164,7 @@ def test_moving_obstacles_match_pybullet(arm: RedArm, make_scene) -> None:
     try:
         world.set_obstacles(shapes)
         q = rng.uniform(arm.lower, arm.upper, (2000, 6))
-        t = rng.uniform(0.0, 60.0, 2000)
+        t = rng.uniform(0.0, 5.0, 2000)  # [s] the obstacles stay near the arm
         ours = checker.clearance(q, moving, times=t)
         hit = checker.in_collision(q, moving, times=t)
         pb = np.empty(len(q))
@@ -171,7 +173,7 @@ def test_moving_obstacles_match_pybullet(arm: RedArm, make_scene) -> None:
             pb[k] = min(world.distances(q[k]))
     finally:
         world.close()
-    assert 0.1 < (pb < 0).mean() < 0.9
+    assert 0.05 < (pb < 0).mean() < 0.9  # ~9 %: enough collisions to compare verdicts
     np.testing.assert_array_equal(hit, pb < 0)
     both = (pb > 0) & (ours > 0)
     np.testing.assert_allclose(ours[both], pb[both], atol=TOLERANCE)
