@@ -83,19 +83,22 @@ def motion_time_table(runs: list[dict]) -> dict[str, dict]:
 
 
 def planner_table(runs: list[dict], budget: float) -> dict[str, dict]:
-    """Success within ``budget``, planning-time median / p90, cost median, collision checks."""
+    """Each planner as if its budget were ``budget`` [s] (read from the runs' histories):
+    success, time to the first solution (median, p90), cost of the best path found by then,
+    and the collision checks of the whole run."""
     table = {}
     for name, rs in _by_planner(runs).items():
         found = np.array([r["first_solution_time"] if r["success"] else np.inf for r in rs])
-        t = np.array([r["planning_time"] for r in rs])
-        cost = np.array([r["cost"] for r in rs if r["success"]])
+        cost = np.array([_best_cost_at(r["cost_history"], np.array([budget]))[0]
+                         for r in rs if r["success"]])
+        cost = cost[np.isfinite(cost)]
         table[name] = {
             "scenarios": len(rs),
             "success_rate": float(np.mean(found <= budget)),
-            "planning_time_median_s": float(np.median(t)),
-            "planning_time_p90_s": float(np.percentile(t, 90)),
             "first_solution_median_s": float(np.median(found)),
+            "first_solution_p90_s": float(np.percentile(found, 90)),
             "cost_median": float(np.median(cost)) if cost.size else None,
+            "run_time_median_s": float(np.median([r["planning_time"] for r in rs])),
             "collision_checks_median": float(np.median([r["n_collision_checks"] for r in rs])),
         }
     return table

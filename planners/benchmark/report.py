@@ -27,11 +27,13 @@ def markdown_report(results: dict) -> str:
     pt = results["planner_table"]
     parts.append(f"\n### Static planning, budget {pt['budget_s']} s\n")
     parts.append(_table(
-        ["planner", "success", "time median [s]", "time p90 [s]", "first solution median [s]",
-         "cost median", "collision checks median"],
-        [[n, _f(r["success_rate"], "{:.0%}"), _f(r["planning_time_median_s"]),
-          _f(r["planning_time_p90_s"]), _f(r["first_solution_median_s"]), _f(r["cost_median"]),
+        ["planner", "success", "first solution median [s]", "first solution p90 [s]",
+         "cost median", "whole-run time median [s]", "collision checks median"],
+        [[n, _f(r["success_rate"], "{:.0%}"), _f(r["first_solution_median_s"]),
+          _f(r["first_solution_p90_s"]), _f(r["cost_median"]), _f(r["run_time_median_s"]),
           _f(r["collision_checks_median"], "{:.0f}")] for n, r in pt["rows"].items()]))
+    parts.append("\n(success, time and cost as if the budget were the table's: read from one run"
+                 " at the largest budget; anytime planners use their whole run budget)")
 
     f7 = results["fig7_success_vs_budget"]
     parts.append("\n### Fig. 7: success rate against planning budget\n")
