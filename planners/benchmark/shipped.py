@@ -1,14 +1,13 @@
-"""Where the shipped SB3 agent lives, if the repository has one."""
+"""The shipped SB3 agent for ``redarm_gym/Avoid-v0`` (trained by ``redarm train``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+SHIPPED_MODEL = MODELS_DIR / "avoid_sac_her.zip"  # its training command: models/README.md
 
 
 def shipped_agent_policy() -> str | None:
-    """``"sb3:<path>"`` of the shipped model for ``redarm_gym/Avoid-v0``, or None if absent."""
-    for candidate in sorted(MODELS_DIR.glob("*/model.zip")) + sorted(MODELS_DIR.glob("*.zip")):
-        return f"sb3:{candidate}"
-    return None
+    """``"sb3:<path>"`` of the shipped model, or None if the checkout has none."""
+    return f"sb3:{SHIPPED_MODEL}" if SHIPPED_MODEL.is_file() else None

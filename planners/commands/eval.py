@@ -13,20 +13,26 @@ from planners.commands.train import _json_dict
 
 NAME = "eval"
 HELP = "evaluate scripted and learned policies on the same seeded episodes"
-SCRIPTED = ("hs", "hs-paper", "pso", "rrtstar", "ompl-rrtconnect")
+
+
+def _scripted() -> tuple[str, ...]:
+    from planners.registry import planner_names
+
+    return planner_names()
 
 
 def _policy_name(text: str) -> str:
-    if text in SCRIPTED or (text.startswith("sb3:") and len(text) > 4):
+    if text in _scripted() or (text.startswith("sb3:") and len(text) > 4):
         return text
     raise argparse.ArgumentTypeError(
-        f"unknown policy {text!r}; choose one of {', '.join(SCRIPTED)} or sb3:PATH"
+        f"unknown policy {text!r}; choose one of {', '.join(_scripted())} or sb3:PATH"
     )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", type=_policy_name, action="append", required=True,
-                        help=f"{', '.join(SCRIPTED)} or sb3:PATH (repeatable)")
+                        help="a planner name (hs, hs-paper, pso, rrtstar, ompl-...) or sb3:PATH "
+                        "(repeatable)")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0, help="episode i uses seed + i")
     parser.add_argument("--env-id", default="redarm_gym/Avoid-v0")
@@ -36,20 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", default="out/eval.json", help="where to write the results")
 
 
-def _make_policy(name: str, env: object, params: dict) -> object:
-    if name.startswith("sb3:"):
-        from planners.rl import load_sb3_policy
-
-        return load_sb3_policy(name[4:], env)  # type: ignore[arg-type]
-    import planners
-
-    return planners.make_policy(name, env, **params)  # type: ignore[attr-defined]
-
-
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from planners.rl import evaluate, format_table, summarize
+    from planners.evaluation import evaluate, format_table, make_any_policy, summarize
     from planners.rl.envs import make_env
 
     if args.episodes < 1:
@@ -62,7 +58,8 @@ def run(args: argparse.Namespace) -> int:
         env = None
         try:
             env = make_env(args.env_id, args.env_kwargs)
-            policy = _make_policy(name, env, args.policy_params)
+            params = {} if name.startswith("sb3:") else args.policy_params
+            policy = make_any_policy(name, env, **params)
         except ValueError as err:  # RLError, planner and env errors are ValueErrors
             print(f"redarm eval: error: {name}: {err}")
             if env is not None:

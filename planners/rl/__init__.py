@@ -1,8 +1,8 @@
 """The Stable-Baselines3 baseline: training, checkpoints, loading and evaluating policies.
 
 Entry points: :func:`train` with a :class:`TrainConfig` (``redarm train``),
-:func:`load_sb3_policy` (``redarm eval --policy sb3:PATH``), :func:`evaluate` /
-:func:`summarize` / :func:`format_table` (``redarm eval``). SB3 and torch are imported only
+:func:`load_sb3_policy` (``redarm eval --policy sb3:PATH``). The episode loop and
+metrics live in :mod:`planners.evaluation` (any policy). SB3 and torch are imported only
 when these are used.
 """
 
@@ -18,11 +18,6 @@ _EXPORTS = {
     "SB3Policy": "policy",
     "load_sb3_policy": "policy",
     "ModelMetadata": "metadata",
-    "EpisodeResult": "evaluation",
-    "EvalSummary": "evaluation",
-    "evaluate": "evaluation",
-    "summarize": "evaluation",
-    "format_table": "evaluation",
     "RLError": "errors",
     "EnvMismatchError": "errors",
     "UnknownAlgorithmError": "errors",

@@ -12,8 +12,8 @@ from typing import Any
 import gymnasium as gym
 from stable_baselines3.common.callbacks import BaseCallback
 
+from planners.evaluation import evaluate, summarize
 from planners.rl.checkpoints import save_checkpoint, save_model
-from planners.rl.evaluation import evaluate, summarize
 from planners.rl.metadata import ModelMetadata
 
 EVAL_FIELDS = ("timesteps", "success_rate", "collision_rate", "mean_return", "mean_length")

@@ -7,11 +7,10 @@ from pathlib import Path
 
 import pytest
 
+from planners.benchmark.shipped import SHIPPED_MODEL
 from planners.cli import main
-from planners.commands.eval import SCRIPTED
+from planners.registry import planner_names
 from planners.rl.point_env import ENV_ID
-
-MODELS = Path(__file__).resolve().parents[2] / "planners" / "models"
 
 
 @pytest.fixture(scope="module")
@@ -57,36 +56,24 @@ def test_eval_missing_model(tmp_path: Path, capsys) -> None:
     assert rc == 2 and "does not exist" in capsys.readouterr().out
 
 
-def _real_env_or_skip(env_id: str) -> None:
-    from planners.rl.envs import make_env
-
-    try:
-        make_env(env_id).reset(seed=0)
-    except Exception as err:  # the env is built concurrently by another engineer
-        pytest.skip(f"{env_id} not usable yet: {err!r}")
-
-
 @pytest.mark.slow
 def test_eval_scripted_policies_table(tmp_path: Path, capsys) -> None:
-    _real_env_or_skip("redarm_gym/Reach-v0")
     out = tmp_path / "eval.json"
     argv = ["eval", "--episodes", "1", "--env-id", "redarm_gym/Reach-v0", "--json", str(out),
             "--policy-params", '{"plan_budget": 0.05}']
-    for name in SCRIPTED:
+    for name in planner_names():
         argv += ["--policy", name]
     assert main(argv) == 0
     text = capsys.readouterr().out
     names = [row["policy"] for row in json.loads(out.read_text())["policies"]]
-    assert names == list(SCRIPTED)
-    for name in SCRIPTED:
+    assert names == list(planner_names())
+    for name in planner_names():
         assert f"| {name} " in text
 
 
 def test_shipped_model_evaluates_out_of_the_box(tmp_path: Path, capsys) -> None:
-    model = MODELS / "avoid_sac_her.zip"
-    if not model.is_file():
-        pytest.skip(f"{model} not shipped yet")
-    _real_env_or_skip("redarm_gym/Avoid-v0")
+    model = SHIPPED_MODEL
+    assert model.is_file(), "the trained model is part of the repository"
     out = tmp_path / "eval.json"
     rc = main(["eval", "--policy", f"sb3:{model}", "--episodes", "2", "--json", str(out)])
     assert rc == 0

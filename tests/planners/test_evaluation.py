@@ -1,4 +1,4 @@
-"""Episode metrics of ``planners.rl.evaluation`` against hand-computed values on PointGoal."""
+"""Episode metrics of ``planners.evaluation`` against hand-computed values on PointGoal."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from planners.rl.evaluation import evaluate, format_table, summarize
+from planners.evaluation import evaluate, format_table, summarize
 from planners.rl.point_env import ENV_ID
 
 
