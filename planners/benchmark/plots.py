@@ -21,8 +21,8 @@ def plot_success(curves: dict[str, list[float]], budgets: list[float], path: Pat
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for name, ys in curves.items():
         ax.semilogx(budgets, [100 * y for y in ys], marker="o", label=name)
-    for label, value in (paper or {}).items():
-        ax.scatter([30.0], [100 * value], marker="x", s=60, label=f"paper: {label}")
+    for (label, value), marker in zip((paper or {}).items(), "xP^v", strict=False):
+        ax.scatter([30.0], [100 * value], marker=marker, s=60, color="k", label=f"paper: {label}")
     ax.set_xlabel("planning-time budget [s]")
     ax.set_ylabel("success rate [%]")
     ax.set_ylim(-3, 103)
@@ -45,7 +45,7 @@ def plot_cost(quartiles: dict[str, dict], times: list[float], path: Path) -> Pat
         if not pts:
             continue
         t, m, lo, hi = zip(*pts, strict=True)
-        (line,) = ax.semilogx(t, m, label=name)
+        (line,) = ax.semilogx(t, m, label=f"{name} (solved {q['solved'][-1]:.0%})")
         ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.15)
     ax.set_xlabel("planning time [s]")
     ax.set_ylabel("path cost / best cost found by any planner")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 
 def _table(header: list[str], rows: list[list[str]]) -> str:
@@ -15,6 +16,11 @@ def _f(x: object, fmt: str = "{:.3g}") -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "n/a"
     return fmt.format(x)
+
+
+def _policy_label(spec: str) -> str:
+    """``sb3:/long/path/model.zip`` -> ``sb3:model.zip``; planner names unchanged."""
+    return f"sb3:{Path(spec[4:]).name}" if spec.startswith("sb3:") else spec
 
 
 def markdown_report(results: dict) -> str:
@@ -67,7 +73,9 @@ def markdown_report(results: dict) -> str:
         parts.append(_table(
             ["policy", "episodes", "success", "collision", "mean sim time [s]",
              "mean wall time [s]"],
-            [[n, str(r["episodes"]), _f(r["success_rate"], "{:.1%}"),
+            [[_policy_label(n), str(r["episodes"]), _f(r["success_rate"], "{:.1%}"),
               _f(r["collision_rate"], "{:.1%}"), _f(r["mean_sim_time_s"], "{:.1f}"),
               _f(r["mean_wall_time_s"], "{:.2f}")] for n, r in dyn.items()]))
+    parts.append("\n(sb3 = the shipped SAC + HER agent, observation only; the scripted policies "
+                 "read the live env: obstacle motion models, q, time)")
     return "\n".join(parts) + "\n"
