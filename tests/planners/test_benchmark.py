@@ -102,7 +102,7 @@ def test_cost_history_is_the_returned_path_cost_over_time(name: str) -> None:
     for seed in (1, 2):
         env.reset(seed=seed)
         r = planners.make(name).plan(planners.Problem.from_env(env, frozen=True),
-                                     time_budget=0.3, seed=seed)
+                                     time_budget=1.0, seed=seed)
         assert r.success, (name, seed, r.message)
         t, c = np.array(r.cost_history).T
         assert np.all(np.diff(t) >= 0) and np.all(np.diff(c) <= 1e-12), r.cost_history

@@ -97,6 +97,7 @@ def test_ompl_rejects_max_iterations(name, blocked_problem):
 
 
 def test_ompl_result_says_it_is_not_reproducible_per_seed(blocked_problem):
-    result = planners.make("ompl-rrtconnect").plan(blocked_problem, time_budget=0.5, seed=1)
+    # a generous budget: a cold numba cache compiles the checker inside the first plan call
+    result = planners.make("ompl-rrtconnect").plan(blocked_problem, time_budget=5.0, seed=1)
     assert result.success
     assert "not reproducible per seed" in result.message
