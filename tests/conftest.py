@@ -1,7 +1,6 @@
 """Fixtures shared by the test packages: the Table 1 arm and a collision checker for it.
 
-Session-scoped: both are read-only after construction. ``tests/planners`` and
-``tests/trajectory`` still define their own copies (those override these).
+Session-scoped: both are read-only after construction.
 """
 
 import pytest

@@ -1,4 +1,4 @@
-"""Shared planning scenarios for the planner tests (the real CollisionChecker)."""
+"""Shared planning scenarios for the planner tests (``arm``, ``checker`` from tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -8,16 +8,6 @@ import pytest
 from planners import Problem
 from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.robot import RedArm
-
-
-@pytest.fixture(scope="session")
-def arm() -> RedArm:
-    return RedArm()
-
-
-@pytest.fixture(scope="session")
-def checker(arm: RedArm) -> CollisionChecker:
-    return CollisionChecker(arm)
 
 
 def _swing(arm: RedArm, theta1_start: float, theta1_goal: float) -> tuple[np.ndarray, ...]:
