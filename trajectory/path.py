@@ -81,6 +81,7 @@ class BlendedPath:
         self.total_length = float(self.length.sum())
         self.cusps = (self.s0 + self.length)[np.asarray(cusp_after)[keep]]
         self._dof = dof
+        self._half_or_one = np.where(self.half > 0.0, self.half, 1.0)  # finite divisor
 
     @staticmethod
     def _line(a: np.ndarray, b: np.ndarray, zero: np.ndarray):
@@ -119,21 +120,17 @@ class BlendedPath:
         k = np.searchsorted(self.s0, flat, side="right") - 1
         k = np.minimum(np.maximum(k, 0), len(self.s0) - 1)
         local = flat - self.s0[k]
-        x = self.axis_x[k]
-        n = flat.shape[0]
-        out = [self.origin[k] + local[:, None] * x, x.copy()]
-        out += [np.zeros((n, self._dof)) for _ in range(max_order - 1)]
-        rows = np.nonzero(self.half[k] > 0.0)[0]
-        if rows.size:
-            kb = k[rows]
-            ell = self.half[kb]
-            u = np.minimum(np.maximum(local[rows] / (2.0 * ell), 0.0), 1.0)
-            dy = self.axis_y[kb]
-            # blend: w + (local - l) y1 + phi dy = (line formula) - l y1 + phi dy
-            out[0][rows] += (ell * u**3 * (2.0 - u))[:, None] * dy - ell[:, None] * x[rows]
-            out[1][rows] += (u**2 * (3.0 - 2.0 * u))[:, None] * dy
-            if max_order >= 2:
-                out[2][rows] = (3.0 * u * (1.0 - u) / ell)[:, None] * dy
-            if max_order >= 3:
-                out[3][rows] = (1.5 * (1.0 - 2.0 * u) / ell**2)[:, None] * dy
+        x, dy, ell = self.axis_x[k], self.axis_y[k], self.half[k]
+        # lines and blends in one vectorised pass (no row masks): on a line ell = 0 and dy = 0,
+        # so the blend terms vanish; its divisor is 1 there only to keep them finite
+        div = self._half_or_one[k]
+        u = np.minimum(np.maximum(local / (2.0 * div), 0.0), 1.0)
+        # blend: w + (local - l) y1 + phi dy = (line formula) - l y1 + phi dy
+        out = [self.origin[k] + local[:, None] * x]
+        out[0] += (ell * u**3 * (2.0 - u))[:, None] * dy - ell[:, None] * x
+        out.append(x + (u**2 * (3.0 - 2.0 * u))[:, None] * dy)
+        if max_order >= 2:
+            out.append((3.0 * u * (1.0 - u) / div)[:, None] * dy)
+        if max_order >= 3:
+            out.append((1.5 * (1.0 - 2.0 * u) / div**2)[:, None] * dy)
         return [o.reshape((*s.shape, self._dof)) for o in out[:max_order + 1]]

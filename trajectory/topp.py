@@ -42,15 +42,15 @@ def make_grid(path: BlendedPath) -> np.ndarray:
     On a line the joint acceleration is P' sdd with P' constant, so TOPP-RA's constraints hold
     between gridpoints exactly; in a blend P' and P'' vary, hence the denser grid there.
     """
-    parts = [path.piece_boundaries]
-    for k in range(len(path.s0)):
-        if path.is_blend[k]:
-            n = max(BLEND_MIN_POINTS, int(np.ceil(path.angle[k] / BLEND_STEP))) + 1
-        else:
-            n = max(LINE_MIN_POINTS,
-                    int(np.ceil(path.length[k] / (LINE_SPACING * path.total_length)))) + 1
-        parts.append(path.s0[k] + path.length[k] * np.arange(1, n) / n)
-    grid = np.unique(np.concatenate(parts))
+    n = np.where(path.is_blend,  # intervals per piece
+                 np.maximum(BLEND_MIN_POINTS, np.ceil(path.angle / BLEND_STEP)),
+                 np.maximum(LINE_MIN_POINTS,
+                            np.ceil(path.length / (LINE_SPACING * path.total_length)))
+                 ).astype(int) + 1
+    piece = np.repeat(np.arange(len(n)), n - 1)
+    j = np.arange(len(piece)) - np.repeat(np.cumsum(n - 1) - (n - 1), n - 1) + 1  # 1 .. n-1
+    inner = path.s0[piece] + path.length[piece] * j / n[piece]
+    grid = np.unique(np.concatenate([path.piece_boundaries, inner]))
     keep = np.concatenate([[True], np.diff(grid) > 1e-12 * max(1.0, path.total_length)])
     grid = grid[keep]
     grid[-1] = path.total_length
@@ -73,6 +73,8 @@ class _SubPath:
 
     def __init__(self, path: BlendedPath, lo: float, hi: float) -> None:
         self.path, self.lo, self.hi = path, lo, hi
+        self._cache_s: np.ndarray | None = None
+        self._cache: list[np.ndarray] = []
 
     @property
     def dof(self) -> int:
@@ -83,6 +85,13 @@ class _SubPath:
         return np.array([self.lo, self.hi])
 
     def __call__(self, s: object, order: int = 0) -> np.ndarray:
+        # the velocity and acceleration constraints both ask for P' (and P'') at the same
+        # gridpoints: evaluate P, P', P'' there once
+        if order <= 2 and isinstance(s, np.ndarray) and s.ndim == 1 and s.size > 1:
+            if self._cache_s is None or not np.array_equal(s, self._cache_s):
+                self._cache_s = s.copy()
+                self._cache = self.path.derivatives(s, 2)
+            return self._cache[order].copy()
         return self.path(s, order)
 
 
