@@ -119,14 +119,15 @@ class BlendedPath:
         flat = np.minimum(np.maximum(s.reshape(-1), 0.0), self.total_length)
         k = np.searchsorted(self.s0, flat, side="right") - 1
         k = np.minimum(np.maximum(k, 0), len(self.s0) - 1)
-        local = flat - self.s0[k]
-        x, dy, ell = self.axis_x[k], self.axis_y[k], self.half[k]
+        # ``take`` gathers rows several times faster than fancy indexing
+        local = flat - self.s0.take(k)
+        x, dy, ell = self.axis_x.take(k, axis=0), self.axis_y.take(k, axis=0), self.half.take(k)
         # lines and blends in one vectorised pass (no row masks): on a line ell = 0 and dy = 0,
         # so the blend terms vanish; its divisor is 1 there only to keep them finite
-        div = self._half_or_one[k]
+        div = self._half_or_one.take(k)
         u = np.minimum(np.maximum(local / (2.0 * div), 0.0), 1.0)
         # blend: w + (local - l) y1 + phi dy = (line formula) - l y1 + phi dy
-        out = [self.origin[k] + local[:, None] * x]
+        out = [self.origin.take(k, axis=0) + local[:, None] * x]
         out[0] += (ell * u**3 * (2.0 - u))[:, None] * dy - ell[:, None] * x
         out.append(x + (u**2 * (3.0 - 2.0 * u))[:, None] * dy)
         if max_order >= 2:
