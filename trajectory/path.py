@@ -23,6 +23,8 @@ implements (duck-typed) toppra's ``AbstractGeometricPath`` interface (``__call__
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 REVERSAL_ANGLE = 1e-3  # [rad] corners sharper than pi - this are cusps (stop), not blends
@@ -52,7 +54,7 @@ class BlendedPath:
         zero = np.zeros(dof)
         for i in range(1, len(w) - 1):
             y1, y2 = unit[i - 1], unit[i]
-            gap = float(np.linalg.norm(y2 - y1))  # = 2 sin(angle / 2)
+            gap = _norm(y2 - y1)  # = 2 sin(angle / 2)
             angle = 2.0 * float(np.arcsin(min(1.0, 0.5 * gap)))
             is_cusp = angle > np.pi - REVERSAL_ANGLE
             if angle < STRAIGHT_ANGLE or is_cusp:
@@ -86,7 +88,7 @@ class BlendedPath:
     @staticmethod
     def _line(a: np.ndarray, b: np.ndarray, zero: np.ndarray):
         d = b - a
-        n = float(np.linalg.norm(d))
+        n = _norm(d)
         return a.copy(), (d / n if n > 0 else zero.copy()), zero.copy(), 0.0, n, 0.0
 
     @property
@@ -135,3 +137,8 @@ class BlendedPath:
         if max_order >= 3:
             out.append((1.5 * (1.0 - 2.0 * u) / div**2)[:, None] * dy)
         return [o.reshape((*s.shape, self._dof)) for o in out[:max_order + 1]]
+
+
+def _norm(v: np.ndarray) -> float:
+    """Euclidean norm of a 1-D vector: what ``np.linalg.norm`` computes, without its overhead."""
+    return math.sqrt(float(v.dot(v)))
