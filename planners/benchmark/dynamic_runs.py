@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-ENV_ID = "redarm_gym/Avoid-v0"
+from planners.benchmark.static_runs import ENV_ID
 
 
 def run_episodes(policy_spec: str, seeds: list[int],
