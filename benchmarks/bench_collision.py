@@ -23,9 +23,9 @@ import numpy as np
 import pybullet as pb
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
+from redarm_gym.collision.obstacles import random_workspace_shapes
 from redarm_gym.collision.primitives import random_shape
 from redarm_gym.envs.world import quaternion_from_matrix
-from redarm_gym.obstacles import random_workspace_shapes
 from redarm_gym.robot import RedArm, spec
 
 

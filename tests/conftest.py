@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
-from redarm_gym.obstacles import ConstantVelocity, MovingObstacle
+from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 from redarm_gym.robot import RedArm
 
 

@@ -19,8 +19,8 @@ from redarm_gym.collision.arm_geometry import arm_geometry
 from redarm_gym.collision.bvh import build_tree
 from redarm_gym.collision.edge import EdgeBound
 from redarm_gym.collision.errors import CollisionQueryError
+from redarm_gym.collision.obstacles import MovingObstacle, Obstacle
 from redarm_gym.collision.primitives import Primitive, Sphere
-from redarm_gym.obstacles import MovingObstacle, Obstacle
 from redarm_gym.robot import RedArm
 from redarm_gym.robot.validation import as_batch
 

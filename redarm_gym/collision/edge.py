@@ -29,12 +29,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from redarm_gym.collision.errors import CollisionQueryError
-from redarm_gym.obstacles import MovingObstacle
+from redarm_gym.collision.obstacles import MovingObstacle
 from redarm_gym.robot import spec
 
 if TYPE_CHECKING:  # pragma: no cover
     from redarm_gym.collision.checker import CollisionChecker
-    from redarm_gym.obstacles import Obstacle
+    from redarm_gym.collision.obstacles import Obstacle
     from redarm_gym.robot import RedArm
 
 

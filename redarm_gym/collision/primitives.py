@@ -81,7 +81,7 @@ class Box:
 
 
 Primitive = Sphere | Box
-"""A static obstacle primitive. ``redarm_gym.obstacles.Obstacle`` adds ``MovingObstacle``."""
+"""A static obstacle primitive; ``collision.obstacles.Obstacle`` adds ``MovingObstacle``."""
 
 
 def random_shape(rng: np.random.Generator, center: object, size: float) -> Primitive:

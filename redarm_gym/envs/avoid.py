@@ -14,12 +14,12 @@ import numpy as np
 from gymnasium import spaces
 
 from redarm_gym.collision import CollisionChecker
+from redarm_gym.collision.obstacles import MovingObstacle
 from redarm_gym.envs import observation as obs_layout
 from redarm_gym.envs.errors import EnvConfigError, InvalidActionError
 from redarm_gym.envs.scenarios import Scenario, ScenarioConfig, generate, parse_choice
 from redarm_gym.envs.servo import command_velocity, servo_substep
 from redarm_gym.envs.world import Contact, World
-from redarm_gym.obstacles import MovingObstacle
 from redarm_gym.robot import RedArm
 
 CLEARANCE_QUERY = 5.0  # [m] ``min_clearance`` is capped at this distance
@@ -64,7 +64,7 @@ class AvoidEnv(gym.Env):
     contacts; the joints are driven kinematically by a velocity- and acceleration-limited servo
     that brakes for the joint limits (``redarm_gym.envs.servo``; within these limits the
     inverse dynamics stays below the spec's efforts, at most 47 % along bang-bang motions, so
-    effort limits hold too), the obstacles by their motion models (``redarm_gym.obstacles``).
+    effort limits hold too), the obstacles by their motion models (``collision.obstacles``).
     Kinematic driving was chosen over PyBullet's motors: links of 150 kg to 3 t need small
     steps and tuned gains to track stably, and dynamics at 240 Hz run ~3x slower.
 

@@ -42,10 +42,16 @@ import numpy as np
 
 from redarm_gym.collision import distance
 from redarm_gym.collision.arm_geometry import arm_geometry
+from redarm_gym.collision.obstacles import (
+    ConstantVelocity,
+    MotionModel,
+    MovingObstacle,
+    Patrol,
+    Static,
+)
 from redarm_gym.collision.primitives import Box, Sphere
 from redarm_gym.envs.errors import EnvConfigError, ScenarioGenerationError
 from redarm_gym.envs.straight_line import StraightLineMotion
-from redarm_gym.obstacles import ConstantVelocity, MotionModel, MovingObstacle, Patrol, Static
 from redarm_gym.robot import RedArm, UnreachableError
 
 CollisionFree = Callable[[np.ndarray, Sequence[MovingObstacle], np.ndarray | None], np.ndarray]

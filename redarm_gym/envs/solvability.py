@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from redarm_gym.collision import Box, Sphere
-from redarm_gym.obstacles import MovingObstacle
+from redarm_gym.collision.obstacles import MovingObstacle
 
 
 def swept_shapes(obstacles: Sequence[MovingObstacle], horizon: float,

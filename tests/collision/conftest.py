@@ -2,7 +2,7 @@
 
 import pytest
 
-from redarm_gym.obstacles import random_workspace_shapes
+from redarm_gym.collision.obstacles import random_workspace_shapes
 from redarm_gym.robot import RedArm
 
 

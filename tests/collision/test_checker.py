@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from redarm_gym.collision import Box, CollisionChecker, CollisionQueryError, Sphere, distance
-from redarm_gym.obstacles import ConstantVelocity, MovingObstacle, Patrol
+from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle, Patrol
 from redarm_gym.robot import spec
 
 

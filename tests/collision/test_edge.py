@@ -5,7 +5,7 @@ import pytest
 
 from redarm_gym.collision import CollisionQueryError, Sphere
 from redarm_gym.collision.edge import joint_displacement_weights
-from redarm_gym.obstacles import ConstantVelocity, MovingObstacle
+from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 
 
 def test_displacement_weights_bound_capsule_motion(arm, checker) -> None:

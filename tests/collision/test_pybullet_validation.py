@@ -14,8 +14,8 @@ import pybullet
 import pytest
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
+from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle, Patrol
 from redarm_gym.envs.world import quaternion_from_matrix
-from redarm_gym.obstacles import ConstantVelocity, MovingObstacle, Patrol
 from redarm_gym.robot import RedArm, spec
 
 N_SCENES = 40

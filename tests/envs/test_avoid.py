@@ -12,6 +12,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import redarm_gym
 from redarm_gym.collision import CollisionChecker, Sphere
+from redarm_gym.collision.obstacles import MovingObstacle, Patrol
 from redarm_gym.envs import (
     EnvConfigError,
     InvalidActionError,
@@ -21,7 +22,6 @@ from redarm_gym.envs import (
     StraightLinePolicy,
 )
 from redarm_gym.envs.observation import decode_obstacles
-from redarm_gym.obstacles import MovingObstacle, Patrol
 
 AVOID = "redarm_gym/Avoid-v0"
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from redarm_gym.collision import CollisionChecker
+from redarm_gym.collision.obstacles import ConstantVelocity, Patrol, Static
 from redarm_gym.envs import scenarios
 from redarm_gym.envs.errors import EnvConfigError, ScenarioGenerationError
 from redarm_gym.envs.scenarios import ObstacleMotion, ScenarioConfig, generate
-from redarm_gym.obstacles import ConstantVelocity, Patrol, Static
 from redarm_gym.robot import RedArm, spec
 
 ARM = RedArm()

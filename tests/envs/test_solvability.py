@@ -6,9 +6,9 @@ import pytest
 
 import planners
 from redarm_gym.collision import CollisionChecker, Sphere
+from redarm_gym.collision.obstacles import MovingObstacle, Patrol
 from redarm_gym.envs import PathFollowerPolicy
 from redarm_gym.envs.solvability import swept_shapes
-from redarm_gym.obstacles import MovingObstacle, Patrol
 
 pytest.importorskip("ompl")
 

@@ -7,7 +7,7 @@ import pytest
 
 from planners import Problem, ProblemError
 from redarm_gym.collision import Sphere
-from redarm_gym.obstacles import ConstantVelocity, MovingObstacle
+from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 
 
 def test_rejects_bad_shapes_and_limits(arm, checker):

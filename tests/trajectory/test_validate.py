@@ -115,7 +115,7 @@ def test_space_time_clearance_minimum_and_its_time(arm):
 
 def test_space_time_clearance_with_the_collision_checker_and_a_moving_sphere(arm):
     from redarm_gym.collision import CollisionChecker, Sphere
-    from redarm_gym.obstacles import ConstantVelocity, MovingObstacle
+    from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 
     checker = CollisionChecker(arm)
     w = np.stack([arm.q_home, arm.q_home + np.array([0.6, 0.0, 0.0, 0.0, 0.0, 0.0])])

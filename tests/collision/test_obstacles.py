@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from redarm_gym.collision import Box, GeometryError, Sphere
-from redarm_gym.obstacles import (
+from redarm_gym.collision.obstacles import (
     ConstantVelocity,
     MovingObstacle,
     Patrol,
@@ -155,5 +155,5 @@ def test_importable_first_in_a_fresh_interpreter() -> None:
     import subprocess
     import sys
 
-    code = "import redarm_gym.obstacles as o; from redarm_gym.collision import CollisionChecker"
+    code = "import redarm_gym.collision.obstacles; from redarm_gym.collision import CollisionChecker"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
