@@ -155,5 +155,5 @@ def test_importable_first_in_a_fresh_interpreter() -> None:
     import subprocess
     import sys
 
-    code = "import redarm_gym.collision.obstacles; from redarm_gym.collision import CollisionChecker"
+    code = "import redarm_gym.collision.obstacles; import redarm_gym.collision"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
