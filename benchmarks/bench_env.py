@@ -30,9 +30,10 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from redarm_gym.envs import PathFollowerPolicy, StraightLinePolicy  # registers the ids
+import redarm_gym
+from redarm_gym.envs import PathFollowerPolicy, StraightLinePolicy
 
-ENV_ID = "redarm_gym/Avoid-v0"
+ENV_ID = redarm_gym.DEFAULT_ENV_ID
 
 
 def steps_per_second(n_steps: int, seed: int) -> dict:

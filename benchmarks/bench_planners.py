@@ -31,10 +31,11 @@ import gymnasium as gym
 import numpy as np
 
 import planners
-import redarm_gym  # noqa: F401 - registers the env ids
+import redarm_gym
+from planners.evaluation import evaluate, summarize
 from planners.paths import densify
 
-ENV_ID = "redarm_gym/Avoid-v0"
+ENV_ID = redarm_gym.DEFAULT_ENV_ID
 ABLATIONS: dict[str, dict] = {
     "hs": {},
     "hs no direct edge": {"direct_edge": False},
@@ -137,35 +138,17 @@ def add_ratios(rows: dict, ref_row: dict) -> None:
 def run_episodes(name: str, n: int, seed0: int, plan_budget: float) -> dict:
     env = gym.make(ENV_ID)
     policy = planners.make_policy(name, env, plan_budget=plan_budget)
-    success = collisions = 0
-    steps_total, clearances, failures = [], [], []
     t0 = time.perf_counter()
-    for ep in range(n):
-        obs, _ = env.reset(seed=seed0 + ep)
-        done, steps, min_clear = False, 0, np.inf
-        while not done:
-            action, _ = policy.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, info = env.step(action)
-            steps += 1
-            min_clear = min(min_clear, info["min_clearance"])
-            done = terminated or truncated
-        success += bool(info["is_success"])
-        collisions += bool(info["collision"])
-        if not info["is_success"]:
-            failures.append({"seed": seed0 + ep, "collision": bool(info["collision"]),
-                             "ee_error": float(info["ee_error"])})
-        steps_total.append(steps)
-        clearances.append(min_clear)
+    results = evaluate(env, policy, n, seed0)
+    summary = summarize(name, results)
     st = policy.stats[0]
-    step_t = np.array(st.step_times)
     return {
         "episodes": n, "episode_seeds": [seed0, seed0 + n - 1],
-        "success_rate": success / n, "collisions": collisions,
-        "steps_median": float(np.median(steps_total)),
-        "min_clearance_median_m": float(np.median(clearances)),
-        "step_time_median_s": float(np.median(step_t)),
-        "step_time_p90_s": float(np.percentile(step_t, 90)),
-        "step_time_p99_s": float(np.percentile(step_t, 99)),
+        "success_rate": summary.success_rate,
+        "collisions": sum(r.collision for r in results),
+        "steps_median": float(np.median([r.length for r in results])),
+        "min_clearance_median_m": float(np.median([r.min_clearance for r in results])),
+        "step_time_ms": summary.to_dict()["step_time_ms"],
         "replan_time_median_s": float(np.median(st.replan_times)) if st.replan_times else None,
         "replans_per_episode": st.n_replans / n,
         "failed_replans_per_episode": st.n_failed_replans / n,
@@ -174,7 +157,8 @@ def run_episodes(name: str, n: int, seed0: int, plan_budget: float) -> dict:
         "tracking_error_joint_p95": float(np.percentile(st.tracking_errors, 95)),
         "tracking_error_tool_median_m": float(np.median(st.tool_errors)),
         "tracking_error_tool_p95_m": float(np.percentile(st.tool_errors, 95)),
-        "failures": failures[:20],
+        "failures": [{"seed": r.seed, "collision": r.collision, "ee_error": r.final_ee_error}
+                     for r in results if not r.success][:20],
         "wall_time_s": time.perf_counter() - t0,
     }
 
@@ -231,6 +215,8 @@ def main(argv: list[str] | None = None) -> int:
             n = args.episodes
             if name == "hs-paper" and args.paper_episodes is not None:
                 n = args.paper_episodes
+            if n < 1:
+                continue
             report["episodes"][name] = run_episodes(name, n, args.episode_seed0,
                                                     args.plan_budget)
     print(json.dumps(report, indent=1))
@@ -248,7 +234,7 @@ def _print_tables(report: dict) -> None:
         _print_static(report.get(key), key)
     for name, r in report.get("episodes", {}).items():
         print(f"\npolicy {name}: success {r['success_rate']:.3f}, collisions {r['collisions']}, "
-              f"step median {r['step_time_median_s'] * 1e3:.2f} ms, replan median "
+              f"step median {r['step_time_ms']['median']:.2f} ms, replan median "
               f"{fmt(r['replan_time_median_s'] and r['replan_time_median_s'] * 1e3, '.1f')} ms",
               file=sys.stderr)
 

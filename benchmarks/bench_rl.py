@@ -7,7 +7,7 @@
    per vector step, SB3's ``train_freq=1``), torch on 1 thread. With K = 2 a vector step is
    2 env steps, so K = 2 also does half the gradient steps per env step: its gain is mostly that.
 
-Run: ``.venv/bin/python benchmarks/bench_rl.py [--seed 0] [--steps 1500] [--env-id ID]``.
+Run: ``.venv/bin/python benchmarks/bench_rl.py [--seed 0] [--steps 1500] [--env ID]``.
 """
 
 from __future__ import annotations
@@ -21,8 +21,10 @@ import time
 import numpy as np
 import torch
 
+import redarm_gym
+from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
-from planners.rl.envs import make_env, make_vec_env
+from planners.rl.envs import make_vec_env
 
 
 def env_rate(env_id: str, steps: int, seed: int) -> float:
@@ -57,16 +59,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, default=1500)
-    parser.add_argument("--env-id", default="redarm_gym/Avoid-v0")
+    parser.add_argument("--env", default=redarm_gym.DEFAULT_ENV_ID)
     parser.add_argument("--net-arch", default="256,256")
     args = parser.parse_args()
     torch.set_num_threads(1)
     net = tuple(int(s) for s in args.net_arch.split(","))
-    raw = env_rate(args.env_id, args.steps, args.seed)
-    k1 = train_rate(args.env_id, 1, args.steps, args.seed, net)
-    k2 = train_rate(args.env_id, 2, args.steps, args.seed, net)
+    raw = env_rate(args.env, args.steps, args.seed)
+    k1 = train_rate(args.env, 1, args.steps, args.seed, net)
+    k2 = train_rate(args.env, 2, args.steps, args.seed, net)
     print(json.dumps({
-        "env_id": args.env_id, "seed": args.seed, "steps": args.steps, "net_arch": net,
+        "env_id": args.env, "seed": args.seed, "steps": args.steps, "net_arch": net,
         "env_random_steps_per_s": raw,
         "sac_her_train_steps_per_s": {"K=1": k1, "K=2": k2},
         "ratio_K2_over_K1": k2 / k1,

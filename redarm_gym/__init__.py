@@ -12,6 +12,8 @@ MAX_EPISODE_STEPS = 300  # 15 s at the default 20 Hz
 
 ENV_IDS: list[str] = ["redarm_gym/Avoid-v0", "redarm_gym/Reach-v0"]
 
+DEFAULT_ENV_ID = "redarm_gym/Avoid-v0"  # what the CLI, the benchmarks and training use by default
+
 _KWARGS: dict[str, dict[str, object]] = {
     "redarm_gym/Avoid-v0": {},
     "redarm_gym/Reach-v0": {"n_obstacles": 0, "near_goal": True},

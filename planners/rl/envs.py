@@ -14,21 +14,12 @@ import gymnasium as gym
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv
 
+import redarm_gym
+from planners.evaluation import make_env
 from planners.rl.errors import RLError
 from planners.rl.rewards import ProgressReward, RewardChoice
 
-DEFAULT_ENV_ID = "redarm_gym/Avoid-v0"
 _INFO_KEYWORDS = ("is_success", "collision")
-
-
-def make_env(env_id: str = DEFAULT_ENV_ID, env_kwargs: dict[str, Any] | None = None) -> gym.Env:
-    """``gym.make(env_id, **env_kwargs)``, importing ``redarm_gym`` so its ids are registered."""
-    import redarm_gym  # noqa: F401  (registers redarm_gym/Avoid-v0)
-
-    try:
-        return gym.make(env_id, **(env_kwargs or {}))
-    except gym.error.Error as err:
-        raise RLError(f"cannot make env {env_id!r} with kwargs {env_kwargs}: {err}") from err
 
 
 def _env_factory(
@@ -50,7 +41,7 @@ def _env_factory(
 
 
 def make_vec_env(
-    env_id: str = DEFAULT_ENV_ID,
+    env_id: str = redarm_gym.DEFAULT_ENV_ID,
     env_kwargs: dict[str, Any] | None = None,
     n_envs: int = 1,
     seed: int = 0,

@@ -18,10 +18,12 @@ from typing import Any
 import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 
+import redarm_gym
+from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.callbacks import CheckpointEvery, StopOnSigint, SuccessEval
 from planners.rl.checkpoints import REPLAY_BUFFER, latest_checkpoint, save_checkpoint, save_model
-from planners.rl.envs import DEFAULT_ENV_ID, make_env, make_vec_env
+from planners.rl.envs import make_vec_env
 from planners.rl.errors import EnvMismatchError, RLError
 from planners.rl.metadata import ModelMetadata, command_line, jsonable
 from planners.rl.policy import model_zip
@@ -35,7 +37,7 @@ class TrainConfig:
     algo: Algorithm
     out_dir: Path
     total_timesteps: int
-    env_id: str = DEFAULT_ENV_ID
+    env_id: str = redarm_gym.DEFAULT_ENV_ID
     env_kwargs: dict[str, Any] = field(default_factory=dict)
     her: bool = False
     reward: RewardChoice = RewardChoice.ENV  # training reward (see ``rewards``)

@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from planners.benchmark import figures
-from planners.benchmark.motion_time import eq16_rows, joint_motion_times, rest_to_rest_time
 from planners.cli import main
+from planners.reproduction import figures
+from planners.reproduction.motion_time import eq16_rows, joint_motion_times, rest_to_rest_time
 
 
 def test_rest_to_rest_time_triangle_and_trapezoid() -> None:

@@ -7,9 +7,9 @@ import math
 import gymnasium as gym
 import numpy as np
 import pytest
+from fixtures.point_env import ENV_ID
 
 from planners.evaluation import evaluate, format_table, summarize
-from planners.rl.point_env import ENV_ID
 
 
 class GreedyPolicy:

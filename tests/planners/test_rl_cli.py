@@ -6,17 +6,17 @@ import json
 from pathlib import Path
 
 import pytest
+from fixtures.point_env import ENV_ID
 
-from planners.benchmark.shipped import SHIPPED_MODEL
 from planners.cli import main
 from planners.registry import planner_names
-from planners.rl.point_env import ENV_ID
+from planners.rl.shipped import SHIPPED_MODEL
 
 
 @pytest.fixture(scope="module")
 def toy_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("toy")
-    rc = main(["train", "--algo", "sac", "--her", "--timesteps", "300", "--env-id", ENV_ID,
+    rc = main(["train", "--algo", "sac", "--her", "--timesteps", "300", "--env", ENV_ID,
                "--out", str(out), "--eval-freq", "0", "--checkpoint-freq", "0",
                "--net-arch", "16", "--no-progress-bar", "--no-tensorboard",
                "--hyperparams", '{"learning_starts": 100}'])
@@ -27,7 +27,7 @@ def toy_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_eval_sb3_table_and_json(toy_model: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "eval.json"
     rc = main(["eval", "--policy", f"sb3:{toy_model}", "--episodes", "3", "--seed", "5",
-               "--env-id", ENV_ID, "--json", str(out)])
+               "--env", ENV_ID, "--json", str(out)])
     assert rc == 0
     text = capsys.readouterr().out
     assert "| policy" in text and f"sb3:{toy_model}" in text
@@ -39,7 +39,7 @@ def test_eval_sb3_table_and_json(toy_model: Path, tmp_path: Path, capsys) -> Non
 
 def test_eval_refuses_model_trained_with_other_settings(toy_model: Path, tmp_path: Path,
                                                          capsys) -> None:
-    rc = main(["eval", "--policy", f"sb3:{toy_model}", "--episodes", "1", "--env-id", ENV_ID,
+    rc = main(["eval", "--policy", f"sb3:{toy_model}", "--episodes", "1", "--env", ENV_ID,
                "--env-kwargs", '{"goal_range": 0.5}', "--json", str(tmp_path / "e.json")])
     assert rc == 2
     assert "goal_range=0.5 (trained with 0.3)" in capsys.readouterr().out
@@ -52,14 +52,14 @@ def test_eval_rejects_unknown_policy() -> None:
 
 def test_eval_missing_model(tmp_path: Path, capsys) -> None:
     rc = main(["eval", "--policy", f"sb3:{tmp_path}/nope.zip", "--episodes", "1",
-               "--env-id", ENV_ID, "--json", str(tmp_path / "e.json")])
+               "--env", ENV_ID, "--json", str(tmp_path / "e.json")])
     assert rc == 2 and "does not exist" in capsys.readouterr().out
 
 
 @pytest.mark.slow
 def test_eval_scripted_policies_table(tmp_path: Path, capsys) -> None:
     out = tmp_path / "eval.json"
-    argv = ["eval", "--episodes", "1", "--env-id", "redarm_gym/Reach-v0", "--json", str(out),
+    argv = ["eval", "--episodes", "1", "--env", "redarm_gym/Reach-v0", "--json", str(out),
             "--policy-params", '{"plan_budget": 0.05}']
     for name in planner_names():
         argv += ["--policy", name]

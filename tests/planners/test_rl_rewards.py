@@ -5,9 +5,9 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import pytest
+from fixtures.point_env import ENV_ID
 
 from planners.rl.errors import RLError
-from planners.rl.point_env import ENV_ID
 from planners.rl.rewards import ProgressReward
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from fixtures.point_env import ENV_ID as POINT_ID
 
 from planners.rl import (
     Algorithm,
@@ -26,8 +27,8 @@ from planners.rl import (
     load_sb3_policy,
     train,
 )
-from planners.rl.point_env import ENV_ID as POINT_ID
 
+FIXTURES_ROOT = str(Path(__file__).resolve().parents[1])  # tests/: where `fixtures` lives
 REACH = "redarm_gym/Reach-v0"  # no obstacles, goals 0.2-0.6 m from the start, dense reward
 FAST = {"learning_starts": 300, "ent_coef": 0.01}
 
@@ -130,11 +131,12 @@ def test_resume_without_checkpoint(tmp_path: Path) -> None:
 
 def test_ctrl_c_saves_checkpoint_and_exits_cleanly(tmp_path: Path) -> None:
     cmd = [sys.executable, "-m", "planners.cli", "train", "--algo", "td3", "--her",
-           "--timesteps", "1000000", "--env-id", POINT_ID, "--out", str(tmp_path),
+           "--timesteps", "1000000", "--env", POINT_ID, "--out", str(tmp_path),
            "--checkpoint-freq", "100", "--eval-freq", "0", "--net-arch", "16",
            "--no-progress-bar", "--hyperparams", '{"learning_starts": 50}']
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env={**os.environ, "OMP_NUM_THREADS": "1"})
+                            env={**os.environ, "OMP_NUM_THREADS": "1",
+                                 "PYTHONPATH": os.pathsep.join([FIXTURES_ROOT, *sys.path])})
     deadline = time.monotonic() + 40
     while not (tmp_path / "checkpoints" / "step_100.zip").exists():
         assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]

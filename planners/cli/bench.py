@@ -42,8 +42,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def config_from_args(args: argparse.Namespace):
     """The ``BenchConfig`` the arguments describe (``--quick`` first, then explicit options)."""
-    from planners.benchmark import QUICK, BenchConfig
-    from planners.benchmark.shipped import shipped_agent_policy
+    from planners.reproduction import QUICK, BenchConfig
+    from planners.rl.shipped import shipped_agent_policy
 
     base = QUICK if args.quick else BenchConfig()
     changes = {k: v for k, v in {
@@ -58,7 +58,7 @@ def config_from_args(args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from planners.benchmark import run_benchmark, write_outputs
+    from planners.reproduction import run_benchmark, write_outputs
 
     try:
         config = config_from_args(args)

@@ -3,20 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import json
+
+import redarm_gym
+from planners.cli.arguments import json_dict
 
 NAME = "train"
 HELP = "train an SB3 agent (SAC/TD3 with optional HER, or PPO) on a redarm env"
-
-
-def _json_dict(text: str) -> dict:
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise argparse.ArgumentTypeError(f"not valid JSON: {err}") from err
-    if not isinstance(value, dict):
-        raise argparse.ArgumentTypeError("expected a JSON object, e.g. '{\"n_obstacles\": 0}'")
-    return value
 
 
 def _net_arch(text: str) -> tuple[int, ...]:
@@ -36,14 +28,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--n-envs", type=int, default=1, help="parallel envs (>1: subprocesses)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", required=True, help="output folder (model, logs, checkpoints)")
-    parser.add_argument("--env-id", default="redarm_gym/Avoid-v0")
-    parser.add_argument("--env-kwargs", type=_json_dict, default={}, help="JSON object")
+    parser.add_argument("--env", default=redarm_gym.DEFAULT_ENV_ID, help="a registered env id")
+    parser.add_argument("--env-kwargs", type=json_dict, default={}, help="JSON object")
     parser.add_argument("--reward", choices=("env", "progress"), default="env",
                         help="training reward: the env's, or progress + collision penalty "
                         "+ success bonus (planners.rl.rewards)")
-    parser.add_argument("--reward-kwargs", type=_json_dict, default={},
+    parser.add_argument("--reward-kwargs", type=json_dict, default={},
                         help="JSON object for the progress reward (collision_penalty, ...)")
-    parser.add_argument("--hyperparams", type=_json_dict, default={},
+    parser.add_argument("--hyperparams", type=json_dict, default={},
                         help="JSON object overriding SB3 keyword arguments")
     parser.add_argument("--net-arch", type=_net_arch, default=(256, 256), help="e.g. 256,256")
     parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evals")
@@ -65,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = TrainConfig(
         algo=Algorithm.parse(args.algo), out_dir=Path(args.out), total_timesteps=args.timesteps,
-        env_id=args.env_id, env_kwargs=args.env_kwargs, her=args.her, n_envs=args.n_envs,
+        env_id=args.env, env_kwargs=args.env_kwargs, her=args.her, n_envs=args.n_envs,
         reward=RewardChoice(args.reward), reward_kwargs=args.reward_kwargs,
         seed=args.seed, net_arch=args.net_arch, hyperparams=args.hyperparams,
         eval_freq=args.eval_freq, eval_episodes=args.eval_episodes, eval_seed=args.eval_seed,

@@ -1,5 +1,5 @@
 """The paper's section 4 reproduced next to peers: ``redarm bench`` (see ``run``)."""
 
-from planners.benchmark.run import QUICK, BenchConfig, run_benchmark, write_outputs
+from planners.reproduction.run import QUICK, BenchConfig, run_benchmark, write_outputs
 
 __all__ = ["QUICK", "BenchConfig", "run_benchmark", "write_outputs"]

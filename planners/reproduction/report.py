@@ -2,20 +2,9 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
-
-def _table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
-
-
-def _f(x: object, fmt: str = "{:.3g}") -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "n/a"
-    return fmt.format(x)
+from planners.evaluation.tables import cell, markdown_table
 
 
 def _policy_label(spec: str) -> str:
@@ -32,21 +21,21 @@ def markdown_report(results: dict) -> str:
 
     pt = results["planner_table"]
     parts.append(f"\n### Static planning, budget {pt['budget_s']} s\n")
-    parts.append(_table(
+    parts.append(markdown_table(
         ["planner", "success", "first solution median [s]", "first solution p90 [s]",
          "cost median", "whole-run time median [s]", "collision checks median"],
-        [[n, _f(r["success_rate"], "{:.0%}"), _f(r["first_solution_median_s"]),
-          _f(r["first_solution_p90_s"]), _f(r["cost_median"]), _f(r["run_time_median_s"]),
-          _f(r["collision_checks_median"], "{:.0f}")] for n, r in pt["rows"].items()]))
+        [[n, cell(r["success_rate"], "{:.0%}"), cell(r["first_solution_median_s"]),
+          cell(r["first_solution_p90_s"]), cell(r["cost_median"]), cell(r["run_time_median_s"]),
+          cell(r["collision_checks_median"], "{:.0f}")] for n, r in pt["rows"].items()]))
     parts.append("\n(success, time and cost as if the budget were the table's: read from one run"
                  " at the largest budget; anytime planners use their whole run budget)")
 
     f7 = results["fig7_success_vs_budget"]
     parts.append("\n### Fig. 7: success rate against planning budget\n")
-    rows = [[n] + [_f(y, "{:.0%}") for y in ys] for n, ys in f7["success_rate"].items()]
-    rows += [[f"paper: {n}"] + [""] * (len(f7["budgets_s"]) - 1) + [_f(v, "{:.0%}")]
+    rows = [[n] + [cell(y, "{:.0%}") for y in ys] for n, ys in f7["success_rate"].items()]
+    rows += [[f"paper: {n}"] + [""] * (len(f7["budgets_s"]) - 1) + [cell(v, "{:.0%}")]
              for n, v in results["paper"]["success_at_30s"].items()]
-    parts.append(_table(["planner"] + [f"{b:g} s" for b in f7["budgets_s"]], rows))
+    parts.append(markdown_table(["planner"] + [f"{b:g} s" for b in f7["budgets_s"]], rows))
     if max(f7["budgets_s"]) != 30.0:
         parts.append("\n(the paper's figures are at 30 s; this run's largest budget is "
                      f"{max(f7['budgets_s']):g} s)")
@@ -59,23 +48,25 @@ def markdown_report(results: dict) -> str:
         if not r.get("solved"):
             rows.append([n, "0"] + ["n/a"] * 8)
             continue
-        rows.append([n, str(r["solved"])] + [_f(x, "{:.1f}") for x in r["eq16_rows_s"]]
-                    + [_f(r["trajectory_duration_s"], "{:.1f}"),
-                       _f(r["planning_time_mean_s"])])
+        rows.append([n, str(r["solved"])] + [cell(x, "{:.1f}") for x in r["eq16_rows_s"]]
+                    + [cell(r["trajectory_duration_s"], "{:.1f}"),
+                       cell(r["planning_time_mean_s"])])
     rows += [[f"paper: {n}", ""] + [f"{x:.1f}" for x in v] + ["", ""]
              for n, v in results["paper"]["table2_s"].items()]
-    parts.append(_table(["planner", "solved"] + [f"N={k}" for k in range(1, 7)]
+    parts.append(markdown_table(["planner", "solved"] + [f"N={k}" for k in range(1, 7)]
                         + ["TOPP-RA [s]", "planning [s]"], rows))
 
     dyn = results["dynamic_episodes"]
     if dyn:
         parts.append("\n### Dynamic episodes (moving obstacles, PyBullet ground truth)\n")
-        parts.append(_table(
-            ["policy", "episodes", "success", "collision", "mean sim time [s]",
-             "mean wall time [s]"],
-            [[_policy_label(n), str(r["episodes"]), _f(r["success_rate"], "{:.1%}"),
-              _f(r["collision_rate"], "{:.1%}"), _f(r["mean_sim_time_s"], "{:.1f}"),
-              _f(r["mean_wall_time_s"], "{:.2f}")] for n, r in dyn.items()]))
+        parts.append(markdown_table(
+            ["policy", "episodes", "success", "collision", "timeout", "motion time [s]",
+             "step ms median", "step ms p99", "step ms max"],
+            [[_policy_label(n), str(r["episodes"]), cell(r["success_rate"], "{:.1%}"),
+              cell(r["collision_rate"], "{:.1%}"), cell(r["timeout_rate"], "{:.1%}"),
+              cell(r["mean_motion_time"], "{:.1f}"), cell(r["step_time_ms"]["median"], "{:.2f}"),
+              cell(r["step_time_ms"]["p99"], "{:.1f}"), cell(r["step_time_ms"]["max"], "{:.1f}")]
+             for n, r in dyn.items()]))
     parts.append("\n(sb3 = the shipped SAC + HER agent, observation only; the scripted policies "
                  "read the live env: obstacle motion models, q, time)")
     return "\n".join(parts) + "\n"

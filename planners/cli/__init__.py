@@ -1,4 +1,4 @@
-"""The ``redarm`` command line: each subcommand lives in its own module of ``planners.commands``.
+"""The ``redarm`` command line: each subcommand lives in its own module of ``planners.cli``.
 
 A command module defines ``NAME``, ``HELP``, ``add_arguments(parser)`` and ``run(args) -> int``;
 it is listed in ``COMMANDS`` below and imported lazily, so ``redarm --help`` stays fast.
@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import sys
 from collections.abc import Sequence
 
 COMMANDS: tuple[str, ...] = ("demo", "train", "eval", "bench")
@@ -20,7 +19,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
     for name in COMMANDS:
-        module = importlib.import_module(f"planners.commands.{name}")
+        module = importlib.import_module(f"planners.cli.{name}")
         p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
         module.add_arguments(p)
         p.set_defaults(func=module.run)
@@ -31,6 +30,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     return int(args.func(args))
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -9,7 +9,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from planners.benchmark.motion_time import eq16_rows
+from planners.reproduction.motion_time import eq16_rows
 
 
 def _by_planner(runs: list[dict]) -> dict[str, list[dict]]:

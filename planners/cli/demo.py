@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     import planners
-    import redarm_gym  # noqa: F401 - registers the env ids
+    import redarm_gym
     from trajectory import Limits, export_csv, plot_trajectory, validate
 
     if args.frame_every < 1:
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    env = gym.make("redarm_gym/Avoid-v0", render_mode="human" if args.gui else "rgb_array")
+    env = gym.make(redarm_gym.DEFAULT_ENV_ID, render_mode="human" if args.gui else "rgb_array")
     t_wall = time.perf_counter()
     obs, info = env.reset(seed=args.seed)
     u = env.unwrapped
@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
         paths["trajectory_csv"] = export_csv(first, out / "trajectory.csv", rate=100.0)
         report = validate(first, limits)
     summary = {
-        "scenario": {"env_id": "redarm_gym/Avoid-v0", "seed": args.seed,
+        "scenario": {"env_id": redarm_gym.DEFAULT_ENV_ID, "seed": args.seed,
                      "n_obstacles": len(u.obstacles)},
         "planner": args.planner,
         "success": bool(info["is_success"]),

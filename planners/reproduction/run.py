@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from planners.benchmark import figures, paper
-from planners.benchmark.dynamic_runs import run_episodes
-from planners.benchmark.static_runs import run_static
+from planners.evaluation import EpisodeResult, json_safe, summarize
+from planners.reproduction import figures, paper
+from planners.reproduction.dynamic_runs import run_episodes
+from planners.reproduction.static_runs import run_static
 
 DEFAULT_PLANNERS = ("hs-paper", "hs", "pso", "rrtstar", "ompl-rrtconnect", "ompl-rrtstar")
 DEFAULT_BUDGETS = (0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
@@ -110,42 +111,22 @@ def run_benchmark(config: BenchConfig, progress: bool = True) -> dict:
 
 
 def _summarise_episodes(episodes: list[dict]) -> dict[str, dict]:
-    out: dict[str, dict] = {}
-    for name in sorted({e["policy"] for e in episodes}):
-        es = [e for e in episodes if e["policy"] == name]
-        out[name] = {
-            "episodes": len(es),
-            "success_rate": float(np.mean([e["success"] for e in es])),
-            "collision_rate": float(np.mean([e["collision"] for e in es])),
-            "mean_sim_time_s": float(np.mean([e["sim_time"] for e in es])),
-            "mean_wall_time_s": float(np.mean([e["wall_time"] for e in es])),
-            "failed_seeds": sorted(e["seed"] for e in es if not e["success"]),
-        }
-    return out
-
-
-def _finite(obj: object) -> object:
-    """``obj`` with inf/nan floats as None (strict JSON) and tuples as lists."""
-    if isinstance(obj, float):
-        return obj if np.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return _finite(obj.item())
-    return obj
+    """``summarize`` of each policy's episode records, by policy name."""
+    return {name: summarize(name, [EpisodeResult.from_record(
+                {k: v for k, v in e.items() if k != "policy"})
+                for e in episodes if e["policy"] == name]).to_dict()
+            for name in sorted({e["policy"] for e in episodes})}
 
 
 def write_outputs(results: dict, out_dir: Path) -> dict[str, Path]:
     """results.json, fig7_success.png, fig8_cost.png and results.md in ``out_dir``."""
-    from planners.benchmark.plots import plot_cost, plot_success
-    from planners.benchmark.report import markdown_report
+    from planners.reproduction.plots import plot_cost, plot_success
+    from planners.reproduction.report import markdown_report
 
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {"json": out_dir / "results.json", "fig7": out_dir / "fig7_success.png",
              "fig8": out_dir / "fig8_cost.png", "markdown": out_dir / "results.md"}
-    paths["json"].write_text(json.dumps(_finite(results), indent=1))
+    paths["json"].write_text(json.dumps(json_safe(results), indent=1))
     f7 = results["fig7_success_vs_budget"]
     plot_success(f7["success_rate"], f7["budgets_s"], paths["fig7"],
                  paper=results["paper"]["success_at_30s"])

@@ -16,7 +16,11 @@ from dataclasses import asdict, dataclass
 import gymnasium as gym
 import numpy as np
 
-ENV_ID = "redarm_gym/Avoid-v0"
+import planners
+import redarm_gym
+from planners.evaluation import make_env
+from planners.reproduction.motion_time import joint_motion_times
+from trajectory import time_parameterize
 
 
 @dataclass(frozen=True)
@@ -41,19 +45,14 @@ class StaticRun:
 @functools.lru_cache(maxsize=2)
 def _env(env_id: str, env_kwargs_key: tuple) -> gym.Env:
     """One env per worker process, reused across scenarios (reset only resets state)."""
-    import redarm_gym  # noqa: F401 - registers the env ids
-
-    return gym.make(env_id, **dict(env_kwargs_key))
+    return make_env(env_id, dict(env_kwargs_key))
 
 
 def run_static(scenario_seed: int, planner_name: str, time_budget: float,
-               planner_params: dict | None = None, env_kwargs: dict | None = None) -> StaticRun:
+               planner_params: dict | None = None, env_kwargs: dict | None = None,
+               env_id: str = redarm_gym.DEFAULT_ENV_ID) -> StaticRun:
     """Plan once on scenario ``scenario_seed`` with planner seed = scenario seed."""
-    import planners
-    from planners.benchmark.motion_time import joint_motion_times
-    from trajectory import time_parameterize
-
-    env = _env(ENV_ID, tuple(sorted((env_kwargs or {}).items())))
+    env = _env(env_id, tuple(sorted((env_kwargs or {}).items())))
     env.reset(seed=scenario_seed)
     problem = planners.Problem.from_env(env, frozen=True)
     planner = planners.make(planner_name, **(planner_params or {}))

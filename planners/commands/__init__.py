@@ -1,1 +1,0 @@
-"""Subcommands of the ``redarm`` CLI, one module each (see ``planners.cli``)."""

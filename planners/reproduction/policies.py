@@ -1,0 +1,23 @@
+"""Policies by name: a scripted planner name or ``"sb3:PATH"`` for a saved SB3 model."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+import planners
+from planners.evaluation import Policy
+
+
+def make_any_policy(spec: str, env: gym.Env, **params: Any) -> Policy:
+    """A scripted policy by planner name (``planners.make_policy(spec, env, **params)``) or a
+    learned one as ``"sb3:PATH"`` (``planners.rl.load_sb3_policy``; ``params`` must be empty)."""
+    if spec.startswith("sb3:"):
+        if params:
+            raise ValueError(f"sb3 policies take no parameters, got {sorted(params)}")
+        # SB3 and torch are the optional `rl` extra: imported only when an agent is asked for
+        from planners.rl.policy import load_sb3_policy
+
+        return load_sb3_policy(spec[4:], env)
+    return planners.make_policy(spec, env, **params)
