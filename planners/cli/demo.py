@@ -1,10 +1,12 @@
 """``redarm demo``: plan, time-parameterise and execute one episode, and write what happened.
 
-On the default scenario of ``redarm_gym/Avoid-v0`` (moving obstacles) the scripted policy plans
-with the chosen planner, times each plan with TOPP-RA then Ruckig, follows it in PyBullet and
-replans when the obstacles' predicted motion invalidates it. Written to ``--out``: an animation
-(GIF, rendered headless by PyBullet's TinyRenderer), the first plan's trajectory plot against
-the limits, the trajectory as CSV, and a JSON summary.
+On a seeded scenario of ``--env`` (moving obstacles) the scripted policy plans with the chosen
+planner, times each plan with TOPP-RA then Ruckig, follows it in PyBullet and replans when the
+obstacles' predicted motion invalidates it. Written to ``--out``: an animation (GIF and MP4,
+rendered headless by PyBullet's TinyRenderer, with the tool's path traced, the target ringed and
+the policy's belief about each obstacle drawn), the first plan's trajectory plot against the
+limits, the arm's clearance to each obstacle over time, the trajectory as CSV, and a JSON
+summary.
 """
 
 from __future__ import annotations
@@ -14,12 +16,18 @@ import json
 import time
 from pathlib import Path
 
+import redarm_gym
+
 NAME = "demo"
-HELP = "plan, time-parameterise and execute the default scenario; write GIF, plot and JSON"
+HELP = ("plan, time-parameterise and execute one scenario; write GIF, MP4, plots and a JSON "
+        "summary")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", default=redarm_gym.DEFAULT_ENV_ID, help="a registered env id")
     parser.add_argument("--seed", type=int, default=0, help="scenario seed (default 0)")
+    parser.add_argument("--privileged", action="store_true",
+                        help="the policy reads the obstacles' true motion (an upper bound)")
     parser.add_argument("--planner", default="hs", help="planner name (default hs)")
     parser.add_argument("--out", default="out/demo", help="output folder (default out/demo)")
     parser.add_argument("--gui", action="store_true",
@@ -44,51 +52,74 @@ def _ratios(report) -> dict[str, list[float]]:
             if getattr(report, n) is not None}
 
 
+def _writable_dir(path: Path) -> str | None:
+    """None if ``path`` is (or can be made) a writable folder, else the reason it is not."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".redarm-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        return err.strerror or str(err)
+    return None
+
+
+def _write_animation(frames: list, out: Path, fps: float) -> dict[str, Path]:
+    import imageio.v2 as imageio
+
+    paths = {"animation_gif": out / "demo.gif", "animation_mp4": out / "demo.mp4"}
+    imageio.mimsave(paths["animation_gif"], frames, duration=1.0 / fps, loop=0)
+    # yuv420p needs even sizes; macro_block_size=1 keeps the frames' size as rendered
+    imageio.mimsave(paths["animation_mp4"], frames, fps=fps, codec="libx264", quality=7,
+                    macro_block_size=1, pixelformat="yuv420p")
+    return paths
+
+
 def run(args: argparse.Namespace) -> int:
-    import gymnasium as gym
     import numpy as np
 
     import planners
-    import redarm_gym
+    from planners.cli.recording import EpisodeRecorder, plot_clearances
+    from planners.evaluation import make_env, run_episode
     from trajectory import Limits, export_csv, plot_trajectory, validate
 
     if args.frame_every < 1:
-        print("redarm demo: --frame-every must be >= 1")
-        return 2
-    try:
-        planners.make(args.planner)
-    except planners.PlannerError as err:
-        print(f"redarm demo: {err}")
+        print("redarm demo: error: --frame-every must be >= 1")
         return 2
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    env = gym.make(redarm_gym.DEFAULT_ENV_ID, render_mode="human" if args.gui else "rgb_array")
-    t_wall = time.perf_counter()
-    obs, info = env.reset(seed=args.seed)
+    reason = _writable_dir(out)
+    if reason is not None:
+        print(f"redarm demo: error: cannot write to {out}: {reason}")
+        return 2
+    try:
+        env = make_env(args.env, {"render_mode": "human" if args.gui else "rgb_array"})
+        params = {"privileged": True} if args.privileged else {}
+        policy = planners.make_policy(args.planner, env, **params)
+    except ValueError as err:  # unknown env, planner or option
+        print(f"redarm demo: error: {err}")
+        return 2
     u = env.unwrapped
-    policy = planners.make_policy(args.planner, env)
-    frames = [] if args.gui else [env.render()]
     plans: list = []
-    min_clearance, done, steps = np.inf, False, 0
-    while not done:
-        action, _ = policy.predict(obs, deterministic=True)
-        _planned_trajectories(policy, u.sim_time, plans)
-        obs, _, terminated, truncated, info = env.step(action)
-        steps += 1
-        min_clearance = min(min_clearance, float(info["min_clearance"]))
-        done = terminated or truncated
-        if not args.gui and (steps % args.frame_every == 0 or done):
-            frames.append(env.render())
+
+    class _PlanWatcher(EpisodeRecorder):
+        def __call__(self, env, info) -> None:
+            super().__call__(env, info)
+            _planned_trajectories(policy, u.sim_time, plans)
+
+    recorder = _PlanWatcher(frame_every=args.frame_every, render=not args.gui)
+    t_wall = time.perf_counter()
+    result = run_episode(env, policy, args.seed, observe=recorder)
     wall = time.perf_counter() - t_wall
     env.close()
 
     paths: dict[str, Path] = {}
-    if frames:
-        import imageio.v2 as imageio
-
-        paths["animation"] = out / "demo.gif"
-        imageio.mimsave(paths["animation"], frames,
-                        duration=args.frame_every * u.control_dt, loop=0)
+    if recorder.frames:
+        paths |= _write_animation(recorder.frames, out, 1.0 / (args.frame_every * u.control_dt))
+    clearances = recorder.clearance_table()
+    paths["clearance_plot"] = out / "clearance.png"
+    plot_clearances(recorder.times, clearances,
+                    title=f"{args.planner} on {args.env}, seed {args.seed}: arm-obstacle "
+                    "clearance (PyBullet)").savefig(paths["clearance_plot"], dpi=110)
     stats = policy.stats[0]
     arm = u.arm
     limits = Limits(arm.max_velocity, arm.max_acceleration, arm.max_jerk)
@@ -101,21 +132,24 @@ def run(args: argparse.Namespace) -> int:
                         title=f"first plan ({args.planner}, seed {args.seed}): TOPP-RA + Ruckig")
         paths["trajectory_csv"] = export_csv(first, out / "trajectory.csv", rate=100.0)
         report = validate(first, limits)
+    min_clearance = float(np.nanmin(clearances)) if clearances.size else float("inf")
     summary = {
-        "scenario": {"env_id": redarm_gym.DEFAULT_ENV_ID, "seed": args.seed,
-                     "n_obstacles": len(u.obstacles)},
+        "scenario": {"env_id": args.env, "seed": args.seed, "n_obstacles": len(u.obstacles)},
         "planner": args.planner,
-        "success": bool(info["is_success"]),
-        "collision": bool(info["collision"]),
-        "control_steps": steps,
-        "motion_time_s": float(u.sim_time),
+        "privileged": bool(args.privileged),
+        "success": result.success,
+        "collision": result.collision,
+        "control_steps": result.length,
+        "motion_time_s": result.sim_time,
         "first_plan_duration_s": None if first is None else float(first.duration),
         "planning_time_s": {"first": stats.replan_times[0] if stats.replan_times else None,
                             "total": float(np.sum(stats.replan_times)),
                             "replans": stats.n_replans, "failed_replans": stats.n_failed_replans},
+        "step_time_ms": {"median": float(np.median(result.step_times_ms)),
+                         "max": float(np.max(result.step_times_ms))},
         "safety_overrides": stats.n_safety_overrides,
         "min_clearance_m": min_clearance,
-        "final_tool_error_m": float(info["ee_error"]),
+        "final_tool_error_m": result.final_ee_error,
         "tracking_error_tool_max_m": float(max(stats.tool_errors, default=0.0)),
         "first_plan_limit_ratios": None if report is None else _ratios(report),
         "wall_time_s": wall,
@@ -123,9 +157,9 @@ def run(args: argparse.Namespace) -> int:
     paths["summary"] = out / "summary.json"
     paths["summary"].write_text(json.dumps(summary, indent=1, default=float))
     verdict = "reached the target" if summary["success"] else "did NOT reach the target"
-    print(f"{args.planner} on seed {args.seed}: {verdict}, collision={summary['collision']}, "
-          f"motion {summary['motion_time_s']:.1f} s, {stats.n_replans} plan(s), "
-          f"min clearance {min_clearance:.3f} m, wall {wall:.1f} s")
+    print(f"{args.planner} on {args.env} seed {args.seed}: {verdict}, "
+          f"collision={summary['collision']}, motion {summary['motion_time_s']:.1f} s, "
+          f"{stats.n_replans} plan(s), min clearance {min_clearance:.3f} m, wall {wall:.1f} s")
     for label, path in paths.items():
         print(f"  {label:16s} {path}")
     return 0 if summary["success"] and not summary["collision"] else 1

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
 from typing import Any, Protocol
 
@@ -69,10 +70,17 @@ class EpisodeResult:
         return cls(**values)
 
 
-def run_episode(env: gym.Env, policy: Policy, seed: int, realtime: bool = False
-                ) -> EpisodeResult:
-    """One episode of ``policy`` on ``env`` reset with ``seed`` (see the module docstring)."""
+Observer = Callable[[gym.Env, dict[str, Any]], None]
+"""Called as ``observe(env, info)`` after the reset and after every env step (held ones too)."""
+
+
+def run_episode(env: gym.Env, policy: Policy, seed: int, realtime: bool = False,
+                observe: Observer | None = None) -> EpisodeResult:
+    """One episode of ``policy`` on ``env`` reset with ``seed`` (see the module docstring);
+    ``observe`` sees the env after every step (for rendering or logging)."""
     obs, info = env.reset(seed=seed)
+    if observe is not None:
+        observe(env, info)
     control_dt = float(env.unwrapped.control_dt) if realtime else math.inf
     held_action = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
     start, state, ret, steps, held = time.perf_counter(), None, 0.0, 0, 0
@@ -89,6 +97,8 @@ def run_episode(env: gym.Env, policy: Policy, seed: int, realtime: bool = False
         collided = collided or bool(info.get("collision", False))
         min_clearance = min(min_clearance, float(info.get("min_clearance", math.inf)))
         done = bool(terminated or truncated)
+        if observe is not None:
+            observe(env, info)
 
     while not done:
         t0 = time.perf_counter()

@@ -343,6 +343,16 @@ class AvoidEnv(gym.Env):
             return self._world.render(self.render_width, self.render_height)
         return None
 
+    def obstacle_clearances(self) -> np.ndarray:
+        """Signed distance [m] of the arm to each obstacle now (PyBullet), capped at 5 m."""
+        return np.asarray(self._world.obstacle_distances(CLEARANCE_QUERY), dtype=np.float64)
+
+    def project_to_frame(self, points: object) -> np.ndarray:
+        """Pixel coordinates (N, 2) [column, row] in a ``render()`` frame of world ``points``
+        (N, 3) [m] (for drawing on frames); NaN for points behind the camera."""
+        return self._world.project(np.asarray(points, dtype=np.float64), self.render_width,
+                                   self.render_height)
+
     def close(self) -> None:
         """Release the PyBullet client (idempotent); returns None."""
         self._world.close()

@@ -212,12 +212,14 @@ class World:
         Uses the collision state of the last ``contacts`` call (positions set since then
         are taken into account).
         """
-        best = max_distance
-        for body in self._obstacle_bodies:
-            for c in pb.getClosestPoints(self.robot, body, max_distance,
-                                         physicsClientId=self._cid):
-                best = min(best, c[8])
-        return float(best)
+        return float(min([max_distance, *self.obstacle_distances(max_distance)]))
+
+    def obstacle_distances(self, max_distance: float) -> list[float]:
+        """Signed distance [m] between the arm and each obstacle, capped at max_distance."""
+        return [float(min((c[8] for c in pb.getClosestPoints(self.robot, body, max_distance,
+                                                               physicsClientId=self._cid)),
+                          default=max_distance))
+                for body in self._obstacle_bodies]
 
     def link_positions(self) -> np.ndarray:
         """World positions [m] of the URDF link frames (= DH frames {1}..{6}), (6, 3)."""
@@ -247,14 +249,32 @@ class World:
         self._camera = (tuple(0.5 * (low + high)),
                         0.9 * radius / math.tan(math.radians(0.5 * _FOV_DEG)), yaw, pitch)
 
-    def render(self, width: int, height: int) -> np.ndarray:
-        """An RGB frame (height, width, 3) uint8 from TinyRenderer, camera of ``frame_camera``."""
+    def _camera_lists(self, width: int, height: int) -> tuple[list[float], list[float]]:
         cid = self._cid
         target, distance, yaw, pitch = self._camera
         view = pb.computeViewMatrixFromYawPitchRoll(target, distance, yaw, pitch, 0.0, 2,
                                                     physicsClientId=cid)
         proj = pb.computeProjectionMatrixFOV(_FOV_DEG, width / height, 0.1, 200.0,
                                              physicsClientId=cid)
+        return view, proj
+
+    def project(self, points: np.ndarray, width: int, height: int) -> np.ndarray:
+        """Pixel coordinates (N, 2) [column, row] of world ``points`` (N, 3) [m] in a
+        ``render(width, height)`` frame; points behind the camera get NaN."""
+        view, proj = self._camera_lists(width, height)
+        # PyBullet's matrices are column-major (OpenGL): transpose to act on row vectors
+        m = np.asarray(proj, dtype=np.float64).reshape(4, 4).T @ np.asarray(
+            view, dtype=np.float64).reshape(4, 4).T
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        clip = np.c_[p, np.ones(len(p))] @ m.T
+        w = clip[:, 3:4]
+        ndc = np.where(w > 1e-9, clip[:, :2] / np.where(w > 1e-9, w, 1.0), np.nan)
+        return np.c_[(ndc[:, 0] + 1.0) * 0.5 * width, (1.0 - ndc[:, 1]) * 0.5 * height]
+
+    def render(self, width: int, height: int) -> np.ndarray:
+        """An RGB frame (height, width, 3) uint8 from TinyRenderer, camera of ``frame_camera``."""
+        cid = self._cid
+        view, proj = self._camera_lists(width, height)
         _, _, rgba, _, _ = pb.getCameraImage(width, height, view, proj,
                                              renderer=pb.ER_TINY_RENDERER,
                                              physicsClientId=cid)
