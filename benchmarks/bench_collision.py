@@ -44,7 +44,7 @@ def pybullet_rate(arm: RedArm, obstacles: list, q: np.ndarray,
     """PyBullet configs/s of the contact check, and how many verdicts differ from ``ours``."""
     cid = pb.connect(pb.DIRECT)
     flags = pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_PARENT
-    robot = pb.loadURDF(str(arm.urdf_path()), useFixedBase=True, flags=flags,
+    robot = pb.loadURDF(str(arm.pybullet_urdf_path()), useFixedBase=True, flags=flags,
                         physicsClientId=cid)
     floor = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid),
                                physicsClientId=cid)

@@ -96,7 +96,7 @@ def pybullet_dynamics_peer(n_steps: int, seed: int) -> dict:
 
     arm = RedArm()
     cid = pb.connect(pb.DIRECT)
-    robot = pb.loadURDF(str(arm.urdf_path()), useFixedBase=True,
+    robot = pb.loadURDF(str(arm.pybullet_urdf_path()), useFixedBase=True,
                         flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_SELF_COLLISION,
                         physicsClientId=cid)
     pb.setGravity(0, 0, -9.81, physicsClientId=cid)

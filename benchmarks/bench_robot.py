@@ -58,7 +58,7 @@ def pybullet_rates(arm: RedArm, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, 
     """PyBullet FK [configs/s] and inverse dynamics [calls/s] on the URDF, DIRECT mode."""
     cid = pybullet.connect(pybullet.DIRECT)
     try:
-        body = pybullet.loadURDF(str(arm.urdf_path()), useFixedBase=True,
+        body = pybullet.loadURDF(str(arm.pybullet_urdf_path()), useFixedBase=True,
                                  flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
         pybullet.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
         joints = list(range(pybullet.getNumJoints(body, physicsClientId=cid)))

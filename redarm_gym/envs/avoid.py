@@ -193,7 +193,7 @@ class AvoidEnv(gym.Env):
         self.checker = CollisionChecker(self.arm)
         self._scenario_checker = CollisionChecker(
             self.arm, margin=self.scenario_config.clearance_margin)
-        self._world = World(self.arm.urdf_path(), gui=render_mode == "human",
+        self._world = World(self.arm.pybullet_urdf_path(), gui=render_mode == "human",
                             visual=render_mode is not None)
         n_slots = self.scenario_config.n_obstacles
         self._obs = obs_layout.ObservationBuilder(self.arm.lower, self.arm.upper,

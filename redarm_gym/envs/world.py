@@ -1,11 +1,13 @@
 """``World``: the one owner of a PyBullet client (nothing else in the env imports pybullet).
 
 Each instance connects its own client (DIRECT, or GUI for ``render_mode="human"``), loads the
-arm's URDF once, adds the floor plane z = 0 and, per scenario, the obstacle bodies. The joints
-and obstacles are placed kinematically (``set_robot_state``, ``move_obstacles``); ``contacts``
-runs PyBullet's collision detection and returns the contacts between the arm and the obstacles,
-the floor and itself (the ground truth of the env). Link indices follow the spec convention:
-0 = base, i = 1..6 = ``spec.LINKS[i - 1]`` (PyBullet link index i - 1).
+arm's URDF once (the env passes ``RedArm.pybullet_urdf_path()``, exact capsules: PyBullet only
+approximates the standard URDF's cylinders), adds the floor plane z = 0 and, per scenario, the
+obstacle bodies. The joints and obstacles are placed kinematically
+(``set_robot_state``, ``move_obstacles``); ``contacts`` runs PyBullet's collision detection and
+returns the contacts between the arm and the obstacles, the floor and itself (the ground truth
+of the env). Link indices follow the spec convention: 0 = base, i = 1..6 = ``spec.LINKS[i - 1]``
+(PyBullet link index i - 1).
 """
 
 from __future__ import annotations

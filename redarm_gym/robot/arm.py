@@ -147,8 +147,20 @@ class RedArm:
 
     @staticmethod
     def urdf_path() -> Path:
-        """Path of the URDF written from the spec (``redarm_gym/robot/assets/redarm.urdf``)."""
+        """Standard URDF written from the spec (``assets/redarm.urdf``): urdfdom (Pinocchio),
+        yourdfpy and PyBullet read it whole; each capsule is a cylinder and two spheres."""
         return Path(__file__).parent / "assets" / "redarm.urdf"
+
+    @staticmethod
+    def pybullet_urdf_path() -> Path:
+        """PyBullet URDF written from the spec (``assets/redarm_pybullet.urdf``): exact
+        ``<capsule>`` shapes (a PyBullet extension), for the env's PyBullet world."""
+        return Path(__file__).parent / "assets" / "redarm_pybullet.urdf"
+
+    @staticmethod
+    def mjcf_path() -> Path:
+        """MJCF written from the spec (``assets/redarm.xml``) for MuJoCo: native capsules."""
+        return Path(__file__).parent / "assets" / "redarm.xml"
 
 
 def _batches(**arrays: object) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:

@@ -29,7 +29,7 @@ class BulletWorld:
 
     def __init__(self, arm: RedArm) -> None:
         self.client = pybullet.connect(pybullet.DIRECT)
-        self.robot = pybullet.loadURDF(str(arm.urdf_path()), useFixedBase=True,
+        self.robot = pybullet.loadURDF(str(arm.pybullet_urdf_path()), useFixedBase=True,
                                        physicsClientId=self.client)
         plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=self.client)
         self.floor = pybullet.createMultiBody(0, plane, physicsClientId=self.client)

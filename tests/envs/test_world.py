@@ -12,7 +12,7 @@ ARM = RedArm()
 
 @pytest.fixture(scope="module")
 def world():
-    w = World(ARM.urdf_path())
+    w = World(ARM.pybullet_urdf_path())
     yield w
     w.close()
 
@@ -92,7 +92,7 @@ def test_quaternion_from_matrix():
 
 
 def test_render_frame(tmp_path):
-    w = World(ARM.urdf_path(), visual=True)
+    w = World(ARM.pybullet_urdf_path(), visual=True)
     w.set_robot_state(ARM.q_home)
     w.set_obstacles([Sphere(center=(4, 0, 3), radius=0.5)])
     img = w.render(160, 120)
