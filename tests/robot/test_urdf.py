@@ -1,4 +1,5 @@
-"""The URDF written from the spec: committed file up to date, PyBullet loads it, frames agree."""
+"""The URDFs written from the spec in PyBullet: both load with the spec's joints, masses and
+frames; the PyBullet URDF's capsules follow PyBullet's convention (up to date: test_assets)."""
 
 
 import numpy as np
@@ -6,8 +7,8 @@ import pybullet
 import pytest
 
 from redarm_gym.robot import RedArm
+from redarm_gym.robot.description import principal_inertial, rpy_from_matrix
 from redarm_gym.robot.spec import BASE, JOINTS, LINKS, JointType
-from redarm_gym.robot.urdf import principal_inertial, rpy_from_matrix, urdf_string
 
 
 def _set(cid: int, body: int, q: np.ndarray) -> None:
@@ -17,12 +18,6 @@ def _set(cid: int, body: int, q: np.ndarray) -> None:
 
 def _matrix(quat: tuple[float, ...]) -> np.ndarray:
     return np.array(pybullet.getMatrixFromQuaternion(quat)).reshape(3, 3)
-
-
-def test_committed_urdf_matches_spec(arm: RedArm) -> None:
-    assert arm.urdf_path().read_text() == urdf_string(), (
-        "assets/redarm.urdf is stale: run `python -m redarm_gym.robot.urdf`"
-    )
 
 
 def test_pybullet_loads_joint_types_names_and_limits(sim: tuple[int, int]) -> None:
@@ -79,10 +74,10 @@ def test_fk_equals_pybullet_link_frames(arm: RedArm, sim: tuple[int, int]) -> No
 
 @pytest.mark.parametrize("link_index", range(len(LINKS) + 1))
 def test_capsule_convention_length_is_cylinder_part(
-    arm: RedArm, sim: tuple[int, int], link_index: int
+    arm: RedArm, pybullet_sim: tuple[int, int], link_index: int
 ) -> None:
     """A probe sphere 0.1 m beyond each capsule's end cap: PyBullet measures 0.1 m."""
-    cid, body = sim
+    cid, body = pybullet_sim
     _set(cid, body, arm.q_home)
     link = (BASE, *LINKS)[link_index]
     frame = np.eye(4) if link_index == 0 else arm.link_poses(arm.q_home)[link_index - 1]
