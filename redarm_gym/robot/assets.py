@@ -2,8 +2,10 @@
 
 Every file in ``assets/`` is written from ``spec`` by exactly one generator: ``redarm.urdf``
 (``urdf``: standard URDF), ``redarm_pybullet.urdf`` (``urdf_pybullet``: PyBullet capsules, for
-the env's world) and ``redarm.xml`` (``mjcf``: MuJoCo). ``python -m redarm_gym.robot.assets``
-rewrites them all; the tests compare each committed file with its regenerated text.
+the env's world), ``redarm.xml`` (``mjcf``: MuJoCo) and ``redarm.srdf`` (``srdf``: the
+self-collision exclusions and home state that URDF cannot say).
+``python -m redarm_gym.robot.assets`` rewrites them all; the tests compare each committed file
+with its regenerated text.
 """
 
 from __future__ import annotations
@@ -11,13 +13,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from redarm_gym.robot import mjcf, urdf, urdf_pybullet
+from redarm_gym.robot import mjcf, srdf, urdf, urdf_pybullet
 
 ASSETS_DIR = Path(__file__).parent / "assets"
 GENERATORS: dict[str, Callable[[], str]] = {
     urdf.FILE_NAME: urdf.urdf_string,
     urdf_pybullet.FILE_NAME: urdf_pybullet.urdf_string,
     mjcf.FILE_NAME: mjcf.mjcf_string,
+    srdf.FILE_NAME: srdf.srdf_string,
 }
 
 

@@ -1,6 +1,6 @@
 """What every robot description written from the spec shares: frames, inertias, number text.
 
-The generators (``urdf``, ``urdf_pybullet``, ``mjcf``) all describe the same tree, so the
+The generators (``urdf``, ``urdf_pybullet``, ``mjcf``, ``srdf``) describe the same tree, so the
 derivations live here once and nothing restates a number of ``spec``:
 
 - every link frame *is* its DH frame: joint i's origin in its parent is RotX(alpha_{i-1})

@@ -16,7 +16,8 @@ import pytest
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.collision.obstacles import random_workspace_shapes
-from redarm_gym.robot import RedArm
+from redarm_gym.robot import RedArm, srdf
+from redarm_gym.robot.assets import ASSETS_DIR
 from redarm_gym.robot.description import ALL_LINKS
 from redarm_gym.robot.spec import FLOOR_EXCLUDED, SELF_COLLISION_EXCLUDED
 
@@ -28,6 +29,11 @@ CONFIGS_PER_SCENE = 240  # 6,000 configurations in all
 SEED = 1_000_014  # reported figures use seeds >= 1,000,000
 GJK_TOLERANCE = 1e-10  # [m] Coal's default (1e-6) leaves GJK distances ~1e-6 m off
 DISTANCE_TOLERANCE = 1e-8  # [m]
+SRDF_PATH = ASSETS_DIR / srdf.FILE_NAME
+
+
+def _arm_pairs(geom_model: pin.GeometryModel) -> set[tuple[int, int]]:
+    return {(p.first, p.second) for p in geom_model.collisionPairs}
 
 
 class PinocchioScene:
@@ -49,6 +55,7 @@ class PinocchioScene:
                            gm.geometryObjects[pair.second].parentJoint))
             if a == b or (a, b) in SELF_COLLISION_EXCLUDED:
                 gm.removeCollisionPair(pair)
+        self.self_pairs = _arm_pairs(gm)  # (geometry, geometry) indices, self-collision only
         n_arm = gm.ngeoms
         for i, ob in enumerate(obstacles):
             if isinstance(ob, Sphere):
@@ -86,6 +93,16 @@ def test_every_collision_geometry_loads(arm: RedArm) -> None:
     assert [g.parentJoint for g in geom_model.geometryObjects] == expected
     kinds = sorted({type(g.geometry).__name__ for g in geom_model.geometryObjects})
     assert kinds == ["Cylinder", "Sphere"]
+
+
+def test_srdf_removes_the_pairs_the_spec_excludes(arm: RedArm) -> None:
+    """``assets/redarm.srdf`` read by Pinocchio leaves the self-collision pairs checked here."""
+    model, geom_model, _ = pin.buildModelsFromUrdf(str(arm.urdf_path()))
+    geom_model.addAllCollisionPairs()
+    pin.removeCollisionPairs(model, geom_model, str(SRDF_PATH))
+    assert _arm_pairs(geom_model) == PinocchioScene(arm, []).self_pairs
+    pin.loadReferenceConfigurations(model, str(SRDF_PATH))
+    np.testing.assert_array_equal(model.referenceConfigurations["home"], arm.q_home)
 
 
 @pytest.fixture(scope="module")
