@@ -45,13 +45,13 @@ def numbers(values: Iterable[float]) -> str:
     return " ".join(number(x) for x in values)
 
 
-def rot_x(angle: float) -> np.ndarray:
+def _rot_x(angle: float) -> np.ndarray:
     """Rotation (3, 3) by ``angle`` [rad] about x."""
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
-def rot_z(angle: float) -> np.ndarray:
+def _rot_z(angle: float) -> np.ndarray:
     """Rotation (3, 3) by ``angle`` [rad] about z."""
     c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -67,9 +67,9 @@ def rpy_from_matrix(r: np.ndarray) -> np.ndarray:
 
 def joint_origin(joint: JointSpec) -> tuple[np.ndarray, np.ndarray]:
     """Position [m] and rotation (3, 3) of joint ``joint``'s frame in its parent's DH frame."""
-    rot = rot_x(joint.alpha_prev)
+    rot = _rot_x(joint.alpha_prev)
     if joint.type is JointType.PRISMATIC:
-        return rot @ np.array([joint.a_prev, 0.0, 0.0]), rot @ rot_z(joint.theta)
+        return rot @ np.array([joint.a_prev, 0.0, 0.0]), rot @ _rot_z(joint.theta)
     return rot @ np.array([joint.a_prev, 0.0, joint.d]), rot
 
 

@@ -4,7 +4,7 @@ Only elements that urdfdom (Pinocchio, ROS), yourdfpy and PyBullet all know: eac
 is a ``<cylinder>`` (its segment, centred on the origin along local z) plus a ``<sphere>`` on
 each end, whose union is exactly the capsule. Frames, inertials and joints: ``urdf_tree``.
 The link pairs the checker never tests for self-collision (``spec.SELF_COLLISION_EXCLUDED``)
-cannot be said in URDF; ``description.excluded_link_pairs`` names them.
+cannot be said in URDF: ``assets/redarm.srdf`` (``srdf``) says them.
 
 Regenerate every committed description with ``python -m redarm_gym.robot.assets``.
 """
