@@ -86,9 +86,11 @@ class PinocchioScene:
         return min(r.min_distance for r in self.geom_data.distanceResults)
 
 
-def test_every_collision_geometry_loads(arm: RedArm) -> None:
-    """Three geometries per spec capsule, each on the joint of its link."""
+def test_every_collision_geometry_loads(arm: RedArm, capfd: pytest.CaptureFixture) -> None:
+    """Three geometries per spec capsule, each on the joint of its link; urdfdom says nothing
+    (it prints its parse errors, e.g. of an unknown ``<capsule>``, and carries on)."""
     _, geom_model, _ = pin.buildModelsFromUrdf(str(arm.urdf_path()))
+    assert capfd.readouterr() == ("", "")
     expected = [i for i, link in enumerate(ALL_LINKS) for _ in link.capsules for _ in range(3)]
     assert [g.parentJoint for g in geom_model.geometryObjects] == expected
     kinds = sorted({type(g.geometry).__name__ for g in geom_model.geometryObjects})
