@@ -9,7 +9,7 @@ inertial is explicit (principal axes; ``inertiafromgeom="false"``), gravity is
 not part of the robot, so ``spec.FLOOR_EXCLUDED`` is left to the world that adds one. One motor
 per joint, gear 1, control range +-``max_effort`` [N m | N].
 
-Regenerate every committed description with ``python -m redarm_gym.robot.assets``.
+Regenerate every committed description with ``python -m redarm_gym.robot.generated``.
 """
 
 from __future__ import annotations

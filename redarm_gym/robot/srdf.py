@@ -6,7 +6,7 @@ group ``arm`` (the chain base -> tool) and its ``home`` state ``spec.Q_HOME``. P
 with ``removeCollisionPairs`` and ``loadReferenceConfigurations``; MoveIt reads it as is. The
 floor is not part of the robot, so ``spec.FLOOR_EXCLUDED`` is left to the world that adds one.
 
-Regenerate every committed description with ``python -m redarm_gym.robot.assets``.
+Regenerate every committed description with ``python -m redarm_gym.robot.generated``.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ each end, whose union is exactly the capsule. Frames, inertials and joints: ``ur
 The link pairs the checker never tests for self-collision (``spec.SELF_COLLISION_EXCLUDED``)
 cannot be said in URDF: ``assets/redarm.srdf`` (``srdf``) says them.
 
-Regenerate every committed description with ``python -m redarm_gym.robot.assets``.
+Regenerate every committed description with ``python -m redarm_gym.robot.generated``.
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ The same tree as the standard URDF (``urdf_tree``), but each spec capsule is one
 ``length`` is the cylinder part). PyBullet's capsule is exact and cheap to query, so the env's
 PyBullet world (the ground truth of "collided") loads this file.
 
-Regenerate every committed description with ``python -m redarm_gym.robot.assets``.
+Regenerate every committed description with ``python -m redarm_gym.robot.generated``.
 """
 
 from __future__ import annotations

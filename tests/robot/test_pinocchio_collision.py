@@ -17,8 +17,8 @@ import pytest
 from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.collision.obstacles import random_workspace_shapes
 from redarm_gym.robot import RedArm, srdf
-from redarm_gym.robot.assets import ASSETS_DIR
 from redarm_gym.robot.description import ALL_LINKS
+from redarm_gym.robot.generated import ASSETS_DIR
 from redarm_gym.robot.spec import FLOOR_EXCLUDED, SELF_COLLISION_EXCLUDED
 
 pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip package `pin`, dev extra) missing")

@@ -1,5 +1,5 @@
 """The URDFs written from the spec in PyBullet: both load with the spec's joints, masses and
-frames; the PyBullet URDF's capsules follow PyBullet's convention (up to date: test_assets)."""
+frames; the PyBullet URDF's capsules follow PyBullet's convention (up to date: test_generated)."""
 
 
 import numpy as np

@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 
 from redarm_gym.robot import RedArm
-from redarm_gym.robot.assets import ASSETS_DIR, GENERATORS, write_all
+from redarm_gym.robot.generated import ASSETS_DIR, GENERATORS, write_all
 
-STALE = "is stale: run `python -m redarm_gym.robot.assets` and commit the result"
+STALE = "is stale: run `python -m redarm_gym.robot.generated` and commit the result"
 
 
 @pytest.mark.parametrize("file_name", sorted(GENERATORS))

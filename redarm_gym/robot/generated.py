@@ -1,11 +1,11 @@
-"""The committed robot descriptions under ``assets/`` and the generator module of each.
+"""The generated robot descriptions: every file in ``assets/`` and the generator module of each.
 
 Every file in ``assets/`` is written from ``spec`` by exactly one generator: ``redarm.urdf``
 (``urdf``: standard URDF), ``redarm_pybullet.urdf`` (``urdf_pybullet``: PyBullet capsules, for
 the env's world), ``redarm.xml`` (``mjcf``: MuJoCo) and ``redarm.srdf`` (``srdf``: the
 self-collision exclusions and home state that URDF cannot say).
-``python -m redarm_gym.robot.assets`` rewrites them all; the tests compare each committed file
-with its regenerated text.
+``python -m redarm_gym.robot.generated`` rewrites them all; the tests compare each committed
+file with its regenerated text.
 """
 
 from __future__ import annotations
