@@ -20,6 +20,7 @@ from pathlib import Path
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from planners.rl.digest import record_digest
 from planners.rl.errors import CheckpointNotFoundError
 from planners.rl.metadata import ModelMetadata
 
@@ -28,10 +29,12 @@ REPLAY_BUFFER = "replay_buffer.pkl"
 
 
 def save_model(model: BaseAlgorithm, path: Path, template: ModelMetadata) -> Path:
-    """Save ``model`` to ``path`` (.zip) with its sidecar; returns the .zip path."""
+    """Save ``model`` to ``path`` (.zip) with its metadata sidecar and SHA-256; returns the
+    .zip path."""
     path = Path(path).with_suffix(".zip")
     path.parent.mkdir(parents=True, exist_ok=True)
     model.save(path)
+    record_digest(path)
     dataclasses.replace(template, num_timesteps=int(model.num_timesteps)).save(path)
     return path
 

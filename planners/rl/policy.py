@@ -15,6 +15,7 @@ import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from planners.rl.algorithms import Algorithm
+from planners.rl.digest import check_digest
 from planners.rl.errors import ModelFileError
 from planners.rl.metadata import ModelMetadata
 
@@ -43,8 +44,11 @@ def model_zip(path: str | Path) -> Path:
 
 
 def load_model(path: str | Path, env: gym.Env | None = None) -> tuple[BaseAlgorithm, ModelMetadata]:
-    """The SB3 model at ``path`` and its metadata; checks ``env`` first when given."""
+    """The SB3 model at ``path`` and its metadata; checks the recorded SHA-256 (if one is
+    beside the file) and ``env`` first when given. Loading unpickles code: load only models
+    you trust."""
     p = model_zip(path)
+    check_digest(p)
     meta = ModelMetadata.load(p)
     if env is not None:
         meta.check_env(env)

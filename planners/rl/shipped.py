@@ -9,5 +9,6 @@ SHIPPED_MODEL = MODELS_DIR / "avoid_sac_her.zip"  # its training command: models
 
 
 def shipped_agent_policy() -> str | None:
-    """``"sb3:<path>"`` of the shipped model, or None if the checkout has none."""
+    """``"sb3:<path>"`` of the shipped model, or None if the checkout has none. Its SHA-256 is
+    recorded beside it (``avoid_sac_her.zip.sha256``) and checked whenever it is loaded."""
     return f"sb3:{SHIPPED_MODEL}" if SHIPPED_MODEL.is_file() else None
