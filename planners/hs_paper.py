@@ -1,6 +1,6 @@
 """``hs-paper``: harmony search path planning exactly as section 3.2 of the seed paper.
 
-Reading of the paper (it gives no parameter values; SEED-NOTES erratum 6):
+Reading of the paper (it gives no parameter values; docs/errata.md, erratum 6):
 
 - Objective f(theta) = sum_i (theta_target,i - theta_i)^2 (Step 1), unweighted as printed;
   collision is a constraint: a harmony whose configuration, or the straight motion to it from

@@ -1,6 +1,6 @@
 """Closed-form inverse kinematics of section 2.2 (Eqs. (4)-(9), corrected), batched over targets.
 
-Geometry (from the DH product, SEED-NOTES errata 2-4). With L6 = -d6 = 1.33 m, S = d3 + d4 and
+Geometry (from the DH product, docs/errata.md, errata 2-4). With L6 = -d6 = 1.33 m, S = d3 + d4 and
 e(a) = (sin a, cos a), the tool origin in the plane of the boom obeys
 
     theta1 = atan2(p_y, p_x) - atan2(d2, +sqrt(p_x^2 + p_y^2 - d2^2))              (Eq. 4, fixed)

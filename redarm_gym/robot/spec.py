@@ -73,7 +73,7 @@ _MM = 1e-3
 # --- Table 1, in SI units (paper values, converted at the edge) -----------------------------
 D1 = 1630 * _MM
 D2 = 825 * _MM
-D6 = -1330 * _MM  # sign as in Table 1 (SEED-NOTES erratum 3)
+D6 = -1330 * _MM  # sign as in Table 1 (docs/errata.md, erratum 3)
 
 # Eq. (9) redundancy rule: S = d3 + d4 in [3275, 7325] mm, split from the initial posture.
 D3_INITIAL = 1475 * _MM

@@ -9,10 +9,10 @@ import pytest
 
 pytest.importorskip("stable_baselines3", reason="needs the rl extra (stable-baselines3)")
 
-from planners.rl.digest import check_digest, digest_path, record_digest, sha256_of  # noqa: E402
-from planners.rl.errors import ModelFileError  # noqa: E402
-from planners.rl.policy import load_model  # noqa: E402
-from planners.rl.shipped import SHIPPED_MODEL  # noqa: E402
+from planners.rl.digest import check_digest, digest_path, record_digest, sha256_of
+from planners.rl.errors import ModelFileError
+from planners.rl.policy import load_model
+from planners.rl.shipped import SHIPPED_MODEL
 
 
 def test_the_shipped_model_matches_its_recorded_digest() -> None:

@@ -1,4 +1,4 @@
-"""FK against the paper's Eq. (3) (position rows; rotation as corrected in SEED-NOTES erratum 1)."""
+"""FK against the paper's Eq. (3): position rows, rotation as corrected (docs/errata.md, erratum 1)."""
 
 import numpy as np
 import pytest
