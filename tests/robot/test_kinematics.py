@@ -1,4 +1,4 @@
-"""FK against the paper's Eq. (3): position rows, rotation as corrected (docs/errata.md, erratum 1)."""
+"""FK against Eq. (3): position rows as printed, rotation as corrected (docs/errata.md, 1)."""
 
 import numpy as np
 import pytest
