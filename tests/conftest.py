@@ -5,6 +5,7 @@ Session-scoped: both are read-only after construction.
 
 import numpy as np
 import pytest
+from fixtures.optional import missing, requires
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
@@ -44,3 +45,15 @@ def _compiled_kernels() -> None:
     warm.in_collision(q, moving, times=np.array([0.0, 0.5]))
     warm.clearance(q, moving, times=0.0)
     warm.edge_in_collision(q[0], q[1], moving, times=(0.0, 0.5))
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Tests parametrised with an OMPL planner name need OMPL: skip exactly those without it."""
+    if not missing("ompl"):
+        return
+    skip = requires("ompl").mark
+    for item in items:
+        params = getattr(item, "callspec", None)
+        if params and any(isinstance(v, str) and v.startswith("ompl-")
+                          for v in params.params.values()):
+            item.add_marker(pytest.mark.skip(reason=skip.kwargs["reason"]))

@@ -5,9 +5,12 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from fixtures.optional import requires
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
+@requires("stable_baselines3", "ompl")
 def test_readme_snippets_run() -> None:
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
     assert len(blocks) >= 4

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+from fixtures.optional import requires
 
 from planners.cli import main
 from planners.reproduction import figures
@@ -50,6 +51,7 @@ def test_figures_from_runs() -> None:
 
 
 @pytest.mark.slow
+@requires("ompl")
 def test_bench_quick_writes_every_output(tmp_path, capsys) -> None:
     out = tmp_path / "bench"
     assert main(["bench", "--quick", "--scenarios", "2", "--episodes", "1", "--workers", "2",

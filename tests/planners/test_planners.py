@@ -9,10 +9,22 @@ import planners
 from planners import path_cost
 from planners.paths import path_is_free
 
-# Anytime planners spend their whole budget: keep it small in tests.
-BUDGET = {"rrtstar": 0.6, "ompl-rrtstar": 0.4, "ompl-informedrrtstar": 0.4}
 NAMES = planners.planner_names()
 SOLVABLE = [n for n in NAMES if n != "hs-paper"]
+# Our planners stop at an iteration count (deterministic: the clock never binds here); OMPL's
+# take time budgets only: RRTConnect stops at its first solution, which it finds in a small
+# fraction of its budget, and the anytime planners (which spend their whole budget) get one
+# that is many times what their first solution takes.
+ITERATIONS = {"hs": 300, "hs-paper": 2000, "pso": 300, "rrtstar": 1000}
+NO_CLOCK = 600.0  # [s] a time budget that never binds when an iteration count is given
+OMPL_BUDGET = {"ompl-rrtconnect": 10.0, "ompl-rrtstar": 1.0, "ompl-informedrrtstar": 1.0}
+
+
+def _budget(name: str) -> dict:
+    """plan() keyword arguments: an iteration count for ours, a time budget for OMPL's."""
+    if name in ITERATIONS:
+        return {"time_budget": NO_CLOCK, "max_iterations": ITERATIONS[name]}
+    return {"time_budget": OMPL_BUDGET[name]}
 
 
 def test_obstacle_really_blocks_the_straight_line(blocked_problem):
@@ -24,7 +36,7 @@ def test_obstacle_really_blocks_the_straight_line(blocked_problem):
 @pytest.mark.parametrize("name", SOLVABLE)
 def test_finds_a_free_path_around_the_obstacle(name, blocked_problem):
     p = blocked_problem
-    result = planners.make(name).plan(p, time_budget=BUDGET.get(name, 1.0), seed=3)
+    result = planners.make(name).plan(p, **_budget(name), seed=3)
     assert result.success, result.message
     w = result.waypoints
     assert w.shape[1] == 6 and len(w) >= 3  # the direct edge is blocked
@@ -43,7 +55,7 @@ def test_hs_paper_reaches_the_goal_when_nothing_is_in_the_way(arm, checker):
     start, goal = arm.q_home.copy(), arm.q_home.copy()
     start[0], goal[0], goal[2] = -0.3, 0.3, goal[2] + 0.4
     p = planners.Problem(arm.lower, arm.upper, start, goal, checker, ())
-    result = planners.make("hs-paper").plan(p, time_budget=2.0, seed=0)
+    result = planners.make("hs-paper").plan(p, **_budget("hs-paper"), seed=0)
     assert result.success, result.message
     # Greedy steps towards the target: every joint moves monotonically.
     steps = np.diff(result.waypoints, axis=0)
@@ -60,7 +72,7 @@ def test_hs_paper_goes_around_a_small_obstacle(arm, checker):
     p = planners.Problem(arm.lower, arm.upper, start, goal, checker,
                          (Sphere(center=mid + np.array([0.0, 0.0, 0.35]), radius=0.2),))
     assert checker.edge_in_collision(p.start, p.goal, p.obstacles)
-    result = planners.make("hs-paper").plan(p, time_budget=3.0, seed=1)
+    result = planners.make("hs-paper").plan(p, **_budget("hs-paper"), seed=1)
     assert result.success, result.message
     assert path_is_free(checker, result.waypoints, p.obstacles)
 
@@ -77,8 +89,10 @@ def test_impossible_is_impossible(impossible_problem, arm):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_reports_failure_not_a_colliding_path(name, impossible_problem):
-    budget = min(BUDGET.get(name, 0.5), 0.5)
-    result = planners.make(name).plan(impossible_problem, time_budget=budget, seed=0)
+    # an impossible problem fails whatever the budget: keep it short
+    budget = {"time_budget": NO_CLOCK, "max_iterations": 100} if name in ITERATIONS else {
+        "time_budget": 0.3}
+    result = planners.make(name).plan(impossible_problem, **budget, seed=0)
     assert not result.success
     assert result.waypoints.shape == (0, 6)
     assert result.cost == np.inf
@@ -106,7 +120,7 @@ def test_start_in_collision_fails_fast(blocked_problem, arm):
     tool = arm.fk(p.start)[:3, 3]
     bad = planners.Problem(p.lower, p.upper, p.start, p.goal, p.checker,
                            (Sphere(center=tool, radius=0.3),))
-    result = planners.make("hs").plan(bad, time_budget=1.0, seed=0)
+    result = planners.make("hs").plan(bad, **_budget("hs"), seed=0)
     assert not result.success and "collision" in result.message
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from fixtures.optional import requires
 
 import planners
 from planners import PlannerParameterError, UnknownPlannerError
@@ -96,6 +97,7 @@ def test_ompl_rejects_max_iterations(name, blocked_problem):
         planners.make(name).plan(blocked_problem, time_budget=0.1, max_iterations=10)
 
 
+@requires("ompl")
 def test_ompl_result_says_it_is_not_reproducible_per_seed(blocked_problem):
     # a generous budget: a cold numba cache compiles the checker inside the first plan call
     result = planners.make("ompl-rrtconnect").plan(blocked_problem, time_budget=5.0, seed=1)

@@ -6,11 +6,14 @@ import json
 from pathlib import Path
 
 import pytest
+from fixtures.optional import requires
 from fixtures.point_env import ENV_ID
 
 from planners.cli import main
 from planners.registry import planner_names
 from planners.rl.shipped import SHIPPED_MODEL
+
+pytestmark = requires("stable_baselines3")
 
 
 @pytest.fixture(scope="module")

@@ -19,6 +19,8 @@ import numpy as np
 import pytest
 from fixtures.point_env import ENV_ID as POINT_ID
 
+pytest.importorskip("stable_baselines3", reason="needs stable_baselines3 (pip install -e '.[rl]')")
+
 from planners.rl import (
     Algorithm,
     CheckpointNotFoundError,
