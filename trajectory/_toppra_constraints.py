@@ -6,8 +6,8 @@ import numpy as np
 from toppra.constraint import DiscretizationType, LinearConstraint
 from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
 
+from trajectory.effort import InverseDynamics, effort_coefficients
 from trajectory.errors import InfeasibleTrajectoryError
-from trajectory.topp import InverseDynamics, effort_coefficients
 
 
 class EffortConstraint(LinearConstraint):

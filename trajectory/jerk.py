@@ -19,11 +19,12 @@ The community Ruckig has no intermediate waypoints (and the pip build sends
 
 The arm stops only at the ends and at cusps (path reversals). Because the motion follows the
 same path as TOPP-RA under stricter constraints, its duration is >= the TOPP-RA duration.
-Effort limits (tau = a sdd + b sd^2 + c along the path, :func:`trajectory.topp.effort_coefficients`)
-enter as sufficient scalar caps at the TOPP-RA gridpoints: a blend speed c needs
-|b| c^2 + |c| <= L; a line gets v^2 <= EFFORT_SPEED_SHARE * min (L - |c|) / |b| and then
-acceleration min (L - |c| - |b| v^2) / |a|. Between gridpoints these are not guaranteed: the caller
-re-checks efforts and slows the result down uniformly if needed.
+Effort limits (tau = a sdd + b sd^2 + c along the path,
+:func:`trajectory.effort.effort_coefficients`) enter as sufficient scalar caps at the TOPP-RA
+gridpoints: a blend speed c needs |b| c^2 + |c| <= L; a line gets
+v^2 <= EFFORT_SPEED_SHARE * min (L - |c|) / |b| and then acceleration
+min (L - |c| - |b| v^2) / |a|. Between gridpoints these are not guaranteed: the caller re-checks
+efforts and slows the result down uniformly if needed.
 """
 
 from __future__ import annotations
@@ -34,13 +35,13 @@ import numpy as np
 from ruckig import InputParameter, Result, Ruckig, RuckigError
 from ruckig import Trajectory as RuckigTrajectory
 
+from trajectory.effort import InverseDynamics, effort_coefficients
 from trajectory.errors import InfeasibleTrajectoryError
 from trajectory.following import PathFollowingTrajectory
 from trajectory.limits import Limits
 from trajectory.path import BlendedPath
 from trajectory.piecewise import PiecewiseJerkTrajectory, ruckig_pieces
 from trajectory.timed_path import TimedPath
-from trajectory.topp import InverseDynamics, effort_coefficients
 
 EFFORT_SPEED_SHARE = 0.5  # share of the effort margin (L - |gravity|) a line gives to speed
 

@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from trajectory.base import Trajectory
+from trajectory.effort import InverseDynamics
 from trajectory.errors import InvalidLimitsError, TrajectoryError
 from trajectory.jerk import jerk_limited
 from trajectory.limits import Limits
 from trajectory.path import BlendedPath
 from trajectory.slowdown import required_slowdown
 from trajectory.timed_path import TimedPath
-from trajectory.topp import InverseDynamics, make_grid, topp_ra
+from trajectory.topp import make_grid, topp_ra
 from trajectory.waypoints import clean_waypoints
 
 DEFAULT_PATH_TOLERANCE = 1e-2  # [joint-space Euclidean norm, mixed rad/m]

@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from trajectory.base import TrajectorySample
+from trajectory.effort import InverseDynamics
 from trajectory.errors import InfeasibleTrajectoryError
 from trajectory.limits import Limits
-from trajectory.topp import InverseDynamics
 
 SLOWDOWN_MARGIN = 1.0 + 1e-9  # relative: the scaled result lands strictly inside the limits
 

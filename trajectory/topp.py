@@ -1,14 +1,7 @@
 """TOPP-RA (toppra) on a :class:`BlendedPath`: joint velocity, acceleration and effort limits.
 
-The effort constraint is built in one batched pass from a rigid-body inverse-dynamics callable
-``inverse_dynamics(q, qd, qdd)`` ((N, dof) each -> (N, dof)), quadratic in qd (no friction):
-with qd = q'(s) sd and qdd = q'(s) sdd + q''(s) sd^2,
-
-    tau = a(s) sdd + b(s) sd^2 + c(s),
-    a = ID(q, 0, q') - g,   b = ID(q, q', q'') - g,   c = g = ID(q, 0, 0),
-
-which is toppra's canonical linear form (u = sdd, x = sd^2). toppra's own torque constraint
-calls the dynamics once per gridpoint; this one calls it three times for the whole grid.
+The effort constraint uses :func:`trajectory.effort.effort_coefficients` (toppra's canonical
+linear form, u = sdd, x = sd^2), three batched inverse-dynamics calls for the whole grid.
 """
 
 from __future__ import annotations
@@ -17,16 +10,13 @@ import functools
 import itertools
 import logging
 import types
-from collections.abc import Callable
 
 import numpy as np
 
+from trajectory.effort import InverseDynamics
 from trajectory.errors import InfeasibleTrajectoryError
 from trajectory.limits import Limits
 from trajectory.path import BlendedPath
-
-InverseDynamics = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
-
 
 LINE_SPACING = 1.0 / 20  # lines get a gridpoint every this fraction of the path length
 LINE_MIN_POINTS = 2  # interior gridpoints per line (at least: a rest-to-rest line needs them)
@@ -55,17 +45,6 @@ def make_grid(path: BlendedPath) -> np.ndarray:
     grid = grid[keep]
     grid[-1] = path.total_length
     return grid
-
-
-def effort_coefficients(path: BlendedPath, s: np.ndarray, inverse_dynamics: InverseDynamics
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(a, b, c) at path parameters s (N,), each (N, dof): tau = a sdd + b sd^2 + c."""
-    q, qs, qss = path(s, 0), path(s, 1), path(s, 2)
-    zero = np.zeros_like(q)
-    grav = np.asarray(inverse_dynamics(q, zero, zero), dtype=float)
-    a = np.asarray(inverse_dynamics(q, zero, qs), dtype=float) - grav
-    b = np.asarray(inverse_dynamics(q, qs, qss), dtype=float) - grav
-    return a, b, grav
 
 
 class _SubPath:

@@ -8,9 +8,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from trajectory.base import Trajectory
+from trajectory.effort import InverseDynamics
 from trajectory.errors import InvalidLimitsError, TrajectoryError
 from trajectory.limits import Limits
-from trajectory.topp import InverseDynamics
 from trajectory.waypoints import polyline_deviation
 
 ClearanceFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
