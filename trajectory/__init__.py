@@ -1,13 +1,13 @@
 """Generic trajectory post-processing: waypoints + limits -> timed, jerk-limited trajectory.
 
-Imports nothing of ``redarm_gym`` or ``planners`` (toppra, which imports matplotlib.pyplot, is
-imported on first use). Pipeline of :func:`time_parameterize`:
+Imports nothing of ``redarm_gym`` or ``planners``. Pipeline of :func:`time_parameterize`:
 
 1. ``waypoints``: repeated consecutive points merged, NaN / too few points rejected;
 2. ``path``: corners replaced by C2 quartic blends that stay within ``path_tolerance`` of the
    planner's piecewise-linear path (proof in :mod:`trajectory.path`); reversals become stops;
-3. ``topp``: TOPP-RA (toppra, seidel solver) with velocity, acceleration and, through a batched
-   rigid-body ``inverse_dynamics``, effort limits, all at ``safety`` (0.98) x the limits;
+3. ``topp``: TOPP-RA (the reachability recursion of :mod:`trajectory.reachability`, checked
+   against toppra in the tests) with velocity, acceleration and, through a batched rigid-body
+   ``inverse_dynamics``, effort limits, all at ``safety`` (0.98) x the limits;
    ``slowdown``: the result is checked between gridpoints (toppra issues #56/#150) and slowed
    uniformly, in closed form, just enough to respect the full limits;
 4. ``jerk`` (with ``max_jerk``): Ruckig along the same path, blends at constant speed and lines

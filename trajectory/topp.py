@@ -1,22 +1,28 @@
-"""TOPP-RA (toppra) on a :class:`BlendedPath`: joint velocity, acceleration and effort limits.
+"""TOPP-RA on a :class:`BlendedPath`: joint velocity, acceleration and effort limits.
 
-The effort constraint uses :func:`trajectory.effort.effort_coefficients` (toppra's canonical
-linear form, u = sdd, x = sd^2), three batched inverse-dynamics calls for the whole grid.
+In the state x = sd^2 and control u = sdd (s the path parameter), joint velocity, acceleration
+and effort along the path are
+
+    qd = P' sd,   qdd = P' u + P'' x,   tau = a u + b x + c   (:mod:`trajectory.effort`),
+
+so |qd_j| <= v_j bounds x at each gridpoint and |qdd_j| <= a_j, |tau_j| <= e_j are linear rows
+in (u, x). Acceleration and effort rows use toppra's interpolation discretisation: a stage's
+(u, x) must satisfy them at both of its gridpoints (at s_{i+1} with x_{i+1} = x + 2 D_i u), so
+no interval ends unconstrained. The rows go to the reachability recursion of
+:mod:`trajectory.reachability`.
 """
 
 from __future__ import annotations
 
-import functools
 import itertools
-import logging
-import types
 
 import numpy as np
 
-from trajectory.effort import InverseDynamics
+from trajectory.effort import InverseDynamics, effort_coefficients
 from trajectory.errors import InfeasibleTrajectoryError
 from trajectory.limits import Limits
 from trajectory.path import BlendedPath
+from trajectory.reachability import OK, UNCONTROLLABLE, controllable_sets, forward_pass
 
 LINE_SPACING = 1.0 / 20  # lines get a gridpoint every this fraction of the path length
 LINE_MIN_POINTS = 2  # interior gridpoints per line (at least: a rest-to-rest line needs them)
@@ -47,42 +53,46 @@ def make_grid(path: BlendedPath) -> np.ndarray:
     return grid
 
 
-class _SubPath:
-    """The part [lo, hi] of a path, for toppra (which needs gridpoints spanning the interval)."""
-
-    def __init__(self, path: BlendedPath, lo: float, hi: float) -> None:
-        self.path, self.lo, self.hi = path, lo, hi
-        self._cache_s: np.ndarray | None = None
-        self._cache: list[np.ndarray] = []
-
-    @property
-    def dof(self) -> int:
-        return self.path.dof
-
-    @property
-    def path_interval(self) -> np.ndarray:
-        return np.array([self.lo, self.hi])
-
-    def __call__(self, s: object, order: int = 0) -> np.ndarray:
-        # the velocity and acceleration constraints both ask for P' (and P'') at the same
-        # gridpoints: evaluate P, P', P'' there once
-        if order <= 2 and isinstance(s, np.ndarray) and s.ndim == 1 and s.size > 1:
-            if self._cache_s is None or not np.array_equal(s, self._cache_s):
-                self._cache_s = s.copy()
-                self._cache = self.path.derivatives(s, 2)
-            return self._cache[order].copy()
-        return self.path(s, order)
+def cusp_cuts(path: BlendedPath, gridpoints: np.ndarray) -> list[int]:
+    """Indices of the first and last gridpoint and of the gridpoints nearest the cusps, sorted:
+    the motion stops there, so each pair of neighbours bounds a rest-to-rest problem."""
+    stops = (int(np.argmin(np.abs(gridpoints - c))) for c in path.cusps)
+    return sorted({0, len(gridpoints) - 1, *stops})
 
 
-@functools.cache
-def _toppra_algorithm() -> types.ModuleType:
-    """Import ``toppra.algorithm`` (lazily: toppra imports matplotlib.pyplot at import) and, on
-    this first import only, quiet toppra's logger to errors (it logs every parameterisation);
-    a level the caller sets afterwards is kept."""
-    import toppra.algorithm
+def velocity_bound(first: np.ndarray, max_velocity: np.ndarray) -> np.ndarray:
+    """Largest x = sd^2 (N,) with |P'_j| sd <= v_j at each gridpoint (inf where P' = 0);
+    ``first`` is P' (N, dof)."""
+    speed = np.abs(first)
+    with np.errstate(divide="ignore"):
+        sd_max = np.min(np.where(speed > 0.0, max_velocity / speed, np.inf), axis=1)
+    return sd_max**2
 
-    logging.getLogger("toppra").setLevel(logging.ERROR)
-    return toppra.algorithm
+
+def interpolated_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray, limit: np.ndarray,
+                      deltas: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows (A, B, C), each (N - 1, 4 dof), of |a u + b x + c| <= limit at both gridpoints of
+    every stage: a, b, c are (N, dof) at the gridpoints, ``deltas`` (N - 1,) the steps."""
+    a_next = a[1:] + 2.0 * deltas[:, None] * b[1:]  # at s_{i+1}: x_{i+1} = x + 2 D_i u
+    A = np.concatenate([a[:-1], -a[:-1], a_next, -a_next], axis=1)
+    B = np.concatenate([b[:-1], -b[:-1], b[1:], -b[1:]], axis=1)
+    C = np.concatenate([c[:-1] - limit, -c[:-1] - limit, c[1:] - limit, -c[1:] - limit], axis=1)
+    return A, B, C
+
+
+def _effort_rows(path: BlendedPath, gridpoints: np.ndarray, deltas: np.ndarray,
+                 max_effort: np.ndarray, inverse_dynamics: InverseDynamics
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a, b, grav = effort_coefficients(path, gridpoints, inverse_dynamics)
+    over = np.abs(grav) > max_effort
+    if np.any(over):
+        i, j = np.argwhere(over)[0]
+        raise InfeasibleTrajectoryError(
+            f"effort limit of joint {j} ({max_effort[j]:.6g}) is below the static "
+            f"load {abs(grav[i, j]):.6g} at path position s={gridpoints[i]:.6g}: "
+            "no motion along this path can hold it"
+        )
+    return interpolated_rows(a, b, grav, max_effort, deltas)
 
 
 def topp_ra(
@@ -94,37 +104,31 @@ def topp_ra(
     """Time-optimal path velocities sd (N,) at ``gridpoints`` (N,), rest to rest.
 
     The path is cut at its cusps (reversals, where the motion must stop): each part is a
-    separate rest-to-rest TOPP-RA problem. Raises :class:`InfeasibleTrajectoryError` when
-    toppra finds no parameterisation.
+    separate rest-to-rest TOPP-RA problem. Raises :class:`InfeasibleTrajectoryError` when no
+    parameterisation exists (or a limit cannot hold the path at rest).
     """
-    toppra_algorithm = _toppra_algorithm()
-    from trajectory._toppra_constraints import (
-        AccelerationConstraint,
-        EffortConstraint,
-        VelocityConstraint,
-    )
-
-    constraints = [VelocityConstraint(limits.max_velocity),
-                   AccelerationConstraint(limits.max_acceleration)]
+    if limits.max_effort is not None and inverse_dynamics is None:
+        raise InfeasibleTrajectoryError(
+            "max_effort was given without inverse_dynamics: cannot evaluate efforts")
+    _, first, second = path.derivatives(gridpoints, 2)
+    deltas = np.diff(gridpoints)
+    x_max = velocity_bound(first, limits.max_velocity)
+    rows = [interpolated_rows(first, second, np.zeros_like(first), limits.max_acceleration,
+                              deltas)]
     if limits.max_effort is not None:
-        if inverse_dynamics is None:
-            raise InfeasibleTrajectoryError(
-                "max_effort was given without inverse_dynamics: cannot evaluate efforts")
-        constraints.append(EffortConstraint(inverse_dynamics, limits.max_effort))
-    stops = [int(np.argmin(np.abs(gridpoints - c))) for c in path.cusps]
-    cuts = sorted({0, len(gridpoints) - 1, *stops})
+        rows.append(_effort_rows(path, gridpoints, deltas, limits.max_effort, inverse_dynamics))
+    A, B, C = (np.ascontiguousarray(np.concatenate(r, axis=1)) for r in zip(*rows, strict=True))
     sd = np.zeros(len(gridpoints))
-    for lo, hi in itertools.pairwise(cuts):
-        grid = gridpoints[lo:hi + 1]
-        algo = toppra_algorithm.TOPPRA(constraints, _SubPath(path, grid[0], grid[-1]),
-                                         gridpoints=grid, solver_wrapper="seidel")
-        try:
-            _, part, _ = algo.compute_parameterization(0.0, 0.0)
-        except (ArithmeticError, RuntimeError) as exc:  # numerical failure inside toppra
-            raise InfeasibleTrajectoryError(f"TOPP-RA failed numerically: {exc}") from exc
-        if part is None or not np.all(np.isfinite(part)):
+    for lo, hi in itertools.pairwise(cusp_cuts(path, gridpoints)):
+        part = slice(lo, hi)  # the stages of this part
+        args = (A[part], B[part], C[part], x_max[lo:hi + 1], deltas[part])
+        status, stage, K = controllable_sets(*args)
+        if status == OK:
+            status, stage, x = forward_pass(*args, K)
+        if status != OK:
+            what = "empty controllable set" if status == UNCONTROLLABLE else "forward pass failed"
             raise InfeasibleTrajectoryError(
-                "TOPP-RA found no feasible parameterisation of the path under the given "
-                f"limits (toppra: {algo.problem_data.return_code})")
-        sd[lo + 1:hi] = np.maximum(np.asarray(part, dtype=float)[1:-1], 0.0)
+                "TOPP-RA found no feasible parameterisation of the path under the given limits "
+                f"({what} at gridpoint {lo + stage}, s={gridpoints[lo + stage]:.6g})")
+        sd[lo + 1:hi] = np.sqrt(np.maximum(x[1:-1], 0.0))
     return sd

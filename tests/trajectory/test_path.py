@@ -41,9 +41,7 @@ def test_reversal_becomes_a_cusp_without_blend():
     np.testing.assert_allclose(path.cusps, [1.0])
 
 
-def test_derivatives_on_lines_are_exact_and_subpath_cache_is_safe():
-    from trajectory.topp import _SubPath, make_grid
-
+def test_derivatives_on_lines_are_exact():
     w = np.random.default_rng(4).uniform(-1.0, 1.0, size=(8, 6))
     path = BlendedPath(w, 1e-2)
     k = int(np.nonzero(~path.is_blend)[0][1])
@@ -54,14 +52,3 @@ def test_derivatives_on_lines_are_exact_and_subpath_cache_is_safe():
     np.testing.assert_array_equal(p3, 0.0)
     np.testing.assert_allclose(p0, path.origin[k] + (s - path.s0[k])[:, None] * path.axis_x[k],
                                atol=1e-15)
-    sub = _SubPath(path, 0.0, path.total_length)
-    grid = make_grid(path)
-    first = sub(grid, 1)
-    first[:] = 7.0  # a caller that writes into the result must not corrupt the cache
-    other = grid[::2].copy()
-    for g in (grid, other, grid):
-        for order in (0, 1, 2, 3):
-            np.testing.assert_array_equal(sub(g, order), path(g, order))
-    moved = grid.copy()
-    moved[3] += 1e-3  # same shape, different values: no stale cache
-    np.testing.assert_array_equal(sub(moved, 2), path(moved, 2))
