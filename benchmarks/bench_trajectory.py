@@ -1,10 +1,12 @@
 """Speed of trajectory post-processing on a 30-waypoint path with the arm's limits (JSON).
 
-Measures the median wall time of ``time_parameterize`` with velocity/acceleration limits,
-with effort limits (the arm's Newton-Euler ``inverse_dynamics``), and with jerk limits too;
-the median ``OnlineTracker.update`` per control cycle; and, as peers in the same run, toppra's
-stock pipeline (cubic spline path, default gridpoints, spline output) and a bare Ruckig
-``update``. Usage: ``.venv/bin/python benchmarks/bench_trajectory.py [--repeats N] [--seed S]``.
+Measures the median wall and process-CPU time of ``time_parameterize`` with
+velocity/acceleration limits, with effort limits (the arm's Newton-Euler ``inverse_dynamics``),
+and with jerk limits too; the median ``OnlineTracker.update`` per control cycle; and, as peers in
+the same run, toppra's stock pipeline (cubic spline path, default gridpoints, spline output),
+timed in alternation with the velocity/acceleration case so both see the same load, and a bare
+Ruckig ``update``. Usage:
+``.venv/bin/python benchmarks/bench_trajectory.py [--repeats N] [--seed S] [--cycles C]``.
 """
 
 from __future__ import annotations
@@ -48,6 +50,23 @@ def median_ms(fn, repeats: int, clock=time.perf_counter) -> float:
         fn()
         times.append(clock() - t0)
     return 1e3 * statistics.median(times)
+
+
+def paired_medians_ms(fns: dict, repeats: int) -> dict:
+    """{name: (wall median, CPU median)} [ms] of the callables, called in turn ``repeats`` times
+    (alternating, so a change of load on the machine hits all of them alike)."""
+    for fn in fns.values():
+        fn()  # warm-up
+    wall: dict = {name: [] for name in fns}
+    cpu: dict = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            cpu[name].append(time.process_time() - c0)
+            wall[name].append(time.perf_counter() - t0)
+    return {name: (1e3 * statistics.median(wall[name]), 1e3 * statistics.median(cpu[name]))
+            for name in fns}
 
 
 def toppra_stock(arm: RedArm, w: np.ndarray):
@@ -99,7 +118,7 @@ def ruckig_update_us(arm: RedArm, traj, cycles: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=30)
+    parser.add_argument("--repeats", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--cycles", type=int, default=20_000)
     args = parser.parse_args()
@@ -132,23 +151,29 @@ def main() -> None:
         result["validation"][name] = {"max_ratio": round(rep.max_ratio(), 9),
                                       "max_path_deviation": rep.max_path_deviation}
     result["durations_s"]["topp_ra_reference"] = round(runs["vel_acc_jerk"]().topp_duration, 4)
-    stock_ms = median_ms(lambda: toppra_stock(arm, w), args.repeats)
+    paired = paired_medians_ms({"ours": runs["vel_acc"], "stock": lambda: toppra_stock(arm, w)},
+                               args.repeats)
+    (ours_ms, ours_cpu_ms), (stock_ms, stock_cpu_ms) = paired["ours"], paired["stock"]
     stock = toppra_stock(arm, w)
     t = np.linspace(0.0, stock.duration, int(stock.duration * 1000) + 1)
     result["peer_toppra_stock"] = {
-        "median_ms": round(stock_ms, 3), "duration_s": round(float(stock.duration), 4),
+        "median_ms": round(stock_ms, 3), "cpu_median_ms": round(stock_cpu_ms, 3),
+        "duration_s": round(float(stock.duration), 4),
         "max_acceleration_ratio_1khz": round(float(np.max(np.abs(stock(t, 2)) / a)), 4),
         "note": "cubic spline through the waypoints (not within a path tolerance), "
                 "toppra default gridpoints and spline output",
-        "ratio_ours_vel_acc_to_stock": round(
-            result["time_parameterize_median_ms"]["vel_acc"] / stock_ms, 3)}
+        "alternated_with_ours_vel_acc": {"median_ms": round(ours_ms, 3),
+                                         "cpu_median_ms": round(ours_cpu_ms, 3)},
+        "ratio_ours_vel_acc_to_stock": round(ours_ms / stock_ms, 3),
+        "cpu_ratio_ours_vel_acc_to_stock": round(ours_cpu_ms / stock_cpu_ms, 3)}
     traj = runs["vel_acc_jerk"]()
     tracker = tracker_update_us(arm, traj, args.cycles)
     ruckig_us = ruckig_update_us(arm, traj, args.cycles)
     result["online_tracker_update_median_us"] = {k: round(x, 3) for k, x in tracker.items()}
     result["peer_ruckig_update_median_us"] = round(ruckig_us, 3)
-    result["targets"] = {"vel_acc_ms": 10, "vel_acc_effort_ms": 25, "with_jerk_ms": 40,
-                         "tracker_update_us": 20}
+    result["machine"]["load_avg_1min_at_end"] = os.getloadavg()[0]
+    result["targets"] = {"vel_acc_ms": 10, "ratio_ours_vel_acc_to_stock_max": round(1 / 3, 3),
+                         "vel_acc_effort_ms": 25, "with_jerk_ms": 40, "tracker_update_us": 20}
     print(json.dumps(result, indent=2))
 
 
