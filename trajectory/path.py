@@ -121,7 +121,7 @@ class BlendedPath:
         flat = np.minimum(np.maximum(s.reshape(-1), 0.0), self.total_length)
         k = np.searchsorted(self.s0, flat, side="right") - 1
         k = np.minimum(np.maximum(k, 0), len(self.s0) - 1)
-        # ``take`` gathers rows several times faster than fancy indexing
+        # ``take`` gathers rows faster than fancy indexing
         local = flat - self.s0.take(k)
         x, dy, ell = self.axis_x.take(k, axis=0), self.axis_y.take(k, axis=0), self.half.take(k)
         # lines and blends in one vectorised pass (no row masks): on a line ell = 0 and dy = 0,
