@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 REVERSAL_ANGLE = 1e-3  # [rad] corners sharper than pi - this are cusps (stop), not blends
@@ -117,26 +118,48 @@ class BlendedPath:
 
     def derivatives(self, path_positions: object, max_order: int = 3) -> list[np.ndarray]:
         """[P, P', ..., P^(max_order)] at parameters s (...,), each (..., dof), in one pass."""
+        if max_order not in (0, 1, 2, 3):
+            raise ValueError(f"max_order must be 0, 1, 2 or 3, got {max_order}")
         s = np.asarray(path_positions, dtype=float)
         flat = np.minimum(np.maximum(s.reshape(-1), 0.0), self.total_length)
         k = np.searchsorted(self.s0, flat, side="right") - 1
         k = np.minimum(np.maximum(k, 0), len(self.s0) - 1)
-        # ``take`` gathers rows faster than fancy indexing
         local = flat - self.s0.take(k)
-        x, dy, ell = self.axis_x.take(k, axis=0), self.axis_y.take(k, axis=0), self.half.take(k)
-        # lines and blends in one vectorised pass (no row masks): on a line ell = 0 and dy = 0,
-        # so the blend terms vanish; its divisor is 1 there only to keep them finite
-        div = self._half_or_one.take(k)
+        ell, div = self.half.take(k), self._half_or_one.take(k)
+        # lines and blends in one pass: on a line ell = 0 and dy = 0, so the blend terms
+        # vanish; its divisor is 1 there only to keep them finite
         u = np.minimum(np.maximum(local / (2.0 * div), 0.0), 1.0)
-        # blend: w + (local - l) y1 + phi dy = (line formula) - l y1 + phi dy
-        out = [self.origin.take(k, axis=0) + local[:, None] * x]
-        out[0] += (ell * u**3 * (2.0 - u))[:, None] * dy - ell[:, None] * x
-        out.append(x + (u**2 * (3.0 - 2.0 * u))[:, None] * dy)
-        if max_order >= 2:
-            out.append((3.0 * u * (1.0 - u) / div)[:, None] * dy)
-        if max_order >= 3:
-            out.append((1.5 * (1.0 - 2.0 * u) / div**2)[:, None] * dy)
-        return [o.reshape((*s.shape, self._dof)) for o in out[:max_order + 1]]
+        phi = ell * u**3 * (2.0 - u)
+        slope = u**2 * (3.0 - 2.0 * u)
+        bend = 3.0 * u * (1.0 - u) / div
+        twist = 1.5 * (1.0 - 2.0 * u) / div**2
+        out = np.empty((max_order + 1, flat.size, self._dof))
+        _derivatives_kernel(k, local, ell, phi, slope, bend, twist, self.origin, self.axis_x,
+                            self.axis_y, out)
+        return [o.reshape((*s.shape, self._dof)) for o in out]
+
+
+@numba.njit(cache=True)
+def _derivatives_kernel(k: np.ndarray, local: np.ndarray, ell: np.ndarray, phi: np.ndarray,
+                        slope: np.ndarray, bend: np.ndarray, twist: np.ndarray,
+                        origin: np.ndarray, axis_x: np.ndarray, axis_y: np.ndarray,
+                        out: np.ndarray) -> None:
+    """out[order, i] = the path derivative of that order at point i (on piece k[i]), orders
+    0 .. len(out) - 1, from the point's scalars: a blend is w + (local - l) y1 + phi dy (the
+    line formula minus l y1 plus phi dy), its first derivative y1 + slope dy, its second
+    bend dy, its third twist dy. One pass without (N, dof) gathers."""
+    n_orders, dof = out.shape[0], out.shape[2]
+    for i in range(k.size):
+        p = k[i]
+        for j in range(dof):
+            x, dy = axis_x[p, j], axis_y[p, j]
+            out[0, i, j] = (origin[p, j] + local[i] * x) + (phi[i] * dy - ell[i] * x)
+            if n_orders > 1:
+                out[1, i, j] = x + slope[i] * dy
+            if n_orders > 2:
+                out[2, i, j] = bend[i] * dy
+            if n_orders > 3:
+                out[3, i, j] = twist[i] * dy
 
 
 def _norm(v: np.ndarray) -> float:

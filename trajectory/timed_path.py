@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from trajectory.base import Trajectory, TrajectorySample, _clamp_index
@@ -60,13 +61,22 @@ class TimedPath(Trajectory):
 
     def _joint_state(self, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray) -> TrajectorySample:
         p0, p1, p2, p3 = self.path.derivatives(s)
-        sd_, sdd_ = sd[:, None], sdd[:, None]
-        return TrajectorySample(
-            p0,
-            p1 * sd_,
-            p1 * sdd_ + p2 * sd_**2,
-            p3 * sd_**3 + 3.0 * p2 * sd_ * sdd_,
-        )
+        qd, qdd, qddd = np.empty_like(p1), np.empty_like(p1), np.empty_like(p1)
+        _chain_rule(p1, p2, p3, sd, sdd, sd**3, qd, qdd, qddd)
+        return TrajectorySample(p0, qd, qdd, qddd)
 
     def _time_scaled(self, factor: float) -> TimedPath:
         return TimedPath(self.path, self.gridpoints, self.sd / factor)
+
+
+@numba.njit(cache=True)
+def _chain_rule(p1: np.ndarray, p2: np.ndarray, p3: np.ndarray, sd: np.ndarray,
+                sdd: np.ndarray, sd3: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                qddd: np.ndarray) -> None:
+    """qd = P' sd, qdd = P' sdd + P'' sd^2, qddd = P''' sd^3 + 3 P'' sd sdd, row by row (N, dof)
+    (numpy broadcasting of the (N, 1) factors runs a length-dof inner loop per row)."""
+    for i in range(p1.shape[0]):
+        for j in range(p1.shape[1]):
+            qd[i, j] = p1[i, j] * sd[i]
+            qdd[i, j] = p1[i, j] * sdd[i] + p2[i, j] * (sd[i] * sd[i])
+            qddd[i, j] = p3[i, j] * sd3[i] + 3.0 * p2[i, j] * sd[i] * sdd[i]
