@@ -119,7 +119,7 @@ def ruckig_update_us(arm: RedArm, traj, cycles: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=1_000_000)  # reported figures: seeds >= 1e6
     parser.add_argument("--cycles", type=int, default=20_000)
     args = parser.parse_args()
     logging.getLogger("toppra").setLevel(logging.ERROR)
