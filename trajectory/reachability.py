@@ -12,9 +12,10 @@ and moves to x_{i+1} = x_i + 2 D_i u_i. Motion is rest to rest (x_0 = x_N = 0).
    K_i = [min x, max x] over the stage's pairs with x + 2 D_i u in K_{i+1}: two linear
    programs in two variables each.
 2. Forward pass: from x_0 = 0, the largest u keeping x_i + 2 D_i u in K_{i+1} (one variable);
-   the next state is pulled ``PULL_IN`` (relative) and ``PULL_IN_ABS`` inside and clipped to
-   K_{i+1}, and a stage whose one-variable problem is infeasible by rounding is retried with
-   x_i lowered (at most ``RETRIES`` times), as toppra's forward pass does.
+   the next state is lowered by ``PULL_IN_ABS`` or by ``PULL_IN`` of itself, whichever is less,
+   and clipped to K_{i+1}; a stage whose one-variable problem is infeasible by rounding is
+   retried with x_i lowered likewise (``RETRY_LOWER``, at most ``RETRIES`` times). toppra's
+   forward pass does the same, so the two agree to rounding.
 
 The two-variable programs are solved by an incremental (Seidel-style, in fixed order) method:
 the optimum of the rows so far is kept; a row it violates moves the optimum onto that row's
@@ -32,10 +33,10 @@ import numpy as np
 FEASIBLE_SLACK = 1e-10  # a row value below this counts as satisfied
 PARALLEL = 1e-12  # |row normal . line direction| below this (relative) counts as parallel
 BOX = 1e8  # |u| <= BOX and x <= BOX on every stage: the programs are bounded
-PULL_IN = 1e-4  # relative pull of each forward step's end state into K_{i+1}
-PULL_IN_ABS = 1e-8  # absolute pull, whichever is larger
+PULL_IN_ABS = 1e-8  # each forward step's end state is lowered by this [x units] ...
+PULL_IN = 1e-4  # ... or by this share of itself, whichever is less (keeps it inside K_{i+1})
 RETRIES = 10  # forward-pass retries of a stage with a lowered state ...
-RETRY_LOWER = 1e-3  # ... each lowering it by this (relative) or PULL_IN_ABS, whichever is larger
+RETRY_LOWER = 1e-3  # ... each lowering it by this share or by PULL_IN_ABS, whichever is less
 START_SLACK = 1e-5  # x_0 = 0 may lie this far outside K_0
 
 OK = 0

@@ -12,7 +12,15 @@ from scipy.optimize import linprog
 
 from trajectory import InfeasibleTrajectoryError, Limits
 from trajectory.path import BlendedPath
-from trajectory.reachability import BOX, lp2_max
+from trajectory.reachability import (
+    BOX,
+    FORWARD_FAILED,
+    OK,
+    UNCONTROLLABLE,
+    controllable_sets,
+    forward_pass,
+    lp2_max,
+)
 from trajectory.timed_path import TimedPath
 from trajectory.topp import cusp_cuts, make_grid, topp_ra
 
@@ -132,3 +140,17 @@ def test_stage_solver_matches_linprog(seed):
         if ok:
             assert np.all(rows[:, :2] @ [u, x] + rows[:, 2] <= 1e-7 * (1 + abs(u) + abs(x)))
             assert cu * u + cx * x == pytest.approx(-ref.fun, rel=1e-9, abs=1e-6)
+
+
+def test_an_impossible_stage_is_reported_with_its_index():
+    n, m = 6, 2
+    A, B = np.ones((n, m)), np.zeros((n, m))
+    C = np.full((n, m), -1.0)  # |u| <= 1 ...
+    A[3, 1], C[3, 1] = 0.0, 1.0  # ... except stage 3, which demands 0 u + 1 <= 0
+    status, stage, _ = controllable_sets(A, B, C, np.full(n + 1, 4.0), np.full(n, 0.1))
+    assert (status, stage) == (UNCONTROLLABLE, 3)
+    C[3, 1] = -1.0
+    status, _, K = controllable_sets(A, B, C, np.full(n + 1, 4.0), np.full(n, 0.1))
+    assert status == OK and np.all(K[:, 0] == 0.0) and np.all(K[:-1, 1] > 0.0)
+    K[0, 0] = 1.0  # a start at rest outside K_0
+    assert forward_pass(A, B, C, np.full(n + 1, 4.0), np.full(n, 0.1), K)[0] == FORWARD_FAILED
