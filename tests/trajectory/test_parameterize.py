@@ -12,10 +12,10 @@ from trajectory import (
 )
 
 REL_TOL = 1e-6
-# stated bound: jerk-limited duration <= 2 x the TOPP-RA duration (measured on 60 random walks,
-# 2-60 waypoints, tolerances 1e-3..5e-2: at most 1.73, short segments and tight corners worst)
+# stated bound: jerk-limited duration <= 2 x the TOPP-RA duration (with a margin over the worst
+# seeded random walks of 2-60 waypoints and tolerances 1e-3..5e-2: short segments, tight corners)
 JERK_DURATION_FACTOR = 2.0
-# (30, 0) is the benchmark path: it has two blends that meet with a ~1e-16 line between them
+# (30, 0) has two blends that meet with a ~1e-16 line between them
 CASES = [(2, 0), (3, 1), (8, 2), (20, 3), (30, 0), (35, 4), (60, 5)]
 
 
