@@ -45,6 +45,11 @@ def _compiled_kernels() -> None:
     warm.in_collision(q, moving, times=np.array([0.0, 0.5]))
     warm.clearance(q, moving, times=0.0)
     warm.edge_in_collision(q[0], q[1], moving, times=(0.0, 0.5))
+    # the trajectory kernels too (the scripted policy times every plan with them)
+    from trajectory import time_parameterize
+
+    path = np.stack([arm.q_home, arm.q_home + 0.1, arm.q_home + np.r_[0.2, 0, 0, 0, 0, 0]])
+    time_parameterize(path, arm.max_velocity, arm.max_acceleration, max_jerk=arm.max_jerk)
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
