@@ -19,6 +19,8 @@ from redarm_gym.envs import observation as obs_layout
 from redarm_gym.envs.errors import EnvConfigError, InvalidActionError
 from redarm_gym.envs.scenarios import Scenario, ScenarioConfig, generate, parse_choice
 from redarm_gym.envs.servo import command_velocity, servo_substep
+from redarm_gym.envs.tier_scenarios import place_obstacles, scenario_config
+from redarm_gym.envs.tiers import TIERS, Tier
 from redarm_gym.envs.world import Contact, World
 from redarm_gym.robot import RedArm
 
@@ -147,7 +149,7 @@ class AvoidEnv(gym.Env):
                  control_freq: float = 20.0, physics_substeps: int = 4,
                  success_tolerance: float = 0.05, collision_penalty: float = 1000.0,
                  near_goal: bool = False, render_width: int = 480,
-                 render_height: int = 360) -> None:
+                 render_height: int = 360, tier: Tier | str | None = None) -> None:
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise EnvConfigError(
                 f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
@@ -164,7 +166,7 @@ class AvoidEnv(gym.Env):
             "control_mode": control_mode, "control_freq": control_freq,
             "physics_substeps": physics_substeps, "success_tolerance": success_tolerance,
             "collision_penalty": collision_penalty, "near_goal": near_goal,
-            "render_width": render_width, "render_height": render_height,
+            "render_width": render_width, "render_height": render_height, "tier": tier,
         }
         self.reward_type = parse_choice(RewardType, reward_type, "reward_type")
         self.control_mode = parse_choice(ControlMode, control_mode, "control_mode")
@@ -187,6 +189,11 @@ class AvoidEnv(gym.Env):
             n_obstacles=n_obstacles, obstacle_shape=obstacle_shape,
             obstacle_motion=obstacle_motion, speed_range=obstacle_speed_range,
             size_range=obstacle_size_range, near_goal=near_goal)
+        self.tier = _resolve_tier(tier, self.scenario_config)
+        self._place = None
+        if not self.tier.is_v0:
+            self.scenario_config = scenario_config(self.tier)
+        self.success_speed = self.tier.success_speed
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.control_dt)}
 
         self.arm = RedArm()
@@ -195,7 +202,7 @@ class AvoidEnv(gym.Env):
             self.arm, margin=self.scenario_config.clearance_margin)
         self._world = World(self.arm.pybullet_urdf_path(), gui=render_mode == "human",
                             visual=render_mode is not None)
-        n_slots = self.scenario_config.n_obstacles
+        n_slots = self.tier.max_obstacles
         self._obs = obs_layout.ObservationBuilder(self.arm.lower, self.arm.upper,
                                                   self.arm.max_velocity, n_slots)
         self.observation_space = obs_layout.make_space(n_slots)
@@ -217,6 +224,8 @@ class AvoidEnv(gym.Env):
         self._track_pos = np.zeros((0, 0, 3))
         self._track_vel = np.zeros((0, 0, 3))
         self._tool = self.arm.fk(self.q)[:3, 3]
+        if not self.tier.is_v0:
+            self._place = place_obstacles(self.tier, self.arm, self._collision_free)
 
     # --- gymnasium API ------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
@@ -237,12 +246,12 @@ class AvoidEnv(gym.Env):
             raise EnvConfigError(f"unknown reset options {sorted(options)}; allowed: 'scenario'")
         if scenario is None:
             scenario = generate(self.np_random, self.arm, self.scenario_config,
-                                self._collision_free)
+                                self._collision_free, self._place)
         elif not isinstance(scenario, Scenario):
             raise EnvConfigError(f"options['scenario'] must be a Scenario, got {scenario!r}")
-        elif len(scenario.obstacles) > self.scenario_config.n_obstacles:
+        elif len(scenario.obstacles) > self.tier.max_obstacles:
             raise EnvConfigError(f"the scenario has {len(scenario.obstacles)} obstacles, the env "
-                                 f"{self.scenario_config.n_obstacles} slots")
+                                 f"{self.tier.max_obstacles} slots")
         elif not (self.arm.within_limits(scenario.q_start)
                   and self.arm.within_limits(scenario.q_goal)):
             raise EnvConfigError("the scenario's q_start and q_goal must be inside the joint "
@@ -441,10 +450,41 @@ class AvoidEnv(gym.Env):
         ee_error = float(np.linalg.norm(self._tool - self.goal_position))
         clearance = (self._world.obstacle_distance(CLEARANCE_QUERY) if self.obstacles
                      else math.inf)
+        tool_speed = float(np.linalg.norm(self.arm.jacobian(self.q)[:3] @ self.qd))
+        stopped = self.success_speed is None or tool_speed < self.success_speed
         return {
-            "is_success": bool(ee_error <= self.success_tolerance and not self.collided),
+            "is_success": bool(ee_error <= self.success_tolerance and stopped
+                               and not self.collided),
+            "tool_speed": tool_speed,
             "collision": bool(self.collided),
             "min_clearance": clearance,
             "path_length": self.path_length,
             "ee_error": ee_error,
         }
+
+
+_OBSTACLE_KWARGS = ("n_obstacles", "obstacle_shape", "obstacle_motion", "obstacle_speed_range",
+                    "obstacle_size_range", "near_goal")
+
+
+def _resolve_tier(tier: Tier | str | None, config: ScenarioConfig) -> Tier:
+    """The env's tier: ``Tier.for_v0(config)`` without one, else the named or given tier, which
+    then sets the obstacles (the v0 obstacle keywords must keep their defaults)."""
+    if tier is None:
+        return Tier.for_v0(config)
+    if isinstance(tier, str):
+        if tier not in TIERS:
+            raise EnvConfigError(f"tier must be a Tier or one of {sorted(TIERS)}, got {tier!r}")
+        tier = TIERS[tier]
+    elif not isinstance(tier, Tier):
+        raise EnvConfigError(f"tier must be a Tier or one of {sorted(TIERS)}, got {tier!r}")
+    default = ScenarioConfig()
+    changed = [name for name, field in zip(
+        _OBSTACLE_KWARGS, ("n_obstacles", "obstacle_shape", "obstacle_motion", "speed_range",
+                           "size_range", "near_goal"), strict=True)
+        if getattr(config, field) != getattr(default, field)]
+    if changed:
+        raise EnvConfigError(
+            f"{', '.join(changed)} set the v0 obstacles; with tier={tier.name!r} change them in "
+            "the tier instead: tier=dataclasses.replace(redarm_gym.envs.tiers.TIERS[name], ...)")
+    return tier

@@ -228,12 +228,13 @@ def _unit_rows(rng: np.random.Generator, m: int) -> np.ndarray:
 
 
 def _make_shape(rng: np.random.Generator, kind: ObstacleShape, center: np.ndarray,
-                size: float) -> Sphere | Box:
+                size: float, yawed: bool = True) -> Sphere | Box:
+    """A sphere or a box (yawed about z unless ``yawed=False``) of ``size`` [m] at ``center``."""
     if kind is ObstacleShape.MIXED:
         kind = ObstacleShape.SPHERE if rng.random() < 0.5 else ObstacleShape.BOX
     if kind is ObstacleShape.SPHERE:
         return Sphere(center=center, radius=max(round(size / _SPHERE_STEP) * _SPHERE_STEP, 0.05))
-    yaw = rng.uniform(-math.pi, math.pi)
+    yaw = rng.uniform(-math.pi, math.pi) if yawed else 0.0
     c, s = math.cos(yaw), math.sin(yaw)
     rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     half = np.maximum(np.round(size * rng.uniform(0.7, 1.0, 3) / _BOX_STEP) * _BOX_STEP, 0.05)
@@ -308,10 +309,18 @@ def _keeps_clear(obstacle: MovingObstacle, scenario_q: np.ndarray, times: Sequen
     return bool(np.all(collision_free(q, [obstacle], np.concatenate(times))))
 
 
+MotionFactory = Callable[[np.random.Generator, np.ndarray, np.ndarray, float],
+                         tuple[np.ndarray, MotionModel]]
+"""(rng, hit point (3,) [m], heading (3,), t_hit [s]) -> (centre at t = 0 [m], motion)."""
+
+
 def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
                     motion: StraightLineMotion, q_start: np.ndarray, q_goal: np.ndarray,
                     arms: tuple[np.ndarray, np.ndarray], k: int,
-                    collision_free: CollisionFree) -> MovingObstacle | None:
+                    collision_free: CollisionFree, make_motion: MotionFactory | None = None,
+                    yawed: bool = True) -> MovingObstacle | None:
+    """Obstacle k of ``cfg.n_obstacles``, crossing the naive ``motion`` (module docstring);
+    ``make_motion`` replaces the motion models of ``cfg.obstacle_motion``."""
     times = (np.linspace(0.0, cfg.start_clear_time, int(cfg.start_clear_time / 0.25) + 1),
              np.linspace(0.0, cfg.horizon, int(cfg.horizon / 0.25) + 1))
     n = cfg.n_obstacles
@@ -330,18 +339,28 @@ def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
         if not ok.any():
             return None  # the naive motion stays close to its ends: redraw the scenario
         for j in np.flatnonzero(ok)[:_MAX_CHECKED]:
-            center0, model = _make_motion(rng, cfg.obstacle_motion, hits[j], headings[j],
-                                          float(t_hit[j]), cfg.speed_range)
-            obstacle = MovingObstacle(_make_shape(rng, cfg.obstacle_shape, center0, sizes[j]),
-                                      model)
+            if make_motion is None:
+                center0, model = _make_motion(rng, cfg.obstacle_motion, hits[j], headings[j],
+                                              float(t_hit[j]), cfg.speed_range)
+            else:
+                center0, model = make_motion(rng, hits[j], headings[j], float(t_hit[j]))
+            obstacle = MovingObstacle(
+                _make_shape(rng, cfg.obstacle_shape, center0, sizes[j], yawed), model)
             if _keeps_clear(obstacle, np.stack([q_start, q_goal]), times, collision_free):
                 return obstacle
     return None
 
 
+ObstaclePlacer = Callable[[np.random.Generator, np.ndarray, np.ndarray, StraightLineMotion,
+                           tuple[np.ndarray, np.ndarray]], list[MovingObstacle] | None]
+"""(rng, q_start, q_goal, naive motion, (start, goal) arm capsules) -> the obstacles, or None
+to redraw the start and goal."""
+
+
 def generate(rng: np.random.Generator, arm: RedArm, config: ScenarioConfig,
-             collision_free: CollisionFree) -> Scenario:
-    """A scenario drawn from ``rng`` (see the module docstring for the recipe)."""
+             collision_free: CollisionFree, place: ObstaclePlacer | None = None) -> Scenario:
+    """A scenario drawn from ``rng`` (see the module docstring for the recipe); ``place``
+    replaces step 3 (the v1 tiers' obstacles, ``redarm_gym.envs.tier_scenarios``)."""
     for _ in range(_MAX_ATTEMPTS):
         q_start = _sample_start(rng, arm)
         goal = _sample_goal(rng, arm, q_start, arm.fk(q_start)[:3, 3], config)
@@ -351,8 +370,14 @@ def generate(rng: np.random.Generator, arm: RedArm, config: ScenarioConfig,
         if not np.all(collision_free(np.stack([q_start, q_goal]), [], None)):
             continue
         motion = StraightLineMotion(q_start, q_goal, arm.max_velocity, arm.max_acceleration)
-        obstacles = []
         arms = (_arm_capsules(q_start), _arm_capsules(q_goal))
+        if place is not None:
+            placed = place(rng, q_start, q_goal, motion, arms)
+            if placed is None:
+                continue
+            return Scenario(q_start=q_start, q_goal=q_goal, goal_position=p_goal,
+                            obstacles=tuple(placed), naive_motion=motion)
+        obstacles = []
         for k in range(config.n_obstacles):
             ob = _place_obstacle(rng, arm, config, motion, q_start, q_goal, arms, k,
                                  collision_free)

@@ -45,7 +45,11 @@ def same(a, b):
 
 
 def test_registration():
-    assert redarm_gym.ENV_IDS == ["redarm_gym/Avoid-v0", "redarm_gym/Reach-v0"]
+    assert redarm_gym.ENV_IDS == ["redarm_gym/Avoid-v0", "redarm_gym/Reach-v0",
+                                  *redarm_gym.V1_TIERS]
+    assert list(redarm_gym.V1_TIERS) == [
+        "redarm_gym/Avoid-v1", "redarm_gym/AvoidSurprise-v1", "redarm_gym/AvoidCrowded-v1",
+        "redarm_gym/AvoidAdversarial-v1", "redarm_gym/Reach-v1"]
     for env_id in redarm_gym.ENV_IDS:
         assert gym.spec(env_id).max_episode_steps == redarm_gym.MAX_EPISODE_STEPS
 
