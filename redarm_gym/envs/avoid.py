@@ -70,6 +70,16 @@ class AvoidEnv(gym.Env):
     Kinematic driving was chosen over PyBullet's motors: links of 150 kg to 3 t need small
     steps and tuned gains to track stably, and dynamics at 240 Hz run ~3x slower.
 
+    The v1 ids are tiers (``env.unwrapped.tier``, a ``redarm_gym.envs.tiers.Tier``; the
+    module lists them): ``Avoid-v1`` (the standard scene), ``AvoidSurprise-v1`` (random walks,
+    stop-and-go, walkers), ``AvoidCrowded-v1`` (8-12 faster obstacles),
+    ``AvoidAdversarial-v1`` (start and goal not kept clear, walkers through the start
+    posture), ``Reach-v1``. Their obstacles' futures are drawn at reset from the env's seed
+    and are not visible in the observation; what a policy may rely on is the tier's
+    ``obstacle_max_speed`` [m/s] and ``obstacle_max_acceleration`` [m/s^2], which every
+    obstacle centre keeps at every instant (v0: its top speed and ``math.inf``, patrols and
+    reflections turn instantly).
+
     ## Action Space
     ``Box(-1, 1, (6,), float32)``, one entry per joint (theta1, theta2, d3, d4, theta5, theta6).
     ``control_mode="position_increment"`` (default): joint target
@@ -81,8 +91,17 @@ class AvoidEnv(gym.Env):
     ## Observation Space
     ``Dict(observation, achieved_goal, desired_goal)`` (float32), layout in
     ``redarm_gym.envs.observation``: normalised joint positions and velocities, tool position,
-    then one 11-entry slot per obstacle (present, is_box, position, velocity, half extents).
-    ``achieved_goal`` = tool position [m], ``desired_goal`` = target position [m].
+    then one 11-entry slot per obstacle (present, is_box, position, velocity, half extents),
+    ``tier.max_obstacles`` slots. ``achieved_goal`` = tool position [m], ``desired_goal`` =
+    target position [m]. This is all an observation-only policy needs besides the arm model,
+    the spaces, ``control_dt`` and the tier: joint positions and velocities, tool position,
+    target, and each obstacle's shape, centre and centre velocity at the current instant. In
+    v1 boxes are axis-aligned, so the slot describes the shape exactly (v0 boxes are yawed
+    about z by an angle the slot omits). Precision: float32 rounding of the normalised
+    entries, a relative error of at most 2^-24 (6e-8): under 1e-6 m for positions in the
+    workspace, 6e-8 of the speed for velocities, 6e-8 of the half range for joints. No entry
+    of a v1 env reaches the clipping bounds (positions stay in the workspace, speeds below the
+    tier's bound).
 
     ## Rewards
     ``reward_type="dense"``: ``-||achieved_goal - desired_goal||`` [m] per step; ``"sparse"``:
@@ -105,14 +124,19 @@ class AvoidEnv(gym.Env):
     With ``near_goal=True`` the target is 0.15-0.6 m from the start tool position and the
     obstacles are distractors aimed 0.5-1.5 m beyond contact with the arm (the scenario
     generator's ``hit_offset`` does not apply there; ``ScenarioConfig`` rejects a non-default
-    one).
+    one). The v1 tiers draw start and goal the same way and their obstacles as
+    ``redarm_gym.envs.tier_scenarios`` says: the same crossings of the naive motion made by the
+    tier's behaviours, kept clear of the start and goal postures for the tier's
+    ``start_clear_time`` / ``goal_clear_time``, plus the adversarial tier's walkers.
 
     ## Episode End
     Terminated on a collision of the arm with an obstacle, the floor or itself (checked at every
     physics substep, 12.5 ms by default and at most ``MAX_SUBSTEP`` = 0.05 s, so nothing can
     pass through an obstacle of the default sizes unseen; ``info["collision"] = True``) or on
     success: the tool within ``success_tolerance`` (default 0.05 m) of the target without
-    collision. Truncated after ``max_episode_steps`` (300 = 15 s at 20 Hz) by ``gym.make``'s
+    collision, and in v1 also slower than ``tier.success_speed`` (0.05 m/s: arrive and stop;
+    ``info["tool_speed"]`` [m/s], the norm of the tool's linear velocity J(q) qd, is reported
+    by every env). Truncated after ``max_episode_steps`` (300 = 15 s at 20 Hz) by ``gym.make``'s
     ``TimeLimit``.
 
     ## Arguments
@@ -120,14 +144,18 @@ class AvoidEnv(gym.Env):
     obstacle_shape="mixed", obstacle_motion="patrol", obstacle_speed_range=(0.2, 0.6),
     obstacle_size_range=(0.3, 0.6), reward_type="dense", control_mode="position_increment",
     control_freq=20.0, physics_substeps=4, success_tolerance=0.05, collision_penalty=1000.0,
-    near_goal=False, render_width=480, render_height=360)``. ``obstacle_shape`` in
+    near_goal=False, render_width=480, render_height=360, tier=None)``. ``obstacle_shape`` in
     {"sphere", "box", "mixed"}; ``obstacle_motion`` in {"patrol", "constant_velocity",
     "static", "mixed"}; sizes are sphere radii / box half extents [m]; speeds [m/s];
     ``control_freq`` [Hz]. ``near_goal=True`` with ``n_obstacles=0`` is the easy variant
     ``redarm_gym/Reach-v0``. ``reset(options={"scenario": Scenario})`` replays a given scenario.
-    ``info``: ``is_success``, ``collision``, ``min_clearance`` (arm-obstacle signed distance at
-    the end of the step [m], capped at 5 m, inf without obstacles), ``path_length`` (joint-space
-    length so far, Euclidean over the mixed [rad, m] vector), ``ee_error`` [m].
+    ``tier``: None (v0: the keywords above set the obstacles), a name of
+    ``redarm_gym.envs.tiers.TIERS`` or a ``Tier`` (the v1 ids pass their tier's name; change a
+    tier with ``dataclasses.replace``; the v0 obstacle keywords must then keep their
+    defaults). ``info``: ``is_success``, ``collision``, ``min_clearance`` (arm-obstacle signed
+    distance at the end of the step [m], capped at 5 m, inf without obstacles), ``path_length``
+    (joint-space length so far, Euclidean over the mixed [rad, m] vector), ``ee_error`` [m],
+    ``tool_speed`` [m/s].
 
     ## Rendering
     ``"rgb_array"``: TinyRenderer frames, the camera aimed at each reset so the base, the start
@@ -136,6 +164,8 @@ class AvoidEnv(gym.Env):
 
     ## Version History
     * v0: initial version.
+    * v1: tiers (``tier``) with bounded-acceleration obstacle behaviours, axis-aligned boxes,
+      arrive-and-stop success; ``info["tool_speed"]`` (reported by v0 too).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"],

@@ -1,0 +1,114 @@
+"""Outcome shares of reference policies on each tier; prints one JSON document.
+
+Per env id and policy, over seeds ``--seed .. --seed + --episodes - 1``: the success, collision
+and timeout shares (PyBullet ground truth, the env's own success rule) and the mean reset time.
+Policies:
+
+- ``hold``: the zero action in the default ``position_increment`` mode (the arm holds its start
+  posture): the adversarial tier must collide in at least half of the episodes.
+- ``straight``: ``StraightLinePolicy`` (the naive full-speed joint-space line the obstacles
+  are timed to cross): it should succeed in at most 10 % of the avoidance tiers.
+- ``hs``: ``planners.make_policy("hs", env, **--hs-params)``: with ``privileged=True`` it reads
+  the obstacles' motion models (the upper bound); ``--privileged`` passes that flag (older
+  ``planners`` without it are privileged already).
+
+Tune on seeds 0-9,999; report figures on seeds from 1,000,000 up.
+
+    .venv/bin/python benchmarks/bench_tiers.py [--ids ID ...] [--policies hold straight hs]
+        [--episodes 20] [--seed 0] [--privileged]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import redarm_gym
+from redarm_gym.envs import StraightLinePolicy
+
+
+def _hold(env: gym.Env) -> Callable[[Any], np.ndarray]:
+    zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+    return lambda obs: zero
+
+
+def _straight(env: gym.Env) -> Callable[[Any], np.ndarray]:
+    policy = StraightLinePolicy(env)
+    return lambda obs: policy.predict(obs)[0]
+
+
+def _hs(privileged: bool) -> Callable[[gym.Env], Callable[[Any], np.ndarray]]:
+    def make(env: gym.Env) -> Callable[[Any], np.ndarray]:
+        import planners  # only this policy needs the planners package
+        from planners.errors import PlannerParameterError
+
+        try:
+            policy = (planners.make_policy("hs", env, privileged=True) if privileged
+                      else planners.make_policy("hs", env))
+        except PlannerParameterError:  # a planners without the flag: privileged already
+            policy = planners.make_policy("hs", env)
+        state = {"start": True}
+
+        def act(obs: Any) -> np.ndarray:
+            action, _ = policy.predict(obs, episode_start=np.array([state["start"]]))
+            state["start"] = False
+            return action
+        act.reset = lambda: state.update(start=True)  # type: ignore[attr-defined]
+        return act
+    return make
+
+
+def run(env_id: str, make_policy: Callable, episodes: int, seed: int) -> dict:
+    env = gym.make(env_id)
+    act = make_policy(env)
+    outcomes, resets, records = {"success": 0, "collision": 0, "timeout": 0}, [], []
+    for s in range(seed, seed + episodes):
+        t0 = time.perf_counter()
+        obs, info = env.reset(seed=s)
+        resets.append(time.perf_counter() - t0)
+        if hasattr(act, "reset"):
+            act.reset()
+        steps, done = 0, False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(act(obs))
+            steps += 1
+            done = terminated or truncated
+        kind = ("collision" if info["collision"] else "success" if info["is_success"]
+                else "timeout")
+        outcomes[kind] += 1
+        records.append({"seed": s, "outcome": kind, "steps": steps,
+                        "sim_time": env.unwrapped.sim_time})
+    env.close()
+    return {**{f"{k}_rate": v / episodes for k, v in outcomes.items()},
+            "median_reset_s": float(np.median(resets)), "episodes": records}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ids", nargs="+", default=list(redarm_gym.V1_TIERS))
+    parser.add_argument("--policies", nargs="+", default=["hold", "straight"],
+                        choices=["hold", "straight", "hs"])
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--privileged", action="store_true")
+    args = parser.parse_args()
+    makers = {"hold": _hold, "straight": _straight, "hs": _hs(args.privileged)}
+    out: dict[str, Any] = {"command": vars(args), "machine": platform.node(),
+                           "cpus": os.cpu_count(), "load_avg": os.getloadavg(), "results": {}}
+    for env_id in args.ids:
+        out["results"][env_id] = {p: run(env_id, makers[p], args.episodes, args.seed)
+                                  for p in args.policies}
+    out["load_avg_end"] = os.getloadavg()
+    print(json.dumps(out, indent=2))
+
+
+if __name__ == "__main__":
+    main()
