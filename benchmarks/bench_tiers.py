@@ -12,6 +12,10 @@ Policies:
   the obstacles' motion models (the upper bound); ``--privileged`` passes that flag (older
   ``planners`` without it are privileged already).
 
+``--predictability``: per env id (Avoid-v0 is the peer), how wrong a constant-velocity
+extrapolation p(t) + v(t) tau of each obstacle is at tau = 1 s and 2 s (t every 0.5 s of the
+first 12 s): median and 90th percentile of the error [m], and the share above 0.5 m.
+
 Tune on seeds 0-9,999; report figures on seeds from 1,000,000 up.
 
     .venv/bin/python benchmarks/bench_tiers.py [--ids ID ...] [--policies hold straight hs]
@@ -91,6 +95,26 @@ def run(env_id: str, make_policy: Callable, episodes: int, seed: int) -> dict:
             "median_reset_s": float(np.median(resets)), "episodes": records}
 
 
+def predictability(env_id: str, episodes: int, seed: int) -> dict:
+    env = gym.make(env_id)
+    t = np.arange(0.0, 12.0, 0.5)
+    errors: dict[float, list[np.ndarray]] = {1.0: [], 2.0: []}
+    for s in range(seed, seed + episodes):
+        env.reset(seed=s)
+        for ob in env.unwrapped.obstacles:
+            p, v = ob.position_at(t), ob.velocity_at(t)
+            for tau, out in errors.items():
+                out.append(np.linalg.norm(ob.position_at(t + tau) - (p + v * tau), axis=1))
+    env.close()
+    result = {}
+    for tau, chunks in errors.items():
+        e = np.concatenate(chunks) if chunks else np.zeros(0)
+        result[f"tau_{tau:g}s"] = {"median_m": float(np.median(e)) if e.size else None,
+                                   "p90_m": float(np.quantile(e, 0.9)) if e.size else None,
+                                   "share_over_0.5m": float(np.mean(e > 0.5)) if e.size else None}
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ids", nargs="+", default=list(redarm_gym.V1_TIERS))
@@ -99,11 +123,16 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--privileged", action="store_true")
+    parser.add_argument("--predictability", action="store_true")
     args = parser.parse_args()
     makers = {"hold": _hold, "straight": _straight, "hs": _hs(args.privileged)}
     out: dict[str, Any] = {"command": vars(args), "machine": platform.node(),
                            "cpus": os.cpu_count(), "load_avg": os.getloadavg(), "results": {}}
-    for env_id in args.ids:
+    if args.predictability:
+        for env_id in ["redarm_gym/Avoid-v0", *args.ids]:
+            out["results"][env_id] = predictability(env_id, args.episodes, args.seed)
+        args.policies = []
+    for env_id in args.ids if args.policies else []:
         out["results"][env_id] = {p: run(env_id, makers[p], args.episodes, args.seed)
                                   for p in args.policies}
     out["load_avg_end"] = os.getloadavg()

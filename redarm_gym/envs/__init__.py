@@ -9,8 +9,10 @@ from redarm_gym.envs.straight_line import (
     StraightLineMotion,
     StraightLinePolicy,
 )
+from redarm_gym.envs.tiers import TIERS, Tier, TierError
 
 __all__ = [
+    "TIERS",
     "AvoidEnv",
     "ControlMode",
     "EnvConfigError",
@@ -25,4 +27,6 @@ __all__ = [
     "ScenarioGenerationError",
     "StraightLineMotion",
     "StraightLinePolicy",
+    "Tier",
+    "TierError",
 ]

@@ -21,6 +21,32 @@ The v1 tiers (``TIERS``) draw their scenarios with ``redarm_gym.envs.tier_scenar
 
 Success in every v1 tier: the tool within ``success_tolerance`` of the target and slower than
 ``success_speed`` [m/s] (arrive and stop); ``success_speed=None`` is v0's rule (within reach).
+
+Parameters of the v1 tiers (``TIERS``; speeds [m/s], accelerations [m/s^2], sizes [m]):
+
+===========  =========  =====  =====  =========  =========  ==============================
+tier         obstacles  v_max  a_max  speeds     sizes      behaviours
+===========  =========  =====  =====  =========  =========  ==============================
+avoid        3          0.6    1.0    0.2-0.6    0.3-0.6    patrol
+surprise     3-4        1.0    1.5    0.3-0.8    0.3-0.6    random walk, stop-and-go, walker
+crowded      8-12       1.2    2.0    0.5-1.2    0.3-0.5    all four
+adversarial  3-5 + 1-3  1.0    1.5    0.4-1.0    0.3-0.6    surprise's + walkers at the arm
+reach        0          -      -      -          -          -
+===========  =========  =====  =====  =========  =========  ==============================
+
+(adversarial: 1-2 walkers through the start posture at 3-10 s, 0-1 through the goal posture at
+4-14 s; the start posture is clear for the first 1.5 s, the goal posture is not kept clear.)
+
+Why a solution exists. In avoid, surprise and crowded the start and goal postures stay clear
+of every obstacle (by the clearance margin) for the whole 15 s episode: a policy that waits is
+never hit, and one that reaches the goal can stop there; what remains is a route between them,
+which exists whenever the obstacles leave a gap in space or in time (every obstacle crosses the
+naive motion once near a point of it and moves on at a bounded speed; the offline check of
+``redarm_gym.envs.solvability`` finds routes around the swept volumes of v0-like scenes). In
+adversarial nothing is guaranteed: a walker is visible approaching on a straight line for 2-4 s
+before it crosses the start posture, at most ``obstacle_max_speed``, so an arm that starts
+moving within the first seconds can leave its posture; the share of its episodes that the
+privileged planner solves is measured by ``benchmarks/bench_tiers.py --policies hs``.
 """
 
 from __future__ import annotations
