@@ -1,9 +1,9 @@
 """Obstacle behaviours whose future cannot be read off their present: random walks, stop-and-go,
 walkers that head for a point. Each is a ``MotionModel`` sampled whole at construction.
 
-A behaviour is a controller that picks a commanded acceleration every ``step`` [s]; the
+A behaviour is a ``Controller`` that picks a commanded acceleration every ``step`` [s]; the
 simulator ``simulate`` turns the commands into a piecewise-constant-acceleration motion that
-keeps three documented bounds at every instant:
+keeps three documented bounds at every instant from ``t0`` (<= 0) on, rounding included:
 
 - speed |v(t)| <= ``max_speed`` [m/s]: a command that would end a step faster is projected onto
   the speed ball (|v| is convex in t on a segment, so its maximum is at a knot);
@@ -17,7 +17,7 @@ keeps three documented bounds at every instant:
 
 ``PiecewiseAcceleration`` is the resulting model: knots every ``step`` from ``t0`` <= 0, the
 centre's position, velocity and acceleration per segment, evaluated in closed form. Before
-``t0`` the centre rests where it is at ``t0``; at the end of the sampled horizon it brakes to
+``t0`` (before any episode starts) the centre rests where it is at ``t0``; at the end of the sampled horizon it brakes to
 rest and stays there. The randomness is drawn from the generator given at construction only:
 the same generator state gives the same motion, and nothing about the future is visible in the
 present state beyond the bounds above.
@@ -54,6 +54,9 @@ from redarm_gym.collision.obstacles import MotionModel
 from redarm_gym.collision.primitives import vec3
 
 _TOL = 1e-9  # [m] rounding allowance of the knot consistency check
+# Limits are applied at (1 - 1e-12) of the bound, so rounding never lifts a speed or an
+# acceleration above it: max_speed and max_acceleration of a model are <= the bounds exactly.
+_SHRINK = 1.0 - 1e-12
 
 
 def _finite_positive(value: float, name: str) -> float:
@@ -100,7 +103,7 @@ class MotionBounds:
         return n * speed * h - 0.5 * a * h * h * n * n + 0.5 * rest * h
 
 
-class Behaviour(ABC):
+class Controller(ABC):
     """A controller: the commanded acceleration [m/s^2] at step ``k`` from state (p, v).
 
     ``direction`` is +1 when simulating forward in time, -1 backward (time-reversed)."""
@@ -119,7 +122,7 @@ Vec = tuple[float, float, float]
 _ZERO: Vec = (0.0, 0.0, 0.0)
 
 
-class RandomWalk(Behaviour):
+class RandomWalk(Controller):
     """Acceleration redrawn at exponentially distributed times (mean ``mean_hold`` [s])."""
 
     def __init__(self, rng: np.random.Generator, bounds: MotionBounds, mean_hold: float = 1.5,
@@ -145,7 +148,7 @@ def _towards(v_target: Vec, v: Vec, step: float) -> Vec:
             (v_target[2] - v[2]) / step)
 
 
-class StopAndGo(Behaviour):
+class StopAndGo(Controller):
     """Cruise along ``axis`` (unit) at ``speed`` [m/s], pause, go on or reverse (see module)."""
 
     def __init__(self, rng: np.random.Generator, bounds: MotionBounds, anchor: np.ndarray,
@@ -181,7 +184,7 @@ class StopAndGo(Behaviour):
         return _towards(target, v, self.bounds.step)
 
 
-class Walker(Behaviour):
+class Walker(Controller):
     """Straight at constant velocity for ``straight_time`` [s], then a ``RandomWalk``."""
 
     def __init__(self, rng: np.random.Generator, bounds: MotionBounds, straight_time: float,
@@ -229,7 +232,7 @@ class _Box:
         speed = _norm(v)
         if speed == 0.0:
             return (0.0, 0.0, 0.0)
-        return _axpy(-min(self.a_max, speed / self.h) / speed, v, (0.0, 0.0, 0.0))
+        return _axpy(-min(_SHRINK * self.a_max, speed / self.h) / speed, v, (0.0, 0.0, 0.0))
 
     def step_ok(self, p: Vec, v: Vec, a: Vec) -> bool:
         h = self.h
@@ -238,7 +241,7 @@ class _Box:
                 and self.stoppable(p1, _axpy(h, a, v)))
 
 
-def simulate(behaviour: Behaviour, bounds: MotionBounds, p0: np.ndarray, v0: np.ndarray,
+def simulate(behaviour: Controller, bounds: MotionBounds, p0: np.ndarray, v0: np.ndarray,
              n_steps: int, come_to_rest: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Knot positions (K + 1, 3) [m], velocities (K + 1, 3) [m/s] and segment accelerations
     (K, 3) [m/s^2] of ``n_steps`` commanded steps from (p0, v0), then (``come_to_rest``)
@@ -256,12 +259,12 @@ def simulate(behaviour: Behaviour, bounds: MotionBounds, p0: np.ndarray, v0: np.
         if k < n_steps:
             a = behaviour.command(k, p, v)
             norm = _norm(a)
-            if norm > a_max:
-                a = _axpy(a_max / norm - 1.0, a, a)
+            if norm > _SHRINK * a_max:
+                a = _axpy(_SHRINK * a_max / norm - 1.0, a, a)
             v1 = _axpy(h, a, v)
             speed = _norm(v1)
-            if speed > v_max:  # project onto the speed ball (never lengthens a)
-                a = _axpy(-1.0 / h, v, _axpy(v_max / (speed * h), v1, zero))
+            if speed > _SHRINK * v_max:  # project onto the speed ball (never lengthens a)
+                a = _axpy(-1.0 / h, v, _axpy(_SHRINK * v_max / (speed * h), v1, zero))
             if not box.step_ok(p, v, a):
                 a = box.brake(v)
                 if v == zero:  # at rest against a wall: ease towards the box centre
@@ -370,7 +373,7 @@ class PiecewiseAcceleration(MotionModel):
 
 
 def through(point: np.ndarray, velocity: np.ndarray, t_pass: float, horizon: float,
-            bounds: MotionBounds, make_behaviour: Callable[[int], Behaviour]
+            bounds: MotionBounds, make_behaviour: Callable[[int], Controller]
             ) -> PiecewiseAcceleration:
     """The motion at ``point`` (3,) [m] with ``velocity`` (3,) [m/s] at ``t_pass`` [s] in
     [0, horizon], sampled over [0, ``horizon``] [s] then braked to rest.

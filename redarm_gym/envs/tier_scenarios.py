@@ -31,9 +31,7 @@ from dataclasses import replace
 import numpy as np
 
 from redarm_gym.collision.behaviours import (
-    Behaviour as Controller,
-)
-from redarm_gym.collision.behaviours import (
+    Controller,
     MotionBounds,
     PiecewiseAcceleration,
     RandomWalk,

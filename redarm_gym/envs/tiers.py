@@ -55,6 +55,8 @@ import math
 from dataclasses import dataclass, field
 from enum import Enum
 
+import numpy as np
+
 from redarm_gym.envs.errors import EnvConfigError
 from redarm_gym.envs.scenarios import ObstacleMotion, ObstacleShape, ScenarioConfig
 
@@ -73,7 +75,7 @@ class Behaviour(str, Enum):
 
 
 def _number(value: object, name: str, low: float = 0.0, allow_inf: bool = False) -> float:
-    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    ok = isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool)
     v = float(value) if ok else math.nan  # type: ignore[arg-type]
     if not ok or math.isnan(v) or v < low or (math.isinf(v) and not allow_inf):
         kind = "a number" if allow_inf else "a finite number"
@@ -87,7 +89,7 @@ def _pair(value: object, name: str, low: float, integer: bool = False) -> tuple:
     except (TypeError, ValueError):
         raise TierError(f"{name} must be a pair (low, high), got {value!r}") from None
     if integer:
-        if not all(isinstance(x, int) and not isinstance(x, bool) for x in (lo, hi)) \
+        if not all(isinstance(x, int | np.integer) and not isinstance(x, bool) for x in (lo, hi)) \
                 or not low <= lo <= hi:
             raise TierError(f"{name} must be integers {low} <= low <= high, got {value!r}")
         return int(lo), int(hi)

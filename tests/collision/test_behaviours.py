@@ -63,8 +63,8 @@ def test_finite_differences_never_exceed_the_speed_and_acceleration_bounds(kind)
         assert speed.max() <= BOUNDS.max_speed * (1 + 1e-9), (seed, speed.max())
         assert accel.max() <= BOUNDS.max_acceleration * (1 + 1e-6), (seed, accel.max())
         assert np.all(p >= BOUNDS.low - 1e-9) and np.all(p <= BOUNDS.high + 1e-9), seed
-        assert model.max_speed <= BOUNDS.max_speed * (1 + 1e-12)
-        assert model.max_acceleration <= BOUNDS.max_acceleration * (1 + 1e-12)
+        assert model.max_speed <= BOUNDS.max_speed  # exactly, rounding included
+        assert model.max_acceleration <= BOUNDS.max_acceleration
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -66,7 +66,8 @@ def test_every_obstacle_keeps_the_tier_bounds(env_id):
             accel = np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=1) / 4e-6
             assert speed.max() <= tier.obstacle_max_speed * (1 + 1e-9)
             assert accel.max() <= tier.obstacle_max_acceleration * (1 + 1e-6)
-            assert ob.max_speed <= tier.obstacle_max_speed * (1 + 1e-12)
+            assert ob.max_speed <= tier.obstacle_max_speed
+            assert ob.motion.max_acceleration <= tier.obstacle_max_acceleration
             if isinstance(ob.shape, Box):  # v1 boxes are axis-aligned: the slot is exact
                 np.testing.assert_array_equal(ob.shape.rotation, np.eye(3))
     env.close()
