@@ -17,10 +17,10 @@ keeps three documented bounds at every instant from ``t0`` (<= 0) on, rounding i
 
 ``PiecewiseAcceleration`` is the resulting model: knots every ``step`` from ``t0`` <= 0, the
 centre's position, velocity and acceleration per segment, evaluated in closed form. Before
-``t0`` (before any episode starts) the centre rests where it is at ``t0``; at the end of the sampled horizon it brakes to
-rest and stays there. The randomness is drawn from the generator given at construction only:
-the same generator state gives the same motion, and nothing about the future is visible in the
-present state beyond the bounds above.
+``t0`` (before any episode starts) the centre rests where it is at ``t0``; at the end of the
+sampled horizon it brakes to rest and stays there. The randomness is drawn from the generator
+given at construction only: the same generator state gives the same motion, and nothing about
+the future is visible in the present state beyond the bounds above.
 
 ``through(point, velocity, t_pass, ...)`` samples a behaviour that is at ``point`` with
 ``velocity`` at time ``t_pass``: it simulates forward from there to the horizon and, with the

@@ -318,9 +318,12 @@ def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
                     motion: StraightLineMotion, q_start: np.ndarray, q_goal: np.ndarray,
                     arms: tuple[np.ndarray, np.ndarray], k: int,
                     collision_free: CollisionFree, make_motion: MotionFactory | None = None,
-                    yawed: bool = True) -> MovingObstacle | None:
+                    yawed: bool = True,
+                    accept: Callable[[MovingObstacle], bool] | None = None
+                    ) -> MovingObstacle | None:
     """Obstacle k of ``cfg.n_obstacles``, crossing the naive ``motion`` (module docstring);
-    ``make_motion`` replaces the motion models of ``cfg.obstacle_motion``."""
+    ``make_motion`` replaces the motion models of ``cfg.obstacle_motion``, ``accept`` adds a
+    test a candidate must pass."""
     times = (np.linspace(0.0, cfg.start_clear_time, int(cfg.start_clear_time / 0.25) + 1),
              np.linspace(0.0, cfg.horizon, int(cfg.horizon / 0.25) + 1))
     n = cfg.n_obstacles
@@ -346,7 +349,8 @@ def _place_obstacle(rng: np.random.Generator, arm: RedArm, cfg: ScenarioConfig,
                 center0, model = make_motion(rng, hits[j], headings[j], float(t_hit[j]))
             obstacle = MovingObstacle(
                 _make_shape(rng, cfg.obstacle_shape, center0, sizes[j], yawed), model)
-            if _keeps_clear(obstacle, np.stack([q_start, q_goal]), times, collision_free):
+            if (accept is None or accept(obstacle)) and _keeps_clear(
+                    obstacle, np.stack([q_start, q_goal]), times, collision_free):
                 return obstacle
     return None
 

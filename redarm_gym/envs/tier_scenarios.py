@@ -16,6 +16,11 @@
    ``goal_walker_time``. A walker's centre passes through the arm's capsule axis, so an arm
    that holds the posture then is hit. Walkers too keep the start clear before
    ``start_clear_time``.
+3. No obstacle ever enters the column region: the vertical cylinder about the base axis that
+   holds the base and the column with its arm (links 0 and 1, which only turn about that axis
+   and cannot get out of the way) in every configuration, grown by the obstacle's bounding
+   radius and the clearance margin (checked every 0.1 s, plus the distance it can cover in
+   0.05 s).
 
 Every motion keeps the tier's ``obstacle_max_speed`` and ``obstacle_max_acceleration`` and
 stays in the workspace box ``scenarios.WORKSPACE_LOW/HIGH`` (grown to hold its crossing point).
@@ -30,6 +35,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from redarm_gym.collision.arm_geometry import arm_geometry
 from redarm_gym.collision.behaviours import (
     Controller,
     MotionBounds,
@@ -40,6 +46,7 @@ from redarm_gym.collision.behaviours import (
     through,
 )
 from redarm_gym.collision.obstacles import MotionModel, MovingObstacle
+from redarm_gym.collision.primitives import Box, Sphere
 from redarm_gym.envs.scenarios import (
     WORKSPACE_HIGH,
     WORKSPACE_LOW,
@@ -58,7 +65,35 @@ from redarm_gym.envs.tiers import Behaviour, Tier
 from redarm_gym.robot import RedArm
 
 _CHECK_DT = 0.25  # [s] between the clearance checks of the start and goal postures
+_COLUMN_DT = 0.1  # [s] between the checks of the column region
 _WALKER_TRIES = 8
+
+
+def _column_region() -> tuple[float, float]:
+    """(radius, top) [m] of the cylinder about the base axis holding links 0 and 1 (their
+    capsules only turn about that axis, so any configuration shows the extent)."""
+    geometry = arm_geometry()
+    fixed = geometry.link <= 1
+    caps = geometry.capsules_in_world(RedArm().q_home[None])[0][fixed]
+    radius, ends = geometry.radius[fixed], caps.reshape(-1, 2, 3)
+    horizontal = np.linalg.norm(ends[..., :2], axis=-1).max(axis=1) + radius
+    return float(horizontal.max()), float((ends[..., 2].max(axis=1) + radius).max())
+
+
+_COLUMN_RADIUS, _COLUMN_TOP = _column_region()
+
+
+def _bounding_radius(shape: Sphere | Box) -> float:
+    return shape.radius if isinstance(shape, Sphere) else float(np.linalg.norm(shape.half_extents))
+
+
+def _clear_of_column(obstacle: MovingObstacle, horizon: float, margin: float) -> bool:
+    """True if the obstacle keeps out of the column region over [0, horizon] [s]."""
+    p = obstacle.position_at(np.arange(0.0, horizon + _COLUMN_DT, _COLUMN_DT))
+    reach = _bounding_radius(obstacle.shape) + margin + 0.5 * _COLUMN_DT * obstacle.max_speed
+    inside = ((np.hypot(p[:, 0], p[:, 1]) < _COLUMN_RADIUS + reach)
+              & (p[:, 2] < _COLUMN_TOP + reach))
+    return not bool(np.any(inside))
 
 
 def scenario_config(tier: Tier) -> ScenarioConfig:
@@ -117,8 +152,8 @@ def _crossing_motion(tier: Tier) -> Callable[[np.random.Generator, np.ndarray, n
 
 
 def _walker(rng: np.random.Generator, arm: RedArm, tier: Tier, q_posture: np.ndarray,
-            times: tuple[float, float], q_start: np.ndarray,
-            collision_free: CollisionFree) -> MovingObstacle | None:
+            times: tuple[float, float], q_start: np.ndarray, collision_free: CollisionFree,
+            margin: float) -> MovingObstacle | None:
     """An obstacle walking through a point of the arm at ``q_posture`` at a time in
     ``times`` [s], clear of the start posture before ``tier.start_clear_time``."""
     still = StraightLineMotion(q_posture, q_posture, arm.max_velocity, arm.max_acceleration)
@@ -133,7 +168,8 @@ def _walker(rng: np.random.Generator, arm: RedArm, tier: Tier, q_posture: np.nda
         shape = _make_shape(rng, tier.obstacle_shape, model.center_at(np.asarray(0.0), point),
                             rng.uniform(*tier.size_range), tier.yawed_boxes)
         walker = MovingObstacle(shape, model)
-        if _keeps_clear(walker, q_start[None], clear_times, collision_free):
+        if _clear_of_column(walker, tier.motion_horizon, margin) and _keeps_clear(
+                walker, q_start[None], clear_times, collision_free):
             return walker
     return None
 
@@ -147,17 +183,23 @@ def place_obstacles(tier: Tier, arm: RedArm, collision_free: CollisionFree) -> O
               ) -> list[MovingObstacle] | None:
         n = int(rng.integers(tier.n_obstacles[0], tier.n_obstacles[1] + 1))
         cfg = replace(scenario_config(tier), n_obstacles=n)
+        margin = cfg.clearance_margin
+
+        def accept(obstacle: MovingObstacle) -> bool:
+            return _clear_of_column(obstacle, tier.motion_horizon, margin)
+
         obstacles = []
         for k in range(n):
             ob = _place_obstacle(rng, arm, cfg, motion, q_start, q_goal, arms, k,
-                                 collision_free, make_motion, tier.yawed_boxes)
+                                 collision_free, make_motion, tier.yawed_boxes, accept)
             if ob is None:
                 return None
             obstacles.append(ob)
         for count, q_posture, times in ((tier.start_walkers, q_start, tier.start_walker_time),
                                         (tier.goal_walkers, q_goal, tier.goal_walker_time)):
             for _ in range(int(rng.integers(count[0], count[1] + 1))):
-                walker = _walker(rng, arm, tier, q_posture, times, q_start, collision_free)
+                walker = _walker(rng, arm, tier, q_posture, times, q_start, collision_free,
+                                 margin)
                 if walker is None:
                     return None
                 obstacles.append(walker)

@@ -14,6 +14,8 @@ import numpy as np
 import pytest
 
 import redarm_gym
+from redarm_gym.collision import distance
+from redarm_gym.collision.arm_geometry import arm_geometry
 from redarm_gym.collision.behaviours import PiecewiseAcceleration
 from redarm_gym.collision.primitives import Box, Sphere
 from redarm_gym.envs import EnvConfigError, Scenario
@@ -70,6 +72,30 @@ def test_every_obstacle_keeps_the_tier_bounds(env_id):
             assert ob.motion.max_acceleration <= tier.obstacle_max_acceleration
             if isinstance(ob.shape, Box):  # v1 boxes are axis-aligned: the slot is exact
                 np.testing.assert_array_equal(ob.shape.rotation, np.eye(3))
+    env.close()
+
+
+@pytest.mark.parametrize("env_id", AVOID_IDS)
+def test_no_obstacle_ever_touches_the_base_or_the_column(env_id):
+    """Links 0 and 1 only turn about the base axis and cannot dodge: checked against their
+    capsules at seven theta1 over the range, every obstacle by its bounding sphere."""
+    env = make(env_id)
+    geometry = arm_geometry()
+    fixed = geometry.link <= 1
+    arm = env.unwrapped.arm
+    q = np.tile(arm.q_home, (7, 1))
+    q[:, 0] = np.linspace(arm.lower[0], arm.upper[0], 7)
+    caps = geometry.capsules_in_world(q)[:, fixed].reshape(-1, 6)
+    radius = np.tile(geometry.radius[fixed], 7)
+    t = np.arange(0.0, 15.0, 0.02)
+    for seed in range(20):  # without the generator's check 4 adversarial obstacles touch it
+        env.reset(seed=seed)
+        for ob in env.unwrapped.obstacles:
+            shape = ob.shape
+            r = shape.radius if isinstance(shape, Sphere) else np.linalg.norm(shape.half_extents)
+            d = distance.capsule_sphere(caps[None, :, :3], caps[None, :, 3:], radius,
+                                        ob.position_at(t)[:, None], r)
+            assert d.min() > 0.0, (seed, d.min())
     env.close()
 
 
