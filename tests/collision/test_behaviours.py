@@ -20,6 +20,8 @@ from redarm_gym.robot import RedArm
 BOUNDS = MotionBounds(max_speed=1.2, max_acceleration=2.0, low=[-3.0, -9.0, 0.0],
                       high=[12.0, 9.0, 10.0])
 HORIZON = 20.0
+ROOMY = MotionBounds(max_speed=1.2, max_acceleration=2.0, low=[-100.0] * 3, high=[100.0] * 3)
+"""Walls too far to matter: the behaviour itself, unbraked."""
 DT = 1e-3  # [s] finite-difference step
 
 
@@ -103,6 +105,29 @@ def test_random_walk_changes_direction_so_constant_velocity_extrapolation_fails(
     later = t_pass + 4.0
     guess = point + velocity * 4.0
     assert np.linalg.norm(ob.position_at(later) - guess) > 0.5
+
+
+def test_stop_and_go_pauses_and_sometimes_reverses():
+    t = np.arange(0.0, HORIZON, 0.05)
+    paused, reversed_ = [], []
+    for seed in range(10):
+        model, _, velocity, _ = sample("stop_and_go", seed, ROOMY)
+        v = obstacle(model).velocity_at(t)
+        along = v @ (velocity / np.linalg.norm(velocity))
+        paused.append(np.mean(np.linalg.norm(v, axis=1) == 0.0))
+        reversed_.append(np.any(along < -0.1) and np.any(along > 0.1))
+        # it moves along its line only
+        np.testing.assert_allclose(np.linalg.norm(v, axis=1), np.abs(along), atol=1e-9)
+    assert min(paused) > 0.0 and np.mean(reversed_) > 0.5
+
+
+def test_a_walker_walks_straight_through_its_point():
+    for seed in range(10):
+        model, point, velocity, t_pass = sample("walker", seed, ROOMY)
+        t = t_pass + np.linspace(-2.0, 2.0, 81)
+        t = t[t >= 0.0]
+        straight = point + np.outer(t - t_pass, velocity)
+        np.testing.assert_allclose(obstacle(model).position_at(t), straight, atol=1e-9)
 
 
 def test_a_wall_is_met_by_braking_not_a_bounce():
