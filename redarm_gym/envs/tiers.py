@@ -186,6 +186,11 @@ class Tier:
         object.__setattr__(self, "motion_horizon", horizon)
         if self.start_walker_time[1] > horizon or self.goal_walker_time[1] > horizon:
             raise TierError(f"walker times must end within motion_horizon = {horizon} s")
+        if self.start_walkers[1] > 0 and self.start_walker_time[0] <= self.start_clear_time:
+            raise TierError(
+                f"start walkers cross the start posture, so start_walker_time "
+                f"{self.start_walker_time} must begin after start_clear_time = "
+                f"{self.start_clear_time} s")
         if self.success_speed is not None:
             object.__setattr__(self, "success_speed", _number(self.success_speed,
                                                               "success_speed"))

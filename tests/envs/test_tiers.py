@@ -224,6 +224,8 @@ def test_a_v1_env_pickles_mid_episode():
     ({"success_speed": 0.0}, "success_speed must be > 0"),
     ({"start_walker_time": (3.0, 40.0)}, "walker times must end within motion_horizon"),
     ({"size_range": (0.01, 0.2)}, r"size_range\[0\] must be a finite number >= 0.05"),
+    ({"start_walkers": (1, 1)}, r"start_walker_time \(3.0, 10.0\) must begin after "
+                                "start_clear_time = 15.0 s"),
 ])
 def test_bad_tier_parameters_are_clear_errors(changes, message):
     with pytest.raises(TierError, match=message):
