@@ -1,0 +1,132 @@
+"""Static planning speed of ``hs`` against OMPL RRTConnect + simplification: prints JSON.
+
+Scenarios: frozen ``redarm_gym/Avoid-v0`` problems (``Problem.from_env(env, frozen=True)``) of
+the env seeds ``--seed0 .. --seed0 + --n - 1``; ``Avoid-v0`` stands in for ``Avoid-v1`` (the
+same standard scene). Both planners get the same checker, the same ``--budget`` [s] and the
+planner seed = env seed; each scenario is planned ``--repeats`` times by each planner,
+alternately (hs, ompl, hs, ompl, ...) so that both see the same machine load, and a scenario's
+planning time is the median of its repeats. Reported per planner: median and p90 of the
+whole planning time [ms] (``PlanResult.planning_time``, verification included), success
+rate, median path cost, median collision checks; ``ratio`` = OMPL median / hs median;
+``hs_direct_share``: scenarios that hs solved with the direct edge start -> goal. The first
+plan call of each planner (numba compilation / cache load, OMPL import) runs on a
+scenario outside the set and is not counted. ``load`` is ``os.getloadavg()`` before and
+after (the machine is shared: read the figures together with it).
+
+Run (report seeds): ``.venv/bin/python benchmarks/bench_static_planning.py --seed0 1000000
+--n 100``; ``--profile`` adds the top functions of a cProfile run of hs over the set.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import os
+import platform
+import pstats
+
+import gymnasium as gym
+import numpy as np
+
+import planners
+import redarm_gym  # noqa: F401 - registers the env ids
+
+ENV_ID = "redarm_gym/Avoid-v0"
+PLANNERS = ("hs", "ompl-rrtconnect")
+
+
+def frozen_problems(seeds: range) -> list[planners.Problem]:
+    """One frozen problem per env seed."""
+    env = gym.make(ENV_ID)
+    out = []
+    for s in seeds:
+        env.reset(seed=s)
+        out.append(planners.Problem.from_env(env, frozen=True))
+    env.close()
+    return out
+
+
+def summary(times: np.ndarray, ok: np.ndarray, cost: np.ndarray, checks: np.ndarray) -> dict:
+    """Median / p90 planning time [ms], success rate, median cost and checks of one planner."""
+    return {
+        "time_median_ms": float(np.median(times) * 1e3),
+        "time_p90_ms": float(np.percentile(times, 90) * 1e3),
+        "success_rate": float(ok.mean()),
+        "cost_median": float(np.median(cost[ok])) if ok.any() else None,
+        "checks_median": float(np.median(checks)),
+    }
+
+
+def run(problems: list[planners.Problem], seeds: range, budget: float, repeats: int) -> dict:
+    """Alternate the planners over every scenario; the summary of each and the ratio."""
+    made = {name: planners.make(name) for name in PLANNERS}
+    warm = frozen_problems(range(seeds.stop, seeds.stop + 1))[0]
+    for planner in made.values():
+        planner.plan(warm, time_budget=budget, seed=0)
+    times = {name: np.empty((len(problems), repeats)) for name in PLANNERS}
+    ok = {name: np.ones(len(problems), dtype=bool) for name in PLANNERS}
+    cost = {name: np.empty(len(problems)) for name in PLANNERS}
+    checks = {name: np.empty(len(problems)) for name in PLANNERS}
+    direct = np.zeros(len(problems), dtype=bool)  # hs returned start -> goal directly
+    for i, (seed, problem) in enumerate(zip(seeds, problems, strict=True)):
+        for r in range(repeats):
+            for name, planner in made.items():
+                res = planner.plan(problem, time_budget=budget, seed=seed)
+                times[name][i, r] = res.planning_time
+                ok[name][i] &= res.success
+                cost[name][i] = res.cost  # hs: the same every repeat (seeded)
+                checks[name][i] = res.n_collision_checks
+                if name == "hs":
+                    direct[i] = len(res.waypoints) == 2
+    rows = {name: summary(np.median(times[name], axis=1), ok[name], cost[name], checks[name])
+            for name in PLANNERS}
+    rows["ratio_ompl_over_hs"] = (rows["ompl-rrtconnect"]["time_median_ms"]
+                                  / rows["hs"]["time_median_ms"])
+    rows["hs_direct_share"] = float(np.mean(direct))
+    return rows
+
+
+def profile_hs(problems: list[planners.Problem], seeds: range, budget: float,
+               top: int = 25) -> str:
+    """cProfile text of hs over the set (cumulative time, ``top`` entries)."""
+    planner = planners.make("hs")
+    prof = cProfile.Profile()
+    prof.enable()
+    for seed, problem in zip(seeds, problems, strict=True):
+        planner.plan(problem, time_budget=budget, seed=seed)
+    prof.disable()
+    text = io.StringIO()
+    pstats.Stats(prof, stream=text).sort_stats("tottime").print_stats(top)
+    return text.getvalue()
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed0", type=int, default=1_000_000, help="first env seed")
+    ap.add_argument("--n", type=int, default=100, help="scenarios")
+    ap.add_argument("--budget", type=float, default=1.0, help="planning budget [s]")
+    ap.add_argument("--repeats", type=int, default=3, help="plans per scenario and planner")
+    ap.add_argument("--profile", action="store_true", help="print a cProfile of hs to stderr")
+    args = ap.parse_args(argv)
+    seeds = range(args.seed0, args.seed0 + args.n)
+    problems = frozen_problems(seeds)
+    load_before = os.getloadavg()
+    rows = run(problems, seeds, args.budget, args.repeats)
+    load_after = os.getloadavg()
+    report = {
+        "env": ENV_ID, "seeds": [seeds.start, seeds.stop - 1], "n": args.n,
+        "budget_s": args.budget, "repeats": args.repeats,
+        "load_before": list(load_before), "load_after": list(load_after),
+        "python": platform.python_version(), **rows,
+    }
+    print(json.dumps(report, indent=2))
+    if args.profile:
+        import sys
+        print(profile_hs(problems, seeds, args.budget), file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
