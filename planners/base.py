@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from planners.errors import PlannerParameterError
 from planners.paths import path_is_free
-from planners.problem import Problem
+from planners.problem import Problem, is_static
 from planners.result import PlanResult, path_cost
+from redarm_gym.collision import CollisionChecker
 
 
 @dataclass
@@ -77,11 +79,22 @@ class EdgeMemo:
     Planners and the final verification ask for the same segments (a path's edges were already
     checked while it was built); the memo returns the checker's own earlier answer for an
     identical segment (same end configurations, same obstacles). Everything else is forwarded.
+
+    With a ``CollisionChecker`` (its own ``edge_in_collision``, not a subclass's) and static
+    obstacles, a segment whose ends are finite and inside the limits of the checker's
+    ``edge_bound`` goes straight to ``static_edge_in_collision``, the compiled check that
+    ``edge_in_collision`` itself ends in for such a segment (the same verdict, without
+    re-validating the input each time); any other segment takes the checker's full path.
     """
 
     def __init__(self, checker: object) -> None:
         self._checker = checker
-        self._memo: dict[bytes, bool] = {}
+        self._memo: dict[tuple[bytes, bytes, int], bool] = {}
+        own = (isinstance(checker, CollisionChecker)
+               and type(checker).edge_in_collision is CollisionChecker.edge_in_collision)
+        bound = checker.edge_bound if own else None
+        self._bound = bound if bound is not None and bound.lower is not None else None
+        self._static: dict[int, bool] = {}  # id(obstacles) -> every obstacle static
 
     def __getattr__(self, name: str) -> object:
         return getattr(self._checker, name)
@@ -92,12 +105,41 @@ class EdgeMemo:
             return self._checker.edge_in_collision(q_a, q_b, obstacles, times)
         a = np.asarray(q_a, dtype=np.float64)
         b = np.asarray(q_b, dtype=np.float64)
-        key = a.tobytes() + b.tobytes() + str(id(obstacles)).encode()
+        key = (a.tobytes(), b.tobytes(), id(obstacles))
         hit = self._memo.get(key)
         if hit is None:
-            hit = bool(self._checker.edge_in_collision(a, b, obstacles))
+            hit = self._check(a, b, obstacles)
             self._memo[key] = hit
         return hit
+
+    def _check(self, a: np.ndarray, b: np.ndarray, obstacles: object) -> bool:
+        bound = self._bound
+        if (bound is not None and a.shape == b.shape == (6,) and self._all_static(obstacles)
+                and ((bound.lower <= a) & (a <= bound.upper)
+                     & (bound.lower <= b) & (b <= bound.upper)).all()):
+            ends = np.array((a, b))  # fresh, contiguous and writable as the kernel expects
+            return self._checker.static_edge_in_collision(
+                ends[0], ends[1], obstacles, bound.weights, bound.resolution, bound.max_samples)
+        return bool(self._checker.edge_in_collision(a, b, obstacles))
+
+    def _all_static(self, obstacles: object) -> bool:
+        static = self._static.get(id(obstacles))
+        if static is None:
+            static = isinstance(obstacles, tuple) and all(map(is_static, obstacles))
+            self._static[id(obstacles)] = static
+        return static
+
+
+def _with_checker(problem: Problem, checker: object) -> Problem:
+    """``problem`` with another checker, not validated again (``replace`` would)."""
+    out = copy.copy(problem)
+    object.__setattr__(out, "checker", checker)
+    return out
+
+
+def _close(q: np.ndarray, ref: np.ndarray) -> bool:
+    """``np.allclose(q, ref)`` (default tolerances) for two finite-or-not (6,) arrays."""
+    return q.shape == ref.shape and bool(np.all(np.abs(q - ref) <= 1e-8 + 1e-5 * np.abs(ref)))
 
 
 class Planner(ABC):
@@ -122,8 +164,7 @@ class Planner(ABC):
         if max_iterations is not None:
             max_iterations = int(check_positive("max_iterations", max_iterations, integer=True))
         rng = np.random.default_rng(seed)
-        static = problem.frozen()
-        static = replace(static, checker=EdgeMemo(static.checker))
+        static = _with_checker(problem.frozen(), EdgeMemo(problem.checker))
         checker = static.checker
         n0 = checker.n_checks
         clock = Clock(budget, max_iterations)
@@ -134,8 +175,8 @@ class Planner(ABC):
         if path is None:
             return self._result(False, None, clock, checker, n0, "no path within the budget")
         path = np.asarray(path, dtype=np.float64)
-        ok = (np.allclose(path[0], static.start) and np.allclose(path[-1], static.goal)
-              and path_is_free(checker, path, static.obstacles))
+        ok = (path.ndim == 2 and len(path) > 0 and _close(path[0], static.start)
+              and _close(path[-1], static.goal) and path_is_free(checker, path, static.obstacles))
         if not ok:
             return self._result(False, None, clock, checker, n0, "path failed verification")
         return self._result(True, path, clock, checker, n0, "")

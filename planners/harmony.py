@@ -13,11 +13,22 @@ class HarmonyMemory:
 
     def __init__(self, hms: int, dim: int) -> None:
         self.hms = int(hms)
-        self.harmonies = np.zeros((0, dim))
-        self.fitness = np.zeros(0)
+        self._x = np.zeros((self.hms, dim))
+        self._f = np.zeros(self.hms)
+        self._n = 0
 
     def __len__(self) -> int:
-        return len(self.fitness)
+        return self._n
+
+    @property
+    def harmonies(self) -> np.ndarray:
+        """The stored harmonies (len, dim), a view."""
+        return self._x[:self._n]
+
+    @property
+    def fitness(self) -> np.ndarray:
+        """Their objective values (len,), a view."""
+        return self._f[:self._n]
 
     @property
     def best_index(self) -> int:
@@ -25,8 +36,8 @@ class HarmonyMemory:
 
     @property
     def best(self) -> np.ndarray:
-        """The best harmony (lowest objective)."""
-        return self.harmonies[self.best_index]
+        """The best harmony (lowest objective), a copy."""
+        return self.harmonies[self.best_index].copy()
 
     @property
     def best_fitness(self) -> float:
@@ -39,17 +50,25 @@ class HarmonyMemory:
         """
         if not feasible or not np.isfinite(fitness):
             return False
-        harmony = np.asarray(harmony, dtype=np.float64)
-        if len(self) < self.hms:
-            self.harmonies = np.vstack([self.harmonies, harmony])
-            self.fitness = np.append(self.fitness, fitness)
+        if self._n < self.hms:
+            self._x[self._n] = harmony
+            self._f[self._n] = fitness
+            self._n += 1
             return True
-        worst = int(np.argmax(self.fitness))
-        if fitness < self.fitness[worst]:
-            self.harmonies[worst] = harmony
-            self.fitness[worst] = fitness
+        worst = int(np.argmax(self._f))
+        if fitness < self._f[worst]:
+            self._x[worst] = harmony
+            self._f[worst] = fitness
             return True
         return False
+
+    def consider_many(self, harmonies: np.ndarray, fitness: np.ndarray) -> np.ndarray:
+        """``consider`` of each row of ``harmonies`` (n, dim) in turn (all feasible); which
+        were stored (n,) bool."""
+        stored = np.zeros(len(harmonies), dtype=bool)
+        for i, f in enumerate(np.asarray(fitness, dtype=np.float64).tolist()):
+            stored[i] = self.consider(harmonies[i], f)
+        return stored
 
     def improvise(self, rng: np.random.Generator, low: np.ndarray, high: np.ndarray,
                   hmcr: float, par: float, bw: np.ndarray | float, n: int = 1,

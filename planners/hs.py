@@ -18,6 +18,7 @@ What it adds to the paper's greedy step-wise search (each earns its place in
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterator
 
 import numpy as np
 
@@ -31,7 +32,7 @@ from planners.base import (
 from planners.harmony import HarmonyMemory
 from planners.paths import SWEEP_WEIGHTS, shortcut
 from planners.problem import Problem
-from planners.result import path_cost
+from planners.result import COST_WEIGHTS, path_cost
 
 
 class ImprovedHarmonySearch(Planner):
@@ -80,31 +81,6 @@ class ImprovedHarmonySearch(Planner):
         self.do_shortcut = bool(shortcut)
         self.clearance_objective = bool(clearance_objective)
 
-    # -- objective -------------------------------------------------------------------------
-    def _evaluate(self, problem: Problem, harmonies: np.ndarray, n_via: int
-                  ) -> tuple[np.ndarray, np.ndarray]:
-        """Objective and "all samples free" flag of each harmony (n, 6 K)."""
-        n = len(harmonies)
-        via = harmonies.reshape(n, n_via, 6)
-        start = np.broadcast_to(problem.start, (n, 1, 6))
-        goal = np.broadcast_to(problem.goal, (n, 1, 6))
-        paths = np.concatenate([start, via, goal], axis=1)  # (n, K + 2, 6)
-        seg = np.diff(paths, axis=1)  # (n, K + 1, 6)
-        cost = path_cost(paths)
-        sweep = np.sum(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
-        m = int(np.clip(np.ceil(sweep.max() / self.resolution), 2, 64))
-        s = (np.arange(m) + 0.5) / m  # interior samples of each segment
-        pts = paths[:, :-1, None, :] + s[None, None, :, None] * seg[:, :, None, :]
-        clear = problem.checker.clearance(pts.reshape(-1, 6), problem.obstacles)
-        clear = clear.reshape(n, -1)
-        vclear = problem.checker.clearance(via.reshape(-1, 6), problem.obstacles).reshape(n, -1)
-        clear = np.concatenate([clear, vclear], axis=1)
-        if self.clearance_objective:
-            violation = np.sum(np.maximum(0.0, self.margin - clear), axis=1) / m
-        else:
-            violation = np.mean(clear <= 0.0, axis=1)
-        return cost + self.penalty * violation, np.all(clear > 0.0, axis=1)
-
     # -- search ----------------------------------------------------------------------------
     def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator
                ) -> np.ndarray | None:
@@ -130,7 +106,13 @@ class ImprovedHarmonySearch(Planner):
 
     def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
              iteration: int, edge_free: object) -> tuple[np.ndarray | None, int]:
-        """One HS run with ``n_via`` via points; the verified path of its best feasible harmony."""
+        """One HS run with ``n_via`` via points; the verified path of its best feasible harmony.
+
+        The initial memory is scored lazily: its best feasible harmonies are found (and verified)
+        by scoring harmonies in order of path cost, a lower bound of the objective, and the rest
+        is scored only when the search goes on past the first iteration. The result is the same
+        as scoring them all first.
+        """
         dim = 6 * n_via
         low = np.tile(problem.lower, n_via)
         high = np.tile(problem.upper, n_via)
@@ -145,21 +127,27 @@ class ImprovedHarmonySearch(Planner):
             rng.uniform(low, high, (self.hms - n_line, dim)),
         ])
         init = np.clip(init, low, high)
-        f, free = self._evaluate(problem, init, n_via)
-        for x, fx in zip(init, f, strict=True):
-            memory.consider(x, fx)
-        candidates = [(fx, x) for x, fx, ok in zip(init, f, free, strict=True) if ok]
-        best_seen = memory.best_fitness
-        stalled = 0
-        polish_left = None
+        batch = _Batch(self, problem, init, n_via)
         verified: np.ndarray | None = None
         verified_cost = np.inf
+        for fx, x in batch.feasible_best_first():
+            path = batch.paths[x].copy()
+            if all(edge_free(a, b) for a, b in itertools.pairwise(path)):
+                verified, verified_cost = path, fx
+                break
+        polish_left = None if verified is None else self.polish
+        if polish_left == 0:
+            return verified, iteration
+        f, _ = batch.objective(np.arange(self.hms))
+        memory.consider_many(init, f)
+        best_seen = memory.best_fitness
+        stalled = 0
+        candidates: list[tuple[float, np.ndarray]] = []
         for k in range(self.iterations_per_run):
             # Verify the feasible candidates found so far, best first.
-            for fx, x in sorted(candidates, key=lambda c: c[0]):
+            for fx, path in sorted(candidates, key=lambda c: c[0]):
                 if fx >= verified_cost:
                     break
-                path = np.vstack([problem.start, x.reshape(n_via, 6), problem.goal])
                 if all(edge_free(a, b) for a, b in itertools.pairwise(path)):
                     verified, verified_cost = path, fx
                     if polish_left is None:
@@ -178,11 +166,10 @@ class ImprovedHarmonySearch(Planner):
             bw = self.bw_max * np.exp(np.log(self.bw_min / self.bw_max) * t) * span
             new = memory.improvise(rng, low, high, self.hmcr, par, bw, self.batch,
                                    self.global_best)
-            f, free = self._evaluate(problem, new, n_via)
-            for x, fx, ok in zip(new, f, free, strict=True):
-                memory.consider(x, fx)
-                if ok:
-                    candidates.append((fx, x))
+            scored = _Batch(self, problem, new, n_via)
+            f, free = scored.objective(np.arange(len(new)))
+            memory.consider_many(new, f)
+            candidates = [(float(f[i]), scored.paths[i].copy()) for i in np.flatnonzero(free)]
             if memory.best_fitness < best_seen - 1e-9:
                 best_seen, stalled = memory.best_fitness, 0
             else:
@@ -190,3 +177,79 @@ class ImprovedHarmonySearch(Planner):
                 if stalled >= self.stall and verified is None:
                     break
         return verified, iteration
+
+
+class _Batch:
+    """Harmonies (n, 6 K) as paths start -> v_1 .. v_K -> goal (``paths`` (n, K + 2, 6)).
+
+    Path costs and the objective's sample count m (one for the batch, from its largest tool
+    sweep) are computed at once; the clearance objective of any subset of harmonies with one
+    checker call, and each harmony is scored at most once.
+    """
+
+    def __init__(self, planner: ImprovedHarmonySearch, problem: Problem,
+                 harmonies: np.ndarray, n_via: int) -> None:
+        n = len(harmonies)
+        paths = np.empty((n, n_via + 2, 6))
+        paths[:, 0] = problem.start
+        paths[:, 1:-1] = harmonies.reshape(n, n_via, 6)
+        paths[:, -1] = problem.goal
+        seg = paths[:, 1:] - paths[:, :-1]  # (n, K + 1, 6)
+        self.paths, self._seg = paths, seg
+        w = seg * COST_WEIGHTS
+        self.cost = np.add.reduce(np.sqrt(np.add.reduce(w * w, axis=2)), axis=1)  # path_cost
+        sweep = np.add.reduce(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
+        self.m = int(np.clip(np.ceil(sweep.max() / planner.resolution), 2, 64))
+        self._s = (np.arange(self.m) + 0.5) / self.m  # interior samples of each segment
+        self._planner, self._problem = planner, problem
+        self.f = np.full(n, np.nan)
+        self.free = np.zeros(n, dtype=bool)
+        self._scored = np.zeros(n, dtype=bool)
+
+    def objective(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Objective f and "all samples free" flag of the harmonies ``idx`` (scored once)."""
+        todo = idx[~self._scored[idx]]
+        if todo.size:
+            self._score(todo)
+        return self.f[idx], self.free[idx]
+
+    def _score(self, idx: np.ndarray) -> None:
+        planner, problem = self._planner, self._problem
+        n, k = len(idx), self.paths.shape[1] - 2
+        m = self.m
+        paths, seg = self.paths[idx], self._seg[idx]
+        pts = paths[:, :-1, None, :] + self._s[None, None, :, None] * seg[:, :, None, :]
+        q = np.concatenate([pts.reshape(-1, 6), paths[:, 1:-1].reshape(-1, 6)])
+        clear = problem.checker.clearance(q, problem.obstacles)
+        n_seg = n * (k + 1) * m
+        clear = np.concatenate([clear[:n_seg].reshape(n, -1), clear[n_seg:].reshape(n, -1)],
+                               axis=1)
+        if planner.clearance_objective:
+            violation = np.sum(np.maximum(0.0, planner.margin - clear), axis=1) / m
+        else:
+            violation = np.mean(clear <= 0.0, axis=1)
+        self.f[idx] = self.cost[idx] + planner.penalty * violation
+        self.free[idx] = np.all(clear > 0.0, axis=1)
+        self._scored[idx] = True
+
+    def feasible_best_first(self, chunk: int = 2) -> Iterator[tuple[float, int]]:
+        """(f, index) of the feasible harmonies in increasing f (ties: lower index first), as
+        ``sorted`` of all of them would give; harmonies are scored in increasing path cost,
+        ``chunk`` at a time, only until the next one is known (f >= path cost)."""
+        order = np.argsort(self.cost, kind="stable")
+        n = len(order)
+        done = 0
+        left = np.ones(n, dtype=bool)  # not yielded yet
+        while True:
+            pool = np.flatnonzero(self._scored & self.free & left)
+            if pool.size:
+                best = int(pool[np.argmin(self.f[pool])])  # argmin: first of equal values
+                bound = self.cost[order[done]] if done < n else np.inf
+                if self.f[best] < bound:
+                    left[best] = False
+                    yield float(self.f[best]), best
+                    continue
+            if done >= n:
+                return
+            self.objective(order[done:done + chunk])
+            done = min(n, done + chunk)

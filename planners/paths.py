@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -67,6 +68,7 @@ def shortcut(
     path = np.asarray(out)
     # Random shortcuts between points inside two segments (as OMPL's shortcutPath); the
     # pieces kept on either side are parts of segments already known to be free.
+    lengths = segment_lengths(path)
     for _ in range(n_random):
         if len(path) < 3 or out_of_time():
             break
@@ -76,17 +78,27 @@ def shortcut(
         si, sj = rng.uniform(), rng.uniform()
         a = path[i] + si * (path[i + 1] - path[i])
         b = path[j] + sj * (path[j + 1] - path[j])
-        old = (np.linalg.norm(path[i + 1] - a) + np.sum(np.linalg.norm(
-            np.diff(path[i + 1:j + 1], axis=0), axis=1)) + np.linalg.norm(b - path[j]))
-        if np.linalg.norm(b - a) >= old - 1e-9 or not edge_free(a, b):
+        old = _norm(path[i + 1] - a) + np.add.reduce(lengths[i + 1:j]) + _norm(b - path[j])
+        if _norm(b - a) >= old - 1e-9 or not edge_free(a, b):
             continue
-        path = np.concatenate([path[:i + 1], [a, b], path[j + 1:]])
-        path = _drop_duplicates(path)
+        path = _drop_duplicates(np.concatenate([path[:i + 1], [a, b], path[j + 1:]]))
+        lengths = segment_lengths(path)
     return path
+
+
+def segment_lengths(path: np.ndarray) -> np.ndarray:
+    """Euclidean joint-space length of each segment of a (K, 6) path, (K - 1,)."""
+    d = path[1:] - path[:-1]
+    return np.sqrt(np.add.reduce(d * d, axis=1))
+
+
+def _norm(v: np.ndarray) -> float:
+    """``np.linalg.norm`` of a 1-D vector (the same value, without its overhead)."""
+    return math.sqrt(v.dot(v))
 
 
 def _drop_duplicates(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     keep = np.ones(len(path), dtype=bool)
-    keep[1:] = np.linalg.norm(np.diff(path, axis=0), axis=1) > tol
+    keep[1:] = segment_lengths(path) > tol
     keep[-1] = True
     return path[keep]

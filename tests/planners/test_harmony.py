@@ -64,3 +64,15 @@ def test_pitch_adjustment_stays_within_bw_and_bounds():
                          n=1000)
     assert np.all(np.abs(x) <= 0.1 + 1e-12) and np.all(x >= -0.05)
     assert np.any(x != 0.0)
+
+
+def test_consider_many_equals_consider_in_turn():
+    rng = np.random.default_rng(4)
+    xs, fs = rng.normal(size=(40, 3)), rng.uniform(size=40)
+    fs[[3, 17]] = np.inf  # never stored
+    one, many = HarmonyMemory(6, 3), HarmonyMemory(6, 3)
+    stored_one = [one.consider(x, f) for x, f in zip(xs, fs, strict=True)]
+    stored_many = many.consider_many(xs, fs)
+    assert stored_many.tolist() == stored_one
+    np.testing.assert_array_equal(many.harmonies, one.harmonies)  # same rows, same order
+    np.testing.assert_array_equal(many.fitness, one.fitness)

@@ -1,0 +1,183 @@
+"""The batched pieces of ``hs`` equal the straightforward loops they replaced."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+import planners
+from planners.base import EdgeMemo
+from planners.hs import _Batch
+from planners.paths import SWEEP_WEIGHTS, segment_lengths, shortcut
+from planners.result import path_cost
+from redarm_gym.collision import CollisionChecker
+
+
+def _reference_objective(planner, problem, harmonies, n_via):
+    """hs's objective as it was written before batching: every harmony, two checker calls."""
+    n = len(harmonies)
+    via = harmonies.reshape(n, n_via, 6)
+    start = np.broadcast_to(problem.start, (n, 1, 6))
+    goal = np.broadcast_to(problem.goal, (n, 1, 6))
+    paths = np.concatenate([start, via, goal], axis=1)
+    seg = np.diff(paths, axis=1)
+    cost = path_cost(paths)
+    sweep = np.sum(np.abs(seg) * SWEEP_WEIGHTS, axis=2)
+    m = int(np.clip(np.ceil(sweep.max() / planner.resolution), 2, 64))
+    s = (np.arange(m) + 0.5) / m
+    pts = paths[:, :-1, None, :] + s[None, None, :, None] * seg[:, :, None, :]
+    clear = problem.checker.clearance(pts.reshape(-1, 6), problem.obstacles).reshape(n, -1)
+    vclear = problem.checker.clearance(via.reshape(-1, 6), problem.obstacles).reshape(n, -1)
+    clear = np.concatenate([clear, vclear], axis=1)
+    if planner.clearance_objective:
+        violation = np.sum(np.maximum(0.0, planner.margin - clear), axis=1) / m
+    else:
+        violation = np.mean(clear <= 0.0, axis=1)
+    return cost + planner.penalty * violation, np.all(clear > 0.0, axis=1)
+
+
+def _harmonies(problem, n, n_via, seed):
+    """Via points near the straight line (some free, some not) and uniform ones."""
+    rng = np.random.default_rng(seed)
+    low, high = np.tile(problem.lower, n_via), np.tile(problem.upper, n_via)
+    frac = (np.arange(1, n_via + 1) / (n_via + 1))[:, None]
+    line = (problem.start + frac * (problem.goal - problem.start)).ravel()
+    x = np.vstack([line + rng.normal(0.0, 0.25, (n // 2, 6 * n_via)) * (high - low),
+                   rng.uniform(low, high, (n - n // 2, 6 * n_via))])
+    return np.clip(x, low, high)
+
+
+@pytest.mark.parametrize("n_via", [1, 2, 3])
+@pytest.mark.parametrize("clearance_objective", [True, False])
+def test_batch_objective_equals_the_reference_bit_for_bit(blocked_problem, n_via,
+                                                          clearance_objective):
+    planner = planners.make("hs", clearance_objective=clearance_objective)
+    x = _harmonies(blocked_problem, 16, n_via, seed=n_via)
+    f_ref, free_ref = _reference_objective(planner, blocked_problem, x, n_via)
+    assert free_ref.any() and not free_ref.all()  # both kinds are exercised
+    batch = _Batch(planner, blocked_problem, x, n_via)
+    # Scored piecewise, in any order and with repeats, the values are those of one pass.
+    for idx in ([5, 2], [2, 11, 0], list(range(16))):
+        f, free = batch.objective(np.array(idx))
+        np.testing.assert_array_equal(f, f_ref[idx])
+        np.testing.assert_array_equal(free, free_ref[idx])
+    np.testing.assert_array_equal(batch.cost, path_cost(batch.paths))
+    np.testing.assert_array_equal(batch.paths[:, 1:-1].reshape(16, -1), x)
+
+
+def test_batch_scores_each_harmony_once(blocked_problem):
+    planner = planners.make("hs")
+    x = _harmonies(blocked_problem, 8, 1, seed=4)
+    batch = _Batch(planner, blocked_problem, x, 1)
+    checker = blocked_problem.checker
+    n0 = checker.n_checks
+    batch.objective(np.array([1, 3]))
+    per_harmony = (checker.n_checks - n0) // 2
+    assert per_harmony == 2 * batch.m + 1  # m samples on each of 2 segments and the via point
+    batch.objective(np.arange(8))
+    assert checker.n_checks - n0 == 8 * per_harmony
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_feasible_best_first_is_the_sorted_order_with_less_scoring(blocked_problem, seed):
+    planner = planners.make("hs")
+    x = _harmonies(blocked_problem, 16, 1 + seed % 3, seed=10 + seed)
+    f_ref, free_ref = _reference_objective(planner, blocked_problem, x, 1 + seed % 3)
+    expected = sorted(((float(f_ref[i]), i) for i in np.flatnonzero(free_ref)),
+                      key=lambda c: c[0])
+    batch = _Batch(planner, blocked_problem, x, 1 + seed % 3)
+    first = next(batch.feasible_best_first())
+    assert first == expected[0]
+    lazily_scored = int(batch._scored.sum())
+    # The best feasible harmony's objective is below the path cost of every unscored one.
+    assert np.all(batch.cost[~batch._scored] > first[0])
+    assert list(_Batch(planner, blocked_problem, x, 1 + seed % 3).feasible_best_first()) \
+        == expected
+    assert lazily_scored < 16  # (these seeds) the search needed only part of them
+
+
+def _reference_shortcut(path, edge_free, rng, n_random):
+    """``paths.shortcut`` as it was written before (np.linalg.norm, np.diff)."""
+    path = np.asarray(path, dtype=np.float64)
+    out = [path[0]]
+    i = 0
+    while i < len(path) - 1:
+        j = len(path) - 1
+        while j > i + 1 and not edge_free(path[i], path[j]):
+            j -= 1
+        out.append(path[j])
+        i = j
+    path = np.asarray(out)
+    for _ in range(n_random):
+        if len(path) < 3:
+            break
+        i, j = sorted(rng.choice(len(path) - 1, size=2, replace=False))
+        si, sj = rng.uniform(), rng.uniform()
+        a = path[i] + si * (path[i + 1] - path[i])
+        b = path[j] + sj * (path[j + 1] - path[j])
+        old = (np.linalg.norm(path[i + 1] - a) + np.sum(np.linalg.norm(
+            np.diff(path[i + 1:j + 1], axis=0), axis=1)) + np.linalg.norm(b - path[j]))
+        if np.linalg.norm(b - a) >= old - 1e-9 or not edge_free(a, b):
+            continue
+        path = np.concatenate([path[:i + 1], [a, b], path[j + 1:]])
+        keep = np.ones(len(path), dtype=bool)
+        keep[1:] = np.linalg.norm(np.diff(path, axis=0), axis=1) > 1e-9
+        keep[-1] = True
+        path = path[keep]
+    return path
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_shortcut_equals_the_reference(blocked_problem, seed):
+    p = blocked_problem
+    rng = np.random.default_rng(seed)
+    via = rng.uniform(p.lower, p.upper, (4, 6))
+    path = np.vstack([p.start, via, p.goal])
+
+    def edge_free(a, b):
+        return not p.checker.edge_in_collision(a, b, p.obstacles)
+
+    got = shortcut(path, edge_free, np.random.default_rng(seed), 20)
+    ref = _reference_shortcut(path, edge_free, np.random.default_rng(seed), 20)
+    np.testing.assert_array_equal(got, ref)
+
+
+def test_segment_lengths_equal_norms():
+    path = np.random.default_rng(0).normal(size=(7, 6))
+    np.testing.assert_array_equal(segment_lengths(path),
+                                  np.linalg.norm(np.diff(path, axis=0), axis=1))
+
+
+class _CountingChecker(CollisionChecker):
+    """A subclass with its own edge check: the memo must call it, not the compiled shortcut."""
+
+    def __init__(self, arm):
+        super().__init__(arm)
+        self.edge_calls = 0
+
+    def edge_in_collision(self, q_a, q_b, obstacles=(), times=None):
+        self.edge_calls += 1
+        return super().edge_in_collision(q_a, q_b, obstacles, times)
+
+
+def test_edge_memo_gives_the_checkers_verdicts(blocked_problem, checker, arm):
+    p = blocked_problem
+    rng = np.random.default_rng(0)
+    ends = rng.uniform(p.lower, p.upper, (40, 6))
+    ends[:4] = np.linspace(p.start, p.goal, 4)  # short free and blocked pieces of the line
+    ends[5] = p.upper + 0.2  # outside the limits: the checker's own path
+    memo = EdgeMemo(checker)
+    verdicts = []
+    for a, b in itertools.pairwise(ends):
+        ref = checker.edge_in_collision(a, b, p.obstacles)
+        assert memo.edge_in_collision(a, b, p.obstacles) == ref
+        assert memo.edge_in_collision(a.copy(), b.copy(), p.obstacles) == ref  # memo hit
+        verdicts.append(ref)
+    assert any(verdicts) and not all(verdicts)
+    counting = _CountingChecker(arm)
+    sub = EdgeMemo(counting)
+    assert sub.edge_in_collision(p.start, p.goal, p.obstacles) \
+        == checker.edge_in_collision(p.start, p.goal, p.obstacles)
+    assert counting.edge_calls == 1
