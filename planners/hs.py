@@ -30,7 +30,7 @@ from planners.base import (
     check_unit_interval,
 )
 from planners.harmony import HarmonyMemory
-from planners.paths import SWEEP_WEIGHTS, shortcut
+from planners.paths import SWEEP_WEIGHTS, path_is_free, shortcut
 from planners.problem import Problem
 from planners.result import COST_WEIGHTS, path_cost
 
@@ -44,8 +44,8 @@ class ImprovedHarmonySearch(Planner):
                  par_max: float = 0.9, bw_max: float = 0.15, bw_min: float = 0.005,
                  global_best: float = 0.3, batch: int = 8, iterations_per_run: int = 60,
                  stall: int = 15, max_via: int = 3, penalty: float = 50.0,
-                 margin: float = 0.05, resolution: float = 0.5, polish: int = 0,
-                 shortcuts: int = 5, direct_edge: bool = True, shortcut: bool = True,
+                 margin: float = 0.05, resolution: float = 1.0, polish: int = 0,
+                 shortcuts: int = 8, direct_edge: bool = True, shortcut: bool = True,
                  clearance_objective: bool = True) -> None:
         """Parameters (defaults tuned on seeded env scenarios, see the benchmark):
 
@@ -54,8 +54,9 @@ class ImprovedHarmonySearch(Planner):
         of ``batch`` new harmonies each; global_best: probability of taking a component from
         the best harmony; stall: iterations without improvement before a restart with one more
         via point (up to ``max_via``); penalty [1/m] and margin [m]: clearance penalty
-        weight and the clearance below which it starts; resolution [m]: tool sweep between
-        objective samples; polish: extra iterations after the first verified path; shortcuts:
+        weight and the clearance below which it starts; resolution [m]: largest tool sweep
+        bound between the objective's samples of a segment (each segment is sampled by its
+        own sweep); polish: extra iterations after the first verified path; shortcuts:
         random shortcut attempts; direct_edge, shortcut, clearance_objective: switch the
         corresponding improvement off for ablations (the latter falls back to the share of
         colliding samples, the paper's flat constraint).
@@ -98,8 +99,14 @@ class ImprovedHarmonySearch(Planner):
             run += 1
             found, iteration = self._run(problem, clock, rng, n_via, iteration, edge_free)
             if found is not None:
-                path = (shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
-                        if self.do_shortcut else found)
+                path = found
+                if self.do_shortcut:
+                    path = shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
+                    # A piece kept from a free segment may be one the conservative checker
+                    # cannot prove: then keep the verified path. (The edge answers are
+                    # remembered: the final verification of ``plan`` asks the same.)
+                    if not path_is_free(checker, path, obstacles):
+                        path = found
                 clock.record(path_cost(path))  # the cost of the path that is returned
                 return path
         return None
@@ -182,7 +189,7 @@ class ImprovedHarmonySearch(Planner):
 class _Batch:
     """Harmonies (n, 6 K) as paths start -> v_1 .. v_K -> goal (``paths`` (n, K + 2, 6)).
 
-    Path costs and the objective's sample count m (one for the batch, from its largest tool
+    Path costs and the objective's sample counts ``m`` (n, K + 1) (per segment, from its tool
     sweep) are computed at once; the clearance objective of any subset of harmonies with one
     checker call, and each harmony is scored at most once.
     """
@@ -199,8 +206,8 @@ class _Batch:
         w = seg * COST_WEIGHTS
         self.cost = np.add.reduce(np.sqrt(np.add.reduce(w * w, axis=2)), axis=1)  # path_cost
         sweep = np.add.reduce(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
-        self.m = int(np.clip(np.ceil(sweep.max() / planner.resolution), 2, 64))
-        self._s = (np.arange(self.m) + 0.5) / self.m  # interior samples of each segment
+        # samples of each segment (n, K + 1): at most ``resolution`` of tool sweep apart
+        self.m = np.clip(np.ceil(sweep / planner.resolution), 2, 64).astype(np.int64)
         self._planner, self._problem = planner, problem
         self.f = np.full(n, np.nan)
         self.free = np.zeros(n, dtype=bool)
@@ -215,21 +222,32 @@ class _Batch:
 
     def _score(self, idx: np.ndarray) -> None:
         planner, problem = self._planner, self._problem
-        n, k = len(idx), self.paths.shape[1] - 2
-        m = self.m
-        paths, seg = self.paths[idx], self._seg[idx]
-        pts = paths[:, :-1, None, :] + self._s[None, None, :, None] * seg[:, :, None, :]
-        q = np.concatenate([pts.reshape(-1, 6), paths[:, 1:-1].reshape(-1, 6)])
-        clear = problem.checker.clearance(q, problem.obstacles)
-        n_seg = n * (k + 1) * m
-        clear = np.concatenate([clear[:n_seg].reshape(n, -1), clear[n_seg:].reshape(n, -1)],
-                               axis=1)
+        n, n_seg = len(idx), self.m.shape[1]
+        m = self.m[idx]  # (n, K + 1)
+        per_seg = m.ravel()
+        seg_of = np.repeat(np.arange(n * n_seg), per_seg)  # the segment of each sample
+        first = np.cumsum(per_seg) - per_seg  # its first sample
+        m_of = per_seg[seg_of]
+        s = (np.arange(len(seg_of)) - first[seg_of] + 0.5) / m_of  # interior, evenly spaced
+        pts = (self.paths[idx, :-1].reshape(-1, 6)[seg_of]
+               + s[:, None] * self._seg[idx].reshape(-1, 6)[seg_of])
+        via = self.paths[idx, 1:-1].reshape(-1, 6)
+        clear = problem.checker.clearance(np.concatenate([pts, via]), problem.obstacles)
+        c_seg, c_via = clear[:len(seg_of)], clear[len(seg_of):].reshape(n, n_seg - 1)
+        owner = seg_of // n_seg  # the harmony of each sample (0 .. n - 1)
+        hit_seg = np.bincount(owner, weights=c_seg <= 0.0, minlength=n)
+        hit_via = np.add.reduce(c_via <= 0.0, axis=1)
         if planner.clearance_objective:
-            violation = np.sum(np.maximum(0.0, planner.margin - clear), axis=1) / m
+            # each segment's mean violation; a via point counts as a sample of the segment
+            # before it
+            violation = (np.bincount(owner, np.maximum(0.0, planner.margin - c_seg) / m_of,
+                                     minlength=n)
+                         + np.add.reduce(np.maximum(0.0, planner.margin - c_via) / m[:, :-1],
+                                         axis=1))
         else:
-            violation = np.mean(clear <= 0.0, axis=1)
+            violation = (hit_seg + hit_via) / (np.add.reduce(m, axis=1) + n_seg - 1)
         self.f[idx] = self.cost[idx] + planner.penalty * violation
-        self.free[idx] = np.all(clear > 0.0, axis=1)
+        self.free[idx] = (hit_seg == 0) & (hit_via == 0)
         self._scored[idx] = True
 
     def feasible_best_first(self, chunk: int = 2) -> Iterator[tuple[float, int]]:

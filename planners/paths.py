@@ -33,10 +33,16 @@ def densify(path: np.ndarray, resolution: float) -> np.ndarray:
 
 
 def path_is_free(checker: object, path: np.ndarray, obstacles: Sequence[object]) -> bool:
-    """True when every waypoint and every straight segment is free by the checker."""
+    """True when every waypoint and every straight segment is free by the checker.
+
+    A segment passes ``edge_in_collision`` only if it is free end to end, so the waypoints of
+    a path of two or more are checked by its segments; a single waypoint by ``in_collision``.
+    """
     path = np.asarray(path, dtype=np.float64)
-    if path.ndim != 2 or len(path) == 0 or np.any(checker.in_collision(path, obstacles)):
+    if path.ndim != 2 or len(path) == 0:
         return False
+    if len(path) == 1:
+        return not np.any(checker.in_collision(path, obstacles))
     return not any(checker.edge_in_collision(a, b, obstacles)
                    for a, b in itertools.pairwise(path))
 
@@ -51,7 +57,8 @@ def shortcut(
     """Shorten a free path: greedy vertex skipping, then random shortcuts between segments.
 
     ``edge_free(q_a, q_b)`` decides whether a straight segment may replace the path between
-    q_a and q_b. Never returns a longer path; the ends are kept.
+    q_a and q_b. Never returns a longer path; the ends are kept. The random numbers of the
+    ``n_random`` attempts are drawn at once (one ``rng.random((n_random, 4))``).
     """
     path = np.asarray(path, dtype=np.float64)
     # Greedy: from each kept vertex jump to the farthest vertex reachable directly.
@@ -67,15 +74,17 @@ def shortcut(
         out.extend(path[i + 1:])
     path = np.asarray(out)
     # Random shortcuts between points inside two segments (as OMPL's shortcutPath); the
-    # pieces kept on either side are parts of segments already known to be free.
+    # pieces kept on either side are parts of segments already known to be free (the
+    # checker, being conservative, may still fail to prove such a piece: see ``hs``).
+    # Each attempt draws two distinct segments i < j (uniformly) and a point in each.
     lengths = segment_lengths(path)
-    for _ in range(n_random):
+    draws = rng.random((n_random, 4)).tolist()
+    for u_i, u_j, si, sj in draws:
         if len(path) < 3 or out_of_time():
             break
-        i, j = sorted(rng.choice(len(path) - 1, size=2, replace=False))
-        if j == i:
-            continue
-        si, sj = rng.uniform(), rng.uniform()
+        n = len(path) - 1
+        i, j = int(u_i * n), int(u_j * (n - 1))
+        i, j = (i, j + 1) if j >= i else (j, i)
         a = path[i] + si * (path[i + 1] - path[i])
         b = path[j] + sj * (path[j + 1] - path[j])
         old = _norm(path[i + 1] - a) + np.add.reduce(lengths[i + 1:j]) + _norm(b - path[j])

@@ -16,26 +16,28 @@ from redarm_gym.collision import CollisionChecker
 
 
 def _reference_objective(planner, problem, harmonies, n_via):
-    """hs's objective as it was written before batching: every harmony, two checker calls."""
-    n = len(harmonies)
-    via = harmonies.reshape(n, n_via, 6)
-    start = np.broadcast_to(problem.start, (n, 1, 6))
-    goal = np.broadcast_to(problem.goal, (n, 1, 6))
-    paths = np.concatenate([start, via, goal], axis=1)
-    seg = np.diff(paths, axis=1)
-    cost = path_cost(paths)
-    sweep = np.sum(np.abs(seg) * SWEEP_WEIGHTS, axis=2)
-    m = int(np.clip(np.ceil(sweep.max() / planner.resolution), 2, 64))
-    s = (np.arange(m) + 0.5) / m
-    pts = paths[:, :-1, None, :] + s[None, None, :, None] * seg[:, :, None, :]
-    clear = problem.checker.clearance(pts.reshape(-1, 6), problem.obstacles).reshape(n, -1)
-    vclear = problem.checker.clearance(via.reshape(-1, 6), problem.obstacles).reshape(n, -1)
-    clear = np.concatenate([clear, vclear], axis=1)
-    if planner.clearance_objective:
-        violation = np.sum(np.maximum(0.0, planner.margin - clear), axis=1) / m
-    else:
-        violation = np.mean(clear <= 0.0, axis=1)
-    return cost + planner.penalty * violation, np.all(clear > 0.0, axis=1)
+    """hs's objective written as loops: harmony by harmony, segment by segment."""
+    f, free = [], []
+    for x in harmonies:
+        path = np.vstack([problem.start, x.reshape(n_via, 6), problem.goal])
+        samples, weights = [], []
+        for k, (a, b) in enumerate(itertools.pairwise(path)):
+            m = int(min(64, max(2, np.ceil(np.sum(np.abs(b - a) * SWEEP_WEIGHTS)
+                                           / planner.resolution))))
+            for i in range(m):
+                samples.append(a + (i + 0.5) / m * (b - a))
+                weights.append(1.0 / m)
+            if k < n_via:  # the via point at its end weighs as one of its samples
+                samples.append(b)
+                weights.append(1.0 / m)
+        clear = problem.checker.clearance(np.array(samples), problem.obstacles)
+        if planner.clearance_objective:
+            violation = np.sum(np.maximum(0.0, planner.margin - clear) * weights)
+        else:
+            violation = np.mean(clear <= 0.0)
+        f.append(path_cost(path) + planner.penalty * violation)
+        free.append(bool(np.all(clear > 0.0)))
+    return np.array(f), np.array(free)
 
 
 def _harmonies(problem, n, n_via, seed):
@@ -51,8 +53,7 @@ def _harmonies(problem, n, n_via, seed):
 
 @pytest.mark.parametrize("n_via", [1, 2, 3])
 @pytest.mark.parametrize("clearance_objective", [True, False])
-def test_batch_objective_equals_the_reference_bit_for_bit(blocked_problem, n_via,
-                                                          clearance_objective):
+def test_batch_objective_equals_the_loops(blocked_problem, n_via, clearance_objective):
     planner = planners.make("hs", clearance_objective=clearance_objective)
     x = _harmonies(blocked_problem, 16, n_via, seed=n_via)
     f_ref, free_ref = _reference_objective(planner, blocked_problem, x, n_via)
@@ -61,7 +62,7 @@ def test_batch_objective_equals_the_reference_bit_for_bit(blocked_problem, n_via
     # Scored piecewise, in any order and with repeats, the values are those of one pass.
     for idx in ([5, 2], [2, 11, 0], list(range(16))):
         f, free = batch.objective(np.array(idx))
-        np.testing.assert_array_equal(f, f_ref[idx])
+        np.testing.assert_allclose(f, f_ref[idx], rtol=1e-12, atol=1e-12)
         np.testing.assert_array_equal(free, free_ref[idx])
     np.testing.assert_array_equal(batch.cost, path_cost(batch.paths))
     np.testing.assert_array_equal(batch.paths[:, 1:-1].reshape(16, -1), x)
@@ -74,10 +75,11 @@ def test_batch_scores_each_harmony_once(blocked_problem):
     checker = blocked_problem.checker
     n0 = checker.n_checks
     batch.objective(np.array([1, 3]))
-    per_harmony = (checker.n_checks - n0) // 2
-    assert per_harmony == 2 * batch.m + 1  # m samples on each of 2 segments and the via point
+    # m samples on each of its 2 segments and the via point
+    assert checker.n_checks - n0 == batch.m[[1, 3]].sum() + 2
     batch.objective(np.arange(8))
-    assert checker.n_checks - n0 == 8 * per_harmony
+    assert checker.n_checks - n0 == batch.m.sum() + 8
+    assert batch.m.min() >= 2 and batch.m.max() <= 64 and len(set(batch.m.ravel())) > 1
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -99,7 +101,7 @@ def test_feasible_best_first_is_the_sorted_order_with_less_scoring(blocked_probl
 
 
 def _reference_shortcut(path, edge_free, rng, n_random):
-    """``paths.shortcut`` as it was written before (np.linalg.norm, np.diff)."""
+    """``paths.shortcut`` written plainly (np.linalg.norm, np.diff, a list of segment pairs)."""
     path = np.asarray(path, dtype=np.float64)
     out = [path[0]]
     i = 0
@@ -110,11 +112,12 @@ def _reference_shortcut(path, edge_free, rng, n_random):
         out.append(path[j])
         i = j
     path = np.asarray(out)
-    for _ in range(n_random):
+    for u_i, u_j, si, sj in rng.random((n_random, 4)):
         if len(path) < 3:
             break
-        i, j = sorted(rng.choice(len(path) - 1, size=2, replace=False))
-        si, sj = rng.uniform(), rng.uniform()
+        n = len(path) - 1
+        pairs = [(i, j) for i in range(n) for j in range(n) if i != j]  # ordered, distinct
+        i, j = sorted(pairs[int(u_i * n) * (n - 1) + int(u_j * (n - 1))])
         a = path[i] + si * (path[i + 1] - path[i])
         b = path[j] + sj * (path[j + 1] - path[j])
         old = (np.linalg.norm(path[i + 1] - a) + np.sum(np.linalg.norm(
@@ -142,6 +145,29 @@ def test_shortcut_equals_the_reference(blocked_problem, seed):
     got = shortcut(path, edge_free, np.random.default_rng(seed), 20)
     ref = _reference_shortcut(path, edge_free, np.random.default_rng(seed), 20)
     np.testing.assert_array_equal(got, ref)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_shortcut_keeps_a_free_path_free_and_never_longer(seed):
+    """A ball in joint space between start and goal; the input path goes round it."""
+    rng = np.random.default_rng(seed)
+    start, goal = rng.normal(size=6), rng.normal(size=6)
+    mid, gap = 0.5 * (start + goal), np.linalg.norm(goal - start)
+    side = rng.normal(size=6)
+    side -= side @ (goal - start) / gap**2 * (goal - start)
+    side *= gap / np.linalg.norm(side)
+    path = np.vstack([start, start + side, mid + side, goal + side, goal])
+
+    def edge_free(a, b):  # the segment a-b stays out of the ball around mid
+        t = np.clip((mid - a) @ (b - a) / max((b - a) @ (b - a), 1e-300), 0.0, 1.0)
+        return np.linalg.norm(a + t * (b - a) - mid) > 0.3 * gap
+
+    assert all(edge_free(a, b) for a, b in itertools.pairwise(path))
+    assert not edge_free(start, goal)
+    got = shortcut(path, edge_free, rng, 20)
+    assert path_cost(got) < path_cost(path)
+    np.testing.assert_array_equal(got[[0, -1]], path[[0, -1]])
+    assert all(edge_free(a, b) for a, b in itertools.pairwise(got))
 
 
 def test_segment_lengths_equal_norms():
