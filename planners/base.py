@@ -94,6 +94,8 @@ class EdgeMemo:
                and type(checker).edge_in_collision is CollisionChecker.edge_in_collision)
         bound = checker.edge_bound if own else None
         self._bound = bound if bound is not None and bound.lower is not None else None
+        if self._bound is not None:  # the limits as floats: cheaper to compare than arrays
+            self._limits = list(zip(bound.lower.tolist(), bound.upper.tolist(), strict=True)) * 2
         self._static: dict[int, bool] = {}  # id(obstacles) -> every obstacle static
 
     def __getattr__(self, name: str) -> object:
@@ -114,12 +116,14 @@ class EdgeMemo:
 
     def _check(self, a: np.ndarray, b: np.ndarray, obstacles: object) -> bool:
         bound = self._bound
-        if (bound is not None and a.shape == b.shape == (6,) and self._all_static(obstacles)
-                and ((bound.lower <= a) & (a <= bound.upper)
-                     & (bound.lower <= b) & (b <= bound.upper)).all()):
+        if bound is not None and a.shape == b.shape == (6,) and self._all_static(obstacles):
             ends = np.array((a, b))  # fresh, contiguous and writable as the kernel expects
-            return self._checker.static_edge_in_collision(
-                ends[0], ends[1], obstacles, bound.weights, bound.resolution, bound.max_samples)
+            # inside the limits (False for NaN): the weights of ``bound`` hold
+            if all(lo <= x <= hi for x, (lo, hi) in zip(ends.ravel().tolist(), self._limits,
+                                                      strict=True)):
+                return self._checker.static_edge_in_collision(
+                    ends[0], ends[1], obstacles, bound.weights, bound.resolution,
+                    bound.max_samples)
         return bool(self._checker.edge_in_collision(a, b, obstacles))
 
     def _all_static(self, obstacles: object) -> bool:
