@@ -250,7 +250,7 @@ class _Batch:
         self.free[idx] = (hit_seg == 0) & (hit_via == 0)
         self._scored[idx] = True
 
-    def feasible_best_first(self, chunk: int = 2) -> Iterator[tuple[float, int]]:
+    def feasible_best_first(self, chunk: int = 4) -> Iterator[tuple[float, int]]:
         """(f, index) of the feasible harmonies in increasing f (ties: lower index first), as
         ``sorted`` of all of them would give; harmonies are scored in increasing path cost,
         ``chunk`` at a time, only until the next one is known (f >= path cost)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -75,37 +76,32 @@ def shortcut(
     # Random shortcuts between points inside two segments (as OMPL's shortcutPath); the
     # pieces kept on either side are parts of segments already known to be free (the
     # checker, being conservative, may still fail to prove such a piece: see ``hs``).
-    # Attempt r draws two distinct segments i < j (uniformly) and a point in each; the
-    # attempts up to the next accepted one are laid out for the current path at once.
-    draws = rng.random((n_random, 4))
-    r = 0
-    while r < n_random and len(path) >= 3 and not out_of_time():
-        i, j, a, b, gain = _shortcut_attempts(path, draws[r:])
-        for k in range(len(gain)):
-            r += 1
-            if not gain[k]:
-                continue
-            if out_of_time():
-                return path
-            if edge_free(a[k], b[k]):
-                path = _drop_duplicates(np.concatenate([path[:i[k] + 1], a[k:k + 1],
-                                                        b[k:k + 1], path[j[k] + 1:]]))
-                break
+    # Attempt r draws two distinct segments i < j (uniformly) and a point in each.
+    draws = rng.random((n_random, 4)).tolist()
+    step, lengths, along = _segments(path)
+    for u_i, u_j, si, sj in draws:
+        if len(path) < 3 or out_of_time():
+            break
+        n = len(path) - 1
+        i, j = int(u_i * n), int(u_j * (n - 1))
+        i, j = (i, j + 1) if j >= i else (j, i)
+        a = path[i] + si * step[i]
+        b = path[j] + sj * step[j]
+        # the path between a and b: the rest of segment i, segments i+1 .. j-1, part of j
+        old = (1.0 - si) * lengths[i] + (along[j] - along[i + 1]) + sj * lengths[j]
+        d = b - a
+        if math.sqrt(d.dot(d)) >= old - 1e-9 or not edge_free(a, b):
+            continue
+        path = _drop_duplicates(np.concatenate([path[:i + 1], [a, b], path[j + 1:]]))
+        step, lengths, along = _segments(path)
     return path
 
 
-def _shortcut_attempts(path: np.ndarray, draws: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Segments i < j, points a (on i) and b (on j) of each row of ``draws`` (u_i, u_j, s_i,
-    s_j) on ``path``, and whether the straight a -> b is shorter than the path between."""
-    n = len(path) - 1
-    i = (draws[:, 0] * n).astype(np.int64)
-    j = (draws[:, 1] * (n - 1)).astype(np.int64)
-    i, j = np.where(j >= i, i, j), np.where(j >= i, j + 1, i)
-    a = path[i] + draws[:, 2:3] * (path[i + 1] - path[i])
-    b = path[j] + draws[:, 3:4] * (path[j + 1] - path[j])
-    along = np.concatenate([[0.0], np.cumsum(segment_lengths(path))])  # arc length at vertices
-    old = (_norms(path[i + 1] - a) + (along[j] - along[i + 1])) + _norms(b - path[j])
-    return i, j, a, b, _norms(b - a) < old - 1e-9
+def _segments(path: np.ndarray) -> tuple[np.ndarray, list[float], list[float]]:
+    """Steps (K - 1, 6), their lengths and the arc length at each vertex of a (K, 6) path."""
+    step = path[1:] - path[:-1]
+    lengths = _norms(step).tolist()
+    return step, lengths, [0.0, *itertools.accumulate(lengths)]
 
 
 def segment_lengths(path: np.ndarray) -> np.ndarray:
