@@ -6,13 +6,20 @@ What it adds to the paper's greedy step-wise search (each earns its place in
 1. Direct edge first: if the straight joint-space motion start -> goal is free, it is optimal.
 2. Whole-path harmonies: a harmony is K via points (K x 6 numbers) of the path
    start -> v_1 .. v_K -> goal, so the search is global instead of greedy.
-3. Clearance-aware objective: f = path_cost + penalty * sum_s max(0, margin - clearance(s))
-   over points s sampled along the path (``checker.clearance``), a smooth measure of how far a
+3. Clearance-aware objective: f = path_cost + penalty * sum_s w_s max(0, margin - clearance(s))
+   over points s sampled along the path (``checker.clearance``; each segment evenly, as densely
+   as its tool sweep needs, w_s = 1 / its sample count), a smooth measure of how far a
    harmony is from feasibility instead of a flat "collides" flag.
 4. IHS dynamic parameters (Mahdavi et al. 2007): PAR grows linearly and bw shrinks
    exponentially over each run; global-best pitch adjustment (Omran & Mahdavi 2008).
 5. Restarts with more via points (K = 1, 2, 3, ...) when the search stalls.
 6. Shortcutting of the verified path (greedy vertex skipping + random shortcuts).
+
+Work per plan: harmonies are scored in batches (one ``clearance`` call per batch), and the
+initial memory only as far as needed: since f >= path cost, harmonies are scored in order of
+path cost until the best feasible one is known, which is verified (``edge_in_collision`` of
+its segments) and, when the search ends there, the rest is never scored; the same harmony is
+found as by scoring them all. Edge answers are remembered for the call (``base.EdgeMemo``).
 """
 
 from __future__ import annotations
