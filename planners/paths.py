@@ -92,8 +92,11 @@ def shortcut(
         d = b - a
         if math.sqrt(d.dot(d)) >= old - 1e-9 or not edge_free(a, b):
             continue
-        path = _drop_duplicates(np.concatenate([path[:i + 1], [a, b], path[j + 1:]]))
+        path = np.concatenate([path[:i + 1], [a, b], path[j + 1:]])
         step, lengths, along = _segments(path)
+        if min(lengths) <= 1e-9:  # a point drawn at a segment's end
+            path = _drop_duplicates(path)
+            step, lengths, along = _segments(path)
     return path
 
 
