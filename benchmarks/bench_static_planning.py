@@ -6,8 +6,11 @@ same standard scene). Both planners get the same checker, the same ``--budget`` 
 planner seed = env seed; each scenario is planned ``--repeats`` times by each planner,
 alternately (hs, ompl, hs, ompl, ...) so that both see the same machine load, and a scenario's
 planning time is the median of its repeats. Reported per planner: median and p90 of the
-whole planning time [ms] (``PlanResult.planning_time``, verification included), success
-rate, median path cost, median collision checks; ``ratio`` = OMPL median / hs median;
+whole planning time [ms] (``PlanResult.planning_time``, verification included), the median of
+each scenario's best repeat, the median CPU time of the process per plan
+(``time.process_time``; less sensitive to other processes on a shared machine), success
+rate, median path cost, median collision checks; ``ratio`` = OMPL median / hs median (wall
+and CPU);
 ``hs_direct_share``: scenarios that hs solved with the direct edge start -> goal. The first
 plan call of each planner (numba compilation / cache load, OMPL import) runs on a
 scenario outside the set and is not counted. ``load`` is ``os.getloadavg()`` before and
@@ -26,6 +29,7 @@ import json
 import os
 import platform
 import pstats
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -48,11 +52,16 @@ def frozen_problems(seeds: range) -> list[planners.Problem]:
     return out
 
 
-def summary(times: np.ndarray, ok: np.ndarray, cost: np.ndarray, checks: np.ndarray) -> dict:
-    """Median / p90 planning time [ms], success rate, median cost and checks of one planner."""
+def summary(times: np.ndarray, cpu: np.ndarray, ok: np.ndarray, cost: np.ndarray,
+            checks: np.ndarray) -> dict:
+    """Median / p90 planning time [ms] (wall, and CPU time of the process), success rate,
+    median cost and checks of one planner; times are per scenario (n, repeats)."""
+    wall = np.median(times, axis=1)
     return {
-        "time_median_ms": float(np.median(times) * 1e3),
-        "time_p90_ms": float(np.percentile(times, 90) * 1e3),
+        "time_median_ms": float(np.median(wall) * 1e3),
+        "time_p90_ms": float(np.percentile(wall, 90) * 1e3),
+        "time_best_of_repeats_median_ms": float(np.median(times.min(axis=1)) * 1e3),
+        "cpu_median_ms": float(np.median(np.median(cpu, axis=1)) * 1e3),
         "success_rate": float(ok.mean()),
         "cost_median": float(np.median(cost[ok])) if ok.any() else None,
         "checks_median": float(np.median(checks)),
@@ -66,6 +75,7 @@ def run(problems: list[planners.Problem], seeds: range, budget: float, repeats: 
     for planner in made.values():
         planner.plan(warm, time_budget=budget, seed=0)
     times = {name: np.empty((len(problems), repeats)) for name in PLANNERS}
+    cpu = {name: np.empty((len(problems), repeats)) for name in PLANNERS}
     ok = {name: np.ones(len(problems), dtype=bool) for name in PLANNERS}
     cost = {name: np.empty(len(problems)) for name in PLANNERS}
     checks = {name: np.empty(len(problems)) for name in PLANNERS}
@@ -73,17 +83,20 @@ def run(problems: list[planners.Problem], seeds: range, budget: float, repeats: 
     for i, (seed, problem) in enumerate(zip(seeds, problems, strict=True)):
         for r in range(repeats):
             for name, planner in made.items():
+                c0 = time.process_time()
                 res = planner.plan(problem, time_budget=budget, seed=seed)
+                cpu[name][i, r] = time.process_time() - c0
                 times[name][i, r] = res.planning_time
                 ok[name][i] &= res.success
                 cost[name][i] = res.cost  # hs: the same every repeat (seeded)
                 checks[name][i] = res.n_collision_checks
                 if name == "hs":
                     direct[i] = len(res.waypoints) == 2
-    rows = {name: summary(np.median(times[name], axis=1), ok[name], cost[name], checks[name])
+    rows = {name: summary(times[name], cpu[name], ok[name], cost[name], checks[name])
             for name in PLANNERS}
-    rows["ratio_ompl_over_hs"] = (rows["ompl-rrtconnect"]["time_median_ms"]
-                                  / rows["hs"]["time_median_ms"])
+    hs, ompl = rows["hs"], rows["ompl-rrtconnect"]
+    rows["ratio_ompl_over_hs"] = ompl["time_median_ms"] / hs["time_median_ms"]
+    rows["ratio_cpu_ompl_over_hs"] = ompl["cpu_median_ms"] / hs["cpu_median_ms"]
     rows["hs_direct_share"] = float(np.mean(direct))
     return rows
 
