@@ -1,19 +1,18 @@
 """Static planning speed of ``hs`` against OMPL RRTConnect + simplification: prints JSON.
 
-Scenarios: frozen ``redarm_gym/Avoid-v0`` problems (``Problem.from_env(env, frozen=True)``) of
-the env seeds ``--seed0 .. --seed0 + --n - 1``; ``Avoid-v0`` stands in for ``Avoid-v1`` (the
-same standard scene). Both planners get the same checker, the same ``--budget`` [s] and the
-planner seed = env seed; each scenario is planned ``--repeats`` times by each planner,
-alternately (hs, ompl, hs, ompl, ...) so that both see the same machine load, and a scenario's
-planning time is the median of its repeats. Reported per planner: median and p90 of the
-whole planning time [ms] (``PlanResult.planning_time``, verification included), the median of
-each scenario's best repeat, the median CPU time of the process per plan
-(``time.process_time``; less sensitive to other processes on a shared machine), success
-rate, median path cost, median collision checks; ``ratio`` = OMPL median / hs median (wall
-and CPU);
-``hs_direct_share``: scenarios that hs solved with the direct edge start -> goal. The first
-plan call of each planner (numba compilation / cache load, OMPL import) runs on a
-scenario outside the set and is not counted. ``load`` is ``os.getloadavg()`` before and
+Scenarios: frozen ``--env`` problems (``Problem.from_env(env, frozen=True)``; default
+``redarm_gym/Avoid-v0``, the planners' tuning scene; ``redarm_gym/Avoid-v1`` is the v1 standard
+scene) of the env seeds ``--seed0 .. --seed0 + --n - 1``. Both planners get the same checker,
+the same ``--budget`` [s] and the planner seed = env seed; each scenario is planned
+``--repeats`` times by each planner, alternately (hs, ompl, hs, ompl, ...) so that both see the
+same machine load, and a scenario's planning time is the median of its repeats. Reported per
+planner: median and p90 of the whole planning time [ms] (``PlanResult.planning_time``,
+verification included), the median of each scenario's best repeat, the median CPU time of the
+process per plan (``time.process_time``; less sensitive to other processes on a shared
+machine), success rate, median path cost, median collision checks; ``ratio`` = OMPL median / hs
+median (wall and CPU); ``hs_direct_share``: scenarios that hs solved with the direct edge start
+-> goal. The first plan call of each planner (numba compilation / cache load, OMPL import) runs
+on a scenario outside the set and is not counted. ``load`` is ``os.getloadavg()`` before and
 after (the machine is shared: read the figures together with it).
 
 Run (report seeds): ``.venv/bin/python benchmarks/bench_static_planning.py --seed0 1000000
@@ -41,9 +40,9 @@ ENV_ID = "redarm_gym/Avoid-v0"
 PLANNERS = ("hs", "ompl-rrtconnect")
 
 
-def frozen_problems(seeds: range) -> list[planners.Problem]:
-    """One frozen problem per env seed."""
-    env = gym.make(ENV_ID)
+def frozen_problems(seeds: range, env_id: str = ENV_ID) -> list[planners.Problem]:
+    """One frozen problem of ``env_id`` per env seed."""
+    env = gym.make(env_id)
     out = []
     for s in seeds:
         env.reset(seed=s)
@@ -68,10 +67,11 @@ def summary(times: np.ndarray, cpu: np.ndarray, ok: np.ndarray, cost: np.ndarray
     }
 
 
-def run(problems: list[planners.Problem], seeds: range, budget: float, repeats: int) -> dict:
+def run(problems: list[planners.Problem], seeds: range, budget: float, repeats: int,
+        env_id: str = ENV_ID) -> dict:
     """Alternate the planners over every scenario; the summary of each and the ratio."""
     made = {name: planners.make(name) for name in PLANNERS}
-    warm = frozen_problems(range(seeds.stop, seeds.stop + 1))[0]
+    warm = frozen_problems(range(seeds.stop, seeds.stop + 1), env_id)[0]
     for planner in made.values():
         planner.plan(warm, time_budget=budget, seed=0)
     times = {name: np.empty((len(problems), repeats)) for name in PLANNERS}
@@ -117,6 +117,7 @@ def profile_hs(problems: list[planners.Problem], seeds: range, budget: float,
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--env", default=ENV_ID, help="env id (redarm_gym/Avoid-v1: the v1 scene)")
     ap.add_argument("--seed0", type=int, default=1_000_000, help="first env seed")
     ap.add_argument("--n", type=int, default=100, help="scenarios")
     ap.add_argument("--budget", type=float, default=1.0, help="planning budget [s]")
@@ -124,12 +125,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--profile", action="store_true", help="print a cProfile of hs to stderr")
     args = ap.parse_args(argv)
     seeds = range(args.seed0, args.seed0 + args.n)
-    problems = frozen_problems(seeds)
+    problems = frozen_problems(seeds, args.env)
     load_before = os.getloadavg()
-    rows = run(problems, seeds, args.budget, args.repeats)
+    rows = run(problems, seeds, args.budget, args.repeats, args.env)
     load_after = os.getloadavg()
     report = {
-        "env": ENV_ID, "seeds": [seeds.start, seeds.stop - 1], "n": args.n,
+        "env": args.env, "seeds": [seeds.start, seeds.stop - 1], "n": args.n,
         "budget_s": args.budget, "repeats": args.repeats,
         "load_before": list(load_before), "load_after": list(load_after),
         "python": platform.python_version(), **rows,
