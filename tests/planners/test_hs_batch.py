@@ -207,3 +207,24 @@ def test_edge_memo_gives_the_checkers_verdicts(blocked_problem, checker, arm):
     assert sub.edge_in_collision(p.start, p.goal, p.obstacles) \
         == checker.edge_in_collision(p.start, p.goal, p.obstacles)
     assert counting.edge_calls == 1
+
+
+def test_hs_keeps_the_verified_path_when_the_shortened_one_fails_the_checker(
+        blocked_problem, monkeypatch):
+    """A shortened path the checker cannot prove (here: the blocked straight line) is not
+    returned; hs falls back to the verified path it shortened."""
+    import planners.hs as hs
+
+    p = blocked_problem
+    seen = []
+
+    def bad_shortcut(path, edge_free, rng, n_random, out_of_time):
+        seen.append(np.array(path))
+        return np.stack([path[0], path[-1]])
+
+    monkeypatch.setattr(hs, "shortcut", bad_shortcut)
+    result = planners.make("hs").plan(p, time_budget=30.0, max_iterations=300, seed=3)
+    assert result.success, result.message
+    assert len(seen) == 1
+    np.testing.assert_array_equal(result.waypoints, seen[0])
+    assert p.checker.edge_in_collision(p.start, p.goal, p.obstacles)
