@@ -95,7 +95,8 @@ class EdgeMemo:
         bound = checker.edge_bound if own else None
         self._bound = bound if bound is not None and bound.lower is not None else None
         if self._bound is not None:  # the limits as floats: cheaper to compare than arrays
-            self._limits = list(zip(bound.lower.tolist(), bound.upper.tolist(), strict=True)) * 2
+            self._lower = bound.lower.tolist() * 2
+            self._upper = bound.upper.tolist() * 2
         self._static: dict[int, bool] = {}  # id(obstacles) -> every obstacle static
 
     def __getattr__(self, name: str) -> object:
@@ -119,8 +120,8 @@ class EdgeMemo:
         if bound is not None and a.shape == b.shape == (6,) and self._all_static(obstacles):
             ends = np.array((a, b))  # fresh, contiguous and writable as the kernel expects
             # inside the limits (False for NaN): the weights of ``bound`` hold
-            if all(lo <= x <= hi for x, (lo, hi) in zip(ends.ravel().tolist(), self._limits,
-                                                      strict=True)):
+            x = ends.ravel().tolist()
+            if all(map(float.__le__, self._lower, x)) and all(map(float.__le__, x, self._upper)):
                 return self._checker.static_edge_in_collision(
                     ends[0], ends[1], obstacles, bound.weights, bound.resolution,
                     bound.max_samples)
