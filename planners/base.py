@@ -6,6 +6,7 @@ import copy
 import math
 import time
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -114,6 +115,20 @@ class EdgeMemo:
             hit = self._check(a, b, obstacles)
             self._memo[key] = hit
         return hit
+
+    def edge_free_among(self, obstacles: object) -> Callable[[np.ndarray, np.ndarray], bool]:
+        """``lambda a, b: not edge_in_collision(a, b, obstacles)`` for float64 (6,) arrays a, b
+        (the caller's promise: they are not converted), remembered in the same memo."""
+        memo, tag, check = self._memo, id(obstacles), self._check
+
+        def edge_free(a: np.ndarray, b: np.ndarray) -> bool:
+            key = (a.tobytes(), b.tobytes(), tag)
+            hit = memo.get(key)
+            if hit is None:
+                hit = memo[key] = check(a, b, obstacles)
+            return not hit
+
+        return edge_free
 
     def _check(self, a: np.ndarray, b: np.ndarray, obstacles: object) -> bool:
         bound = self._bound

@@ -31,6 +31,7 @@ import numpy as np
 
 from planners.base import (
     Clock,
+    EdgeMemo,
     Planner,
     check_non_negative,
     check_positive,
@@ -94,8 +95,11 @@ class ImprovedHarmonySearch(Planner):
                ) -> np.ndarray | None:
         checker, obstacles = problem.checker, problem.obstacles
 
-        def edge_free(a: np.ndarray, b: np.ndarray) -> bool:
-            return not checker.edge_in_collision(a, b, obstacles)
+        if isinstance(checker, EdgeMemo):  # float64 (6,) rows only, as hs makes them
+            edge_free = checker.edge_free_among(obstacles)
+        else:
+            def edge_free(a: np.ndarray, b: np.ndarray) -> bool:
+                return not checker.edge_in_collision(a, b, obstacles)
 
         if self.direct_edge and edge_free(problem.start, problem.goal):
             return np.stack([problem.start, problem.goal])

@@ -202,6 +202,12 @@ def test_edge_memo_gives_the_checkers_verdicts(blocked_problem, checker, arm):
         assert memo.edge_in_collision(a.copy(), b.copy(), p.obstacles) == ref  # memo hit
         verdicts.append(ref)
     assert any(verdicts) and not all(verdicts)
+    lean = EdgeMemo(checker)
+    edge_free = lean.edge_free_among(p.obstacles)
+    for (a, b), hit in zip(itertools.pairwise(ends), verdicts, strict=True):
+        assert edge_free(a, b) == (not hit)
+        assert lean.edge_in_collision(a, b, p.obstacles) == hit  # the same memo
+    assert len(lean._memo) == len(verdicts)
     counting = _CountingChecker(arm)
     sub = EdgeMemo(counting)
     assert sub.edge_in_collision(p.start, p.goal, p.obstacles) \
