@@ -64,6 +64,15 @@ def jsonable(value: Any) -> Any:
     return json.loads(json.dumps(value, default=repr, sort_keys=True))
 
 
+def env_defaults(env: gym.Env) -> dict[str, Any]:
+    """The keyword defaults of the env's constructor."""
+    return {
+        name: p.default
+        for name, p in inspect.signature(type(env.unwrapped).__init__).parameters.items()
+        if p.default is not inspect.Parameter.empty
+    }
+
+
 def env_settings(env: gym.Env) -> tuple[str, dict[str, Any], int | None]:
     """(env id, keyword arguments, max_episode_steps) of a ``gym.make`` env.
 
@@ -71,11 +80,7 @@ def env_settings(env: gym.Env) -> tuple[str, dict[str, Any], int | None]:
     ``gym.make`` ones, so an explicit default and an omitted one compare equal.
     """
     spec = env.spec
-    defaults = {
-        name: p.default
-        for name, p in inspect.signature(type(env.unwrapped).__init__).parameters.items()
-        if p.default is not inspect.Parameter.empty
-    }
+    defaults = env_defaults(env)
     given = {} if spec is None else dict(spec.kwargs)
     kwargs = {k: v for k, v in {**defaults, **given}.items() if k != "render_mode"}
     env_id = type(env.unwrapped).__name__ if spec is None else spec.id
@@ -140,11 +145,15 @@ class ModelMetadata:
         Differences in :data:`REWARD_ONLY_KWARGS` only warn (see there).
         """
         env_id, kwargs, max_steps = env_settings(env)
+        # a keyword the env gained after training: the model saw its default behaviour
+        added = jsonable({k: v for k, v in env_defaults(env).items()
+                          if k not in self.env_kwargs and k != "render_mode"})
         problems, reward_only = [], []
         if env_id != self.env_id:
             problems.append(f"env id {env_id!r} (trained on {self.env_id!r})")
         for key in sorted(set(kwargs) | set(self.env_kwargs)):
-            now, then = kwargs.get(key, "<unset>"), self.env_kwargs.get(key, "<unset>")
+            now = kwargs.get(key, "<unset>")
+            then = self.env_kwargs.get(key, added.get(key, "<unset>"))
             if now != then:
                 text = f"env kwarg {key}={now!r} (trained with {then!r})"
                 (reward_only if key in REWARD_ONLY_KWARGS else problems).append(text)
