@@ -11,9 +11,9 @@ from redarm_gym.robot import dynamics, kinematics
 from redarm_gym.robot import ik as _ik
 from redarm_gym.robot.errors import UnreachableError
 from redarm_gym.robot.ik_numeric import solve_dls
-from redarm_gym.robot.jacobian import geometric_jacobian
+from redarm_gym.robot.jacobian import geometric_jacobian, jacobian_one
 from redarm_gym.robot.spec import JOINTS, Q_HOME
-from redarm_gym.robot.validation import as_batch, as_target, broadcast_q
+from redarm_gym.robot.validation import as_batch, as_target, broadcast_q, is_float_array
 
 
 class RedArm:
@@ -40,11 +40,19 @@ class RedArm:
 
     def fk(self, q: object) -> np.ndarray:
         """Tool pose ^0_6T of Eq. (2) [m]: (..., 6) -> (..., 4, 4), base frame {0}."""
+        if is_float_array(q, (6,)):  # one configuration: no batch machinery
+            pose = kinematics.tool_pose_one(q)
+            if pose is not None:
+                return pose
         q2d, batch = as_batch(q, "q")
         return kinematics.tool_pose(q2d).reshape((*batch, 4, 4))
 
     def link_poses(self, q: object) -> np.ndarray:
         """DH frames ^0_iT, i = 1..6 [m]: (..., 6) -> (..., 6, 4, 4); the last is ``fk(q)``."""
+        if is_float_array(q, (6,)):
+            frames = kinematics.link_frames_one(q)
+            if frames is not None:
+                return frames
         q2d, batch = as_batch(q, "q")
         return kinematics.link_frames(q2d).reshape((*batch, kinematics.N_FRAMES, 4, 4))
 
@@ -105,6 +113,10 @@ class RedArm:
         Rows: linear velocity of the tool origin [m/s] then angular velocity [rad/s], in the
         base frame; columns: joints (revolute [rad/s], prismatic [m/s]).
         """
+        if is_float_array(q, (6,)):
+            jac = jacobian_one(q)
+            if jac is not None:
+                return jac
         q2d, batch = as_batch(q, "q")
         return geometric_jacobian(q2d).reshape((*batch, 6, 6))
 
@@ -113,6 +125,10 @@ class RedArm:
 
         q [rad | m], qd [rad/s | m/s], qdd [rad/s^2 | m/s^2]: (..., 6) each, broadcast together.
         """
+        if is_float_array(q, (6,)) and is_float_array(qd, (6,)) and is_float_array(qdd, (6,)):
+            tau = dynamics.rnea_one(q, qd, qdd)
+            if tau is not None:
+                return tau
         (q2d, qd2d, qdd2d), batch = _batches(q=q, qd=qd, qdd=qdd)
         return dynamics.rnea(q2d, qd2d, qdd2d).reshape((*batch, 6))
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from redarm_gym.robot.kinematics import DH_TABLE
 from redarm_gym.robot.spec import GRAVITY, LINKS, inertial
+from redarm_gym.robot.validation import copy_finite
 from redarm_gym.robot.vec3 import cross, cross_cross, dh_local, mat_t_vec, mat_vec
 
 MASS = np.array([link.mass for link in LINKS])
@@ -104,3 +105,33 @@ def mass_matrix(q: np.ndarray) -> np.ndarray:
     qdd = np.tile(np.eye(6), (n, 1))
     cols = rnea(q_rep, np.zeros_like(q_rep), qdd, np.zeros(3))
     return cols.reshape(n, 6, 6).transpose(0, 2, 1)
+
+
+# The model as one flat array for the one-configuration kernel (one argument to unbox instead
+# of five): gravity (3), then DH_TABLE, MASS, COM and INERTIA, each flattened.
+MODEL = np.concatenate([GRAVITY, DH_TABLE.ravel(), MASS, COM.ravel(), INERTIA.ravel()])
+
+
+@numba.njit(cache=True, nogil=True)
+def _rnea_one(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, model: np.ndarray,
+              out: np.ndarray) -> bool:
+    """tau of one (q, qd, qdd), (6,) each, into out (6,); False (out unset) if not all finite."""
+    nj = q.shape[0]
+    rows = np.empty((3, nj))
+    if not (copy_finite(q, rows[0]) and copy_finite(qd, rows[1]) and copy_finite(qdd, rows[2])):
+        return False
+    width = (model.shape[0] - 3) // nj - 13  # columns of DH_TABLE
+    o = 3 + nj * width
+    dh = model[3:o].reshape((nj, width))
+    com = model[o + nj: o + 4 * nj].reshape((nj, 3))
+    inertia = model[o + 4 * nj: o + 13 * nj].reshape((nj, 3, 3))
+    _rnea_kernel(rows[0:1], rows[1:2], rows[2:3], model[:3], dh, model[o: o + nj], com, inertia,
+                 out.reshape((1, nj)))
+    return True
+
+
+def rnea_one(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray | None:
+    """tau (6,) [N m or N] of one float64 (q, qd, qdd), (6,) each, with gravity; None if any
+    value is NaN or inf."""
+    out = np.empty(q.shape[0])
+    return out if _rnea_one(q, qd, qdd, MODEL, out) else None

@@ -1,4 +1,4 @@
-"""Geometric Jacobian of the tool frame {6}, batched, from the DH frames of ``kinematics``.
+"""Geometric Jacobian of the tool frame {6}, batched and compiled, from the DH frames of FK.
 
 Column i (joint axis z_i at origin p_i of DH frame {i}, tool origin p_6, all in the base frame):
 revolute [z_i x (p_6 - p_i); z_i], prismatic [z_i; 0]. Rows: linear velocity of the tool origin
@@ -7,20 +7,54 @@ revolute [z_i x (p_6 - p_i); z_i], prismatic [z_i; 0]. Rows: linear velocity of 
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
-from redarm_gym.robot import kinematics
-from redarm_gym.robot.spec import JOINTS, JointType
+from redarm_gym.robot.kinematics import DH_TABLE, FRAMES_CHUNK, _frames_kernel
+from redarm_gym.robot.validation import copy_finite
+from redarm_gym.robot.vec3 import cross
 
-REVOLUTE = np.array([j.type is JointType.REVOLUTE for j in JOINTS])
+
+@numba.njit(cache=True, nogil=True)
+def _jacobian_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
+    """Write J of each row of q (N, 6) into out (N, 6, 6), from the frames of chunks of rows."""
+    n, nj = q.shape[0], dh.shape[0]
+    frames = np.empty((min(n, FRAMES_CHUNK), nj, 4, 4))
+    for k0 in range(0, n, FRAMES_CHUNK):
+        k1 = min(k0 + FRAMES_CHUNK, n)
+        _frames_kernel(q[k0:k1], dh, frames)
+        for k in range(k1 - k0):
+            f, jac = frames[k], out[k0 + k]
+            tx, ty, tz = f[nj - 1, 0, 3], f[nj - 1, 1, 3], f[nj - 1, 2, 3]
+            for i in range(nj):
+                zx, zy, zz = f[i, 0, 2], f[i, 1, 2], f[i, 2, 2]
+                if dh[i, 4] > 0.5:  # prismatic: [z; 0]
+                    jac[0, i], jac[1, i], jac[2, i] = zx, zy, zz
+                    jac[3, i], jac[4, i], jac[5, i] = 0.0, 0.0, 0.0
+                else:  # revolute: [z x (p_6 - p_i); z]
+                    lx, ly, lz = tx - f[i, 0, 3], ty - f[i, 1, 3], tz - f[i, 2, 3]
+                    jac[0, i], jac[1, i], jac[2, i] = cross(zx, zy, zz, lx, ly, lz)
+                    jac[3, i], jac[4, i], jac[5, i] = zx, zy, zz
+
+
+@numba.njit(cache=True, nogil=True)
+def _jacobian_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
+    """J of one configuration q (6,) into out (6, 6); False (out unset) if q is not finite."""
+    q2d = np.empty((1, q.shape[0]))
+    if not copy_finite(q, q2d[0]):
+        return False
+    _jacobian_kernel(q2d, dh, out.reshape((1, *out.shape)))
+    return True
 
 
 def geometric_jacobian(q2d: np.ndarray) -> np.ndarray:
     """J(q) of validated configurations q2d (N, 6) -> (N, 6, 6)."""
-    frames = kinematics.link_frames(q2d)
-    z = frames[:, :, :3, 2]  # (N, 6, 3) joint axes
-    p = frames[:, :, :3, 3]  # (N, 6, 3) joint origins
-    lever = p[:, -1:, :] - p
-    lin = np.where(REVOLUTE[None, :, None], np.cross(z, lever), z)
-    ang = np.where(REVOLUTE[None, :, None], z, 0.0)
-    return np.concatenate([lin, ang], axis=2).transpose(0, 2, 1)
+    out = np.empty((q2d.shape[0], 6, q2d.shape[1]))
+    _jacobian_kernel(q2d, DH_TABLE, out)
+    return out
+
+
+def jacobian_one(q: np.ndarray) -> np.ndarray | None:
+    """J(q) (6, 6) of one float64 configuration q (6,), or None if q holds NaN or inf."""
+    out = np.empty((6, q.shape[0]))
+    return out if _jacobian_one(q, DH_TABLE, out) else None

@@ -13,6 +13,7 @@ import numba
 import numpy as np
 
 from redarm_gym.robot.spec import JOINTS, JointType
+from redarm_gym.robot.validation import copy_finite
 from redarm_gym.robot.vec3 import dh_local
 
 N_JOINTS = len(JOINTS)
@@ -74,4 +75,55 @@ def link_frames(q2d: np.ndarray) -> np.ndarray:
 
 def tool_pose(q2d: np.ndarray) -> np.ndarray:
     """^0_6T of validated configurations q2d (N, 6) -> (N, 4, 4)."""
-    return link_frames(q2d)[:, -1]
+    out = np.empty((q2d.shape[0], 4, 4))
+    _tool_kernel(q2d, DH_TABLE, out)
+    return out
+
+
+# --- kernels that keep some of the frames, and one-configuration entry points ----------------
+# They run ``_frames_kernel`` on chunks of FRAMES_CHUNK configurations, so the six frames of a
+# chunk stay in cache and only what is returned is written out.
+FRAMES_CHUNK = 64
+
+
+@numba.njit(cache=True, nogil=True)
+def _tool_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
+    """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4)."""
+    n = q.shape[0]
+    frames = np.empty((min(n, FRAMES_CHUNK), dh.shape[0], 4, 4))
+    for k0 in range(0, n, FRAMES_CHUNK):
+        k1 = min(k0 + FRAMES_CHUNK, n)
+        _frames_kernel(q[k0:k1], dh, frames)
+        out[k0:k1] = frames[: k1 - k0, -1]
+
+
+@numba.njit(cache=True, nogil=True)
+def _tool_pose_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
+    """^0_6T of one configuration q (6,) into out (4, 4); False (out unset) if q is not finite."""
+    q2d = np.empty((1, q.shape[0]))
+    if not copy_finite(q, q2d[0]):
+        return False
+    _tool_kernel(q2d, dh, out.reshape((1, 4, 4)))
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _link_frames_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
+    """^0_iT (i = 1..6) of one configuration q (6,) into out (6, 4, 4); False if not finite."""
+    q2d = np.empty((1, q.shape[0]))
+    if not copy_finite(q, q2d[0]):
+        return False
+    _frames_kernel(q2d, dh, out.reshape((1, *out.shape)))
+    return True
+
+
+def tool_pose_one(q: np.ndarray) -> np.ndarray | None:
+    """^0_6T (4, 4) of one float64 configuration q (6,), or None if q holds NaN or inf."""
+    out = np.empty((4, 4))
+    return out if _tool_pose_one(q, DH_TABLE, out) else None
+
+
+def link_frames_one(q: np.ndarray) -> np.ndarray | None:
+    """^0_iT (6, 4, 4) of one float64 configuration q (6,), or None if q holds NaN or inf."""
+    out = np.empty((N_FRAMES, 4, 4))
+    return out if _link_frames_one(q, DH_TABLE, out) else None

@@ -1,8 +1,33 @@
-"""Input checks shared by the robot functions: batch shapes and finite values."""
+"""Input checks shared by the robot functions: batch shapes and finite values.
+
+The one-configuration fast paths of ``RedArm`` test ``is_float_array`` (a float64 array of the
+exact shape, nothing to convert) and let their kernel check finiteness with ``copy_finite``; any
+other input, or a NaN, goes through ``as_batch`` and friends, which raise the errors.
+"""
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def is_float_array(x: object, shape: tuple[int, ...]) -> bool:
+    """True if x is already a float64 ``numpy.ndarray`` of this shape (nothing to convert)."""
+    return type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == shape
+
+
+@numba.njit(cache=True, nogil=True)
+def copy_finite(x: np.ndarray, row: np.ndarray) -> bool:
+    """Copy the 1-D array x into row (same size); False if any value is NaN or inf."""
+    finite = True
+    for i in range(x.shape[0]):
+        row[i] = x[i]
+        finite = finite and math.isfinite(x[i])
+    return finite
 
 
 def _float_array(x: object, name: str) -> np.ndarray:
