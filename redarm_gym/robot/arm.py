@@ -72,6 +72,12 @@ class RedArm:
             raise ValueError(f"errors must be 'raise' or 'nan', got {errors!r}")
         if split not in ("eq9", "min_change"):
             raise ValueError(f"split must be 'eq9' or 'min_change', got {split!r}")
+        t = pose_or_position
+        if ((is_float_array(t, (3,)) or is_float_array(t, (4, 4)))
+                and (q_prev is None or is_float_array(q_prev, (6,)))):  # one target
+            q = _ik.solve_one(t, self.q_home if q_prev is None else q_prev, split)
+            if q is not None:
+                return q
         target, batch = as_target(pose_or_position, "pose_or_position")
         prev = broadcast_q(self.q_home if q_prev is None else q_prev, "q_prev", target.shape[0])
         q, code = _ik.solve(target, prev, split)
