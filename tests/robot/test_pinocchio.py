@@ -74,3 +74,15 @@ def test_fk_rnea_and_mass_matrix_equal_ours(arm: RedArm, pinocchio_model: pin.Mo
                                              **{f"max_{k}_deviation": v
                                                 for k, v in deviations.items()}}))
     assert max(deviations.values()) <= TOLERANCE, deviations
+
+
+def test_jacobian_equals_pinocchio_frame_jacobian(arm: RedArm, pinocchio_model: pin.Model,
+                                                  states: tuple[np.ndarray, ...]) -> None:
+    """The tool frame's Jacobian in LOCAL_WORLD_ALIGNED (base-frame axes at the tool origin)."""
+    model, q = pinocchio_model, states[0][:500]
+    data, tool = model.createData(), model.getFrameId("tool")
+    jac = arm.jacobian(q)
+    worst = max(np.abs(pin.computeFrameJacobian(model, data, q[k], tool,
+                                                pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                       - jac[k]).max() for k in range(len(q)))
+    assert worst <= TOLERANCE
