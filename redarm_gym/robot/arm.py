@@ -13,7 +13,13 @@ from redarm_gym.robot.errors import UnreachableError
 from redarm_gym.robot.ik_numeric import solve_dls
 from redarm_gym.robot.jacobian import geometric_jacobian, jacobian_one
 from redarm_gym.robot.spec import JOINTS, Q_HOME
-from redarm_gym.robot.validation import as_batch, as_target, broadcast_q, is_float_array
+from redarm_gym.robot.validation import (
+    are_float_vectors,
+    as_batch,
+    as_target,
+    broadcast_q,
+    is_float_array,
+)
 
 
 class RedArm:
@@ -131,7 +137,7 @@ class RedArm:
 
         q [rad | m], qd [rad/s | m/s], qdd [rad/s^2 | m/s^2]: (..., 6) each, broadcast together.
         """
-        if is_float_array(q, (6,)) and is_float_array(qd, (6,)) and is_float_array(qdd, (6,)):
+        if are_float_vectors(q, qd, qdd, 6):  # one state: no batch machinery
             tau = dynamics.rnea_one(q, qd, qdd)
             if tau is not None:
                 return tau

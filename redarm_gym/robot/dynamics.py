@@ -23,7 +23,7 @@ import numpy as np
 from redarm_gym.robot.kinematics import DH_TABLE
 from redarm_gym.robot.spec import GRAVITY, LINKS, inertial
 from redarm_gym.robot.validation import copy_finite
-from redarm_gym.robot.vec3 import cross, cross_cross, dh_local, mat_t_vec, mat_vec
+from redarm_gym.robot.vec3 import cross, cross_cross, dh_transform, mat_vec
 
 MASS = np.array([link.mass for link in LINKS])
 COM = np.array([inertial(link)[0] for link in LINKS])  # (6, 3) [m] in the link's DH frame
@@ -36,24 +36,29 @@ def _rnea_kernel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: np.nda
                  out: np.ndarray) -> None:
     """Joint forces/torques tau (N, 6) of (q, qd, qdd) rows; gravity (3,) in the base frame."""
     nj = dh.shape[0]
-    rot = np.empty((nj, 3, 3))  # ^{i}_{i+1}R (columns = child axes in the parent)
-    pos = np.empty((nj, 3))  # ^{i}P_{i+1}
-    fc = np.empty((nj, 3))  # F at the CoM, link frame
-    nc = np.empty((nj, 3))  # N at the CoM, link frame
+    # per joint i: ^{i}_{i+1}R row-major (9; columns = child axes in the parent), ^{i}P_{i+1}
+    # (3), F and N at the CoM in the link frame (3 + 3). One allocation, and scalars rather than
+    # 3x3 views: a single configuration notices both.
+    saved = np.empty((nj, 18))
     for k in range(q.shape[0]):
         wx, wy, wz = 0.0, 0.0, 0.0  # angular velocity
         ax, ay, az = 0.0, 0.0, 0.0  # angular acceleration
         vx, vy, vz = -gravity[0], -gravity[1], -gravity[2]  # linear acceleration of the origin
         for i in range(nj):
-            r = rot[i]
-            px, py, pz = dh_local(dh[i], q[k, i], r)
-            pos[i, 0], pos[i, 1], pos[i, 2] = px, py, pz
+            s = saved[i]
+            r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = dh_transform(dh[i], q[k, i])
+            s[0], s[1], s[2], s[3], s[4], s[5] = r00, r01, r02, r10, r11, r12
+            s[6], s[7], s[8], s[9], s[10], s[11] = r20, r21, r22, px, py, pz
             # R^T (wd_i x P + w_i x (w_i x P) + vd_i)
             cx, cy, cz = cross(ax, ay, az, px, py, pz)
             ex, ey, ez = cross_cross(wx, wy, wz, px, py, pz)
-            vx, vy, vz = mat_t_vec(r, cx + ex + vx, cy + ey + vy, cz + ez + vz)
-            wx, wy, wz = mat_t_vec(r, wx, wy, wz)
-            ax, ay, az = mat_t_vec(r, ax, ay, az)
+            ux, uy, uz = cx + ex + vx, cy + ey + vy, cz + ez + vz
+            vx, vy, vz = (r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz,
+                          r02 * ux + r12 * uy + r22 * uz)
+            wx, wy, wz = (r00 * wx + r10 * wy + r20 * wz, r01 * wx + r11 * wy + r21 * wz,
+                          r02 * wx + r12 * wy + r22 * wz)
+            ax, ay, az = (r00 * ax + r10 * ay + r20 * az, r01 * ax + r11 * ay + r21 * az,
+                          r02 * ax + r12 * ay + r22 * az)
             qdi, qddi = qd[k, i], qdd[k, i]
             if dh[i, 4] > 0.5:  # prismatic: + 2 w x (qd z) + qdd z
                 vx, vy, vz = vx + 2.0 * wy * qdi, vy - 2.0 * wx * qdi, vz + qddi
@@ -65,27 +70,30 @@ def _rnea_kernel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: np.nda
             cx, cy, cz = cross(ax, ay, az, gx, gy, gz)
             ex, ey, ez = cross_cross(wx, wy, wz, gx, gy, gz)
             m = mass[i]
-            fc[i, 0] = m * (cx + ex + vx)
-            fc[i, 1] = m * (cy + ey + vy)
-            fc[i, 2] = m * (cz + ez + vz)
+            s[12] = m * (cx + ex + vx)
+            s[13] = m * (cy + ey + vy)
+            s[14] = m * (cz + ez + vz)
             ic = inertia[i]
             iax, iay, iaz = mat_vec(ic, ax, ay, az)
             iwx, iwy, iwz = mat_vec(ic, wx, wy, wz)
             gyx, gyy, gyz = cross(wx, wy, wz, iwx, iwy, iwz)
-            nc[i, 0], nc[i, 1], nc[i, 2] = iax + gyx, iay + gyy, iaz + gyz
+            s[15], s[16], s[17] = iax + gyx, iay + gyy, iaz + gyz
         # inward recursion: force f / moment n exerted on link i by link i-1, link frame
         fx, fy, fz = 0.0, 0.0, 0.0
         nx, ny, nz = 0.0, 0.0, 0.0
         for i in range(nj - 1, -1, -1):
             if i < nj - 1:  # the child's f, n in this frame: R f, R n + P x R f
-                rr = rot[i + 1]
-                fx, fy, fz = mat_vec(rr, fx, fy, fz)
-                nx, ny, nz = mat_vec(rr, nx, ny, nz)
-                tx, ty, tz = cross(pos[i + 1, 0], pos[i + 1, 1], pos[i + 1, 2], fx, fy, fz)
+                c = saved[i + 1]
+                fx, fy, fz = (c[0] * fx + c[1] * fy + c[2] * fz, c[3] * fx + c[4] * fy + c[5] * fz,
+                              c[6] * fx + c[7] * fy + c[8] * fz)
+                nx, ny, nz = (c[0] * nx + c[1] * ny + c[2] * nz, c[3] * nx + c[4] * ny + c[5] * nz,
+                              c[6] * nx + c[7] * ny + c[8] * nz)
+                tx, ty, tz = cross(c[9], c[10], c[11], fx, fy, fz)
                 nx, ny, nz = nx + tx, ny + ty, nz + tz
-            tx, ty, tz = cross(com[i, 0], com[i, 1], com[i, 2], fc[i, 0], fc[i, 1], fc[i, 2])
-            nx, ny, nz = nx + nc[i, 0] + tx, ny + nc[i, 1] + ty, nz + nc[i, 2] + tz
-            fx, fy, fz = fx + fc[i, 0], fy + fc[i, 1], fz + fc[i, 2]
+            s = saved[i]
+            tx, ty, tz = cross(com[i, 0], com[i, 1], com[i, 2], s[12], s[13], s[14])
+            nx, ny, nz = nx + s[15] + tx, ny + s[16] + ty, nz + s[17] + tz
+            fx, fy, fz = fx + s[12], fy + s[13], fz + s[14]
             out[k, i] = fz if dh[i, 4] > 0.5 else nz
 
 

@@ -20,6 +20,14 @@ def is_float_array(x: object, shape: tuple[int, ...]) -> bool:
     return type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == shape
 
 
+def are_float_vectors(a: object, b: object, c: object, n: int) -> bool:
+    """``is_float_array`` of (n,) for three arrays at once (one call: this is a hot path)."""
+    nd, f64, shape = np.ndarray, _FLOAT64, (n,)
+    return (type(a) is nd and type(b) is nd and type(c) is nd and a.dtype is f64
+            and b.dtype is f64 and c.dtype is f64 and a.shape == shape and b.shape == shape
+            and c.shape == shape)
+
+
 @numba.njit(cache=True, nogil=True)
 def copy_finite(x: np.ndarray, row: np.ndarray) -> bool:
     """Copy the 1-D array x into row (same size); False if any value is NaN or inf."""

@@ -36,8 +36,10 @@ def mat_t_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float
 
 
 @numba.njit(inline="always", cache=True)
-def dh_local(dh_row: np.ndarray, qi: float, rot: np.ndarray) -> tuple[float, float, float]:
-    """Write ^{i-1}_iR = RotX(alpha) RotZ(theta) into rot (3, 3); return ^{i-1}P_i [m].
+def dh_transform(dh_row: np.ndarray, qi: float) -> tuple[float, float, float, float, float, float,
+                                                          float, float, float, float, float,
+                                                          float]:
+    """^{i-1}_iR = RotX(alpha) RotZ(theta) row by row (9 values), then ^{i-1}P_i [m] (3).
 
     ``dh_row`` is a row of ``kinematics.DH_TABLE`` (a_{i-1}, alpha_{i-1}, d_i, theta_i,
     prismatic flag, cos/sin alpha_{i-1}, cos/sin theta_i); ``qi`` is the joint variable.
@@ -47,10 +49,18 @@ def dh_local(dh_row: np.ndarray, qi: float, rot: np.ndarray) -> tuple[float, flo
         d, ct, st = qi, dh_row[7], dh_row[8]
     else:
         d, ct, st = dh_row[2], math.cos(qi), math.sin(qi)
-    rot[0, 0], rot[0, 1], rot[0, 2] = ct, -st, 0.0
-    rot[1, 0], rot[1, 1], rot[1, 2] = st * ca, ct * ca, -sa
-    rot[2, 0], rot[2, 1], rot[2, 2] = st * sa, ct * sa, ca
-    return dh_row[0], -sa * d, ca * d
+    return (ct, -st, 0.0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca,
+            dh_row[0], -sa * d, ca * d)
+
+
+@numba.njit(inline="always", cache=True)
+def dh_local(dh_row: np.ndarray, qi: float, rot: np.ndarray) -> tuple[float, float, float]:
+    """Write ^{i-1}_iR of ``dh_transform`` into rot (3, 3); return ^{i-1}P_i [m]."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = dh_transform(dh_row, qi)
+    rot[0, 0], rot[0, 1], rot[0, 2] = r00, r01, r02
+    rot[1, 0], rot[1, 1], rot[1, 2] = r10, r11, r12
+    rot[2, 0], rot[2, 1], rot[2, 2] = r20, r21, r22
+    return px, py, pz
 
 
 @numba.njit(inline="always", cache=True)
