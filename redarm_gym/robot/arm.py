@@ -26,7 +26,9 @@ class RedArm:
     """The six-joint redundant boom manipulator of the seed paper (Table 1).
 
     q = (theta1 [rad], theta2 [rad], d3 [m], d4 [m], theta5 [rad], theta6 [rad]). Every method
-    accepts arrays of shape (..., 6) and returns results with the same leading dimensions.
+    accepts arrays of shape (..., 6) and returns results with the same leading dimensions. One
+    configuration given as a float64 array (6,) (a target (3,) or (4, 4) for ``ik``) skips the
+    batch machinery and goes straight to the compiled kernel: the same values, bit for bit.
     """
 
     n_joints = len(JOINTS)

@@ -13,6 +13,8 @@ inward   f_i = R^T f_{i+1} + F_i,  n_i = N_i + R^T n_{i+1} + P_c x F_i + P_{i+1}
 
 Gravity enters as the base acceleration vd_0 = -g (``spec.GRAVITY``). Link parameters (mass,
 centre of mass, inertia about it, in the DH frame of the link) come from ``spec.inertial``.
+``rnea_one`` takes one float64 state, (6,) each, straight to the kernel (the fast path of
+``RedArm.inverse_dynamics``).
 """
 
 from __future__ import annotations

@@ -24,6 +24,9 @@ Split of S over d3, d4: ``"eq9"`` (default, the paper): Eq. (9) on [3.275, 7.325
 7.325 m d3 saturates at 2.625 m and d4 takes the rest (up to Table 1's 5.7 m, S <= 8.325 m).
 ``"min_change"``: the change of S relative to ``q_prev`` is shared in Eq. (9)'s ratio 2300:1750
 (the same normalised travel on both joints), a joint at its limit passing the rest to the other.
+
+One compiled kernel (``_solve_kernel``, a loop over targets) serves batches (``solve``) and
+single targets (``solve_one``, the fast path of ``RedArm.ik``), so both give the same bits.
 """
 
 from __future__ import annotations
@@ -48,7 +51,7 @@ from redarm_gym.robot.spec import (
     S_RULE_MAX,
     S_RULE_MIN,
 )
-from redarm_gym.robot.validation import copy_finite
+from redarm_gym.robot.validation import copy_finite, finite_row
 
 L6 = -D6  # 1.33 m, the wrist length
 LOWER = np.array([j.lower for j in JOINTS])
@@ -298,8 +301,8 @@ def _is_rigid(t: np.ndarray) -> bool:
 def _solve_rows_one(row: np.ndarray, q_prev: np.ndarray, split: int, par: np.ndarray,
                     out: np.ndarray) -> int:
     """``_solve_kernel`` of one target row (1, 3 or 16): its code, -1 if q_prev is not finite."""
-    prev = np.empty((1, 6))
-    if not copy_finite(q_prev, prev[0]):
+    prev, finite = finite_row(q_prev)
+    if not finite:
         return -1
     code = np.empty(1, dtype=np.int64)
     _solve_kernel(row, prev, split, par, out.reshape((1, 6)), code)
@@ -310,10 +313,8 @@ def _solve_rows_one(row: np.ndarray, q_prev: np.ndarray, split: int, par: np.nda
 def _solve_position_one(p: np.ndarray, q_prev: np.ndarray, split: int, par: np.ndarray,
                         out: np.ndarray) -> int:
     """IK of one position p (3,) into out (6,): its reason code, -1 if an input is not finite."""
-    row = np.empty((1, 3))
-    if not copy_finite(p, row[0]):
-        return -1
-    return _solve_rows_one(row, q_prev, split, par, out)
+    row, finite = finite_row(p)
+    return _solve_rows_one(row, q_prev, split, par, out) if finite else -1
 
 
 @numba.njit(cache=True, nogil=True)

@@ -11,7 +11,7 @@ import numba
 import numpy as np
 
 from redarm_gym.robot.kinematics import DH_TABLE, FRAMES_CHUNK, _frames_kernel
-from redarm_gym.robot.validation import copy_finite
+from redarm_gym.robot.validation import finite_row
 from redarm_gym.robot.vec3 import cross
 
 
@@ -40,11 +40,10 @@ def _jacobian_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
 @numba.njit(cache=True, nogil=True)
 def _jacobian_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """J of one configuration q (6,) into out (6, 6); False (out unset) if q is not finite."""
-    q2d = np.empty((1, q.shape[0]))
-    if not copy_finite(q, q2d[0]):
-        return False
-    _jacobian_kernel(q2d, dh, out.reshape((1, *out.shape)))
-    return True
+    q2d, finite = finite_row(q)
+    if finite:
+        _jacobian_kernel(q2d, dh, out.reshape((1, *out.shape)))
+    return finite
 
 
 def geometric_jacobian(q2d: np.ndarray) -> np.ndarray:

@@ -2,7 +2,10 @@
 
 ``link_frames(q)`` returns ^0_iT for i = 1..6 (the DH frames {1}..{6}); ^0_6T is the tool pose of
 Eq. (2) in metres. The kernel is a numba loop over configurations, one 3x3 product per joint,
-so a batch of configurations costs a few hundred flops each and no temporaries.
+so a batch of configurations costs a few hundred flops each and no temporaries. ``tool_pose``
+keeps only the tool frame of each chunk of configurations; ``tool_pose_one`` and
+``link_frames_one`` take one float64 configuration (6,) straight to the kernel (the fast path of
+``RedArm.fk`` and ``RedArm.link_poses``).
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ import numba
 import numpy as np
 
 from redarm_gym.robot.spec import JOINTS, JointType
-from redarm_gym.robot.validation import copy_finite
+from redarm_gym.robot.validation import finite_row
 from redarm_gym.robot.vec3 import dh_local
 
 N_JOINTS = len(JOINTS)
@@ -100,21 +103,25 @@ def _tool_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
 @numba.njit(cache=True, nogil=True)
 def _tool_pose_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """^0_6T of one configuration q (6,) into out (4, 4); False (out unset) if q is not finite."""
-    q2d = np.empty((1, q.shape[0]))
-    if not copy_finite(q, q2d[0]):
+    q2d, finite = finite_row(q)
+    if not finite:
         return False
-    _tool_kernel(q2d, dh, out.reshape((1, 4, 4)))
+    frames = np.empty((1, dh.shape[0], 4, 4))
+    _frames_kernel(q2d, dh, frames)
+    tool = frames[0, dh.shape[0] - 1]
+    for i in range(4):  # element by element: cheaper than a slice assignment for one matrix
+        for j in range(4):
+            out[i, j] = tool[i, j]
     return True
 
 
 @numba.njit(cache=True, nogil=True)
 def _link_frames_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """^0_iT (i = 1..6) of one configuration q (6,) into out (6, 4, 4); False if not finite."""
-    q2d = np.empty((1, q.shape[0]))
-    if not copy_finite(q, q2d[0]):
-        return False
-    _frames_kernel(q2d, dh, out.reshape((1, *out.shape)))
-    return True
+    q2d, finite = finite_row(q)
+    if finite:
+        _frames_kernel(q2d, dh, out.reshape((1, *out.shape)))
+    return finite
 
 
 def tool_pose_one(q: np.ndarray) -> np.ndarray | None:

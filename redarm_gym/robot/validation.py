@@ -93,3 +93,10 @@ def broadcast_q(q: object, name: str, n: int) -> np.ndarray:
         raise ValueError(f"{name} must have shape (6,) or the target's batch shape + (6,), "
                          f"got {np.shape(q)} for {n} targets")
     return q2d
+
+
+@numba.njit(cache=True, nogil=True)
+def finite_row(x: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The 1-D array x as a fresh (1, n) array, and whether all its values are finite."""
+    row = np.empty((1, x.shape[0]))
+    return row, copy_finite(x, row[0])
