@@ -26,12 +26,10 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import argparse
-import contextlib
 import json
 import platform
-import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -63,26 +61,11 @@ def single_latency_us(fn: Callable[[], object], calls: int, repeats: int) -> flo
     return float(np.median(blocks))
 
 
-@contextlib.contextmanager
-def quiet_stderr() -> Iterator[None]:
-    """Silence file descriptor 2 (urdfdom prints a line per capsule it does not parse)."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with open(os.devnull, "w") as null:
-        os.dup2(null.fileno(), 2)
-        try:
-            yield
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-
-
 def pinocchio_figures(arm: RedArm, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, *,
                       n_check: int, calls: int, repeats: int) -> dict[str, float]:
     """Pinocchio on the URDF: single-call latencies [us], per-call loop rates [1/s], and the
     largest difference to ours (FK [m], RNEA relative to each joint's largest |tau|)."""
-    with quiet_stderr():
-        model = pin.buildModelFromUrdf(str(arm.urdf_path()))
+    model = pin.buildModelFromUrdf(str(arm.urdf_path()))
     data = model.createData()
     tool = model.getFrameId("tool")
     rows = list(zip(q, qd, qdd, strict=True))
