@@ -192,7 +192,8 @@ def main() -> None:
     rate = {k: counts[k] / best[k] for k in batched}
 
     ours = {f"{k}_single_latency_us": latency[k] for k in single if not k.startswith("pin_")}
-    ours.update({f"{k}_configs_per_s": rate[k] for k in batched
+    per = {"ik_pose": "targets", "ik_position": "targets", "inverse_dynamics": "evals"}
+    ours.update({f"{k}_{per.get(k, 'configs')}_per_s": rate[k] for k in batched
                  if not k.startswith(("pin_", "pybullet_"))})
     print(json.dumps({
         "benchmark": "robot",
@@ -239,7 +240,7 @@ def main() -> None:
             "ik_single_latency_us": 5.0, "fk_batched_over_pinocchio_loop": 5.0,
             "inverse_dynamics_batched_over_pinocchio_loop": 8.0,
             "fk_all_frames_configs_per_s": 2_000_000, "ik_targets_per_s": 100_000,
-            "inverse_dynamics_configs_per_s": 500_000,
+            "inverse_dynamics_evals_per_s": 500_000,
         },
     }, indent=2))
 
