@@ -10,39 +10,43 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from redarm_gym.robot.kinematics import DH_TABLE, FRAMES_CHUNK, _frames_kernel
-from redarm_gym.robot.validation import finite_row
+from redarm_gym.robot.kinematics import DH_TABLE, FRAMES_CHUNK, _link_frames_one, chunk_frames
 from redarm_gym.robot.vec3 import cross
+
+
+@numba.njit(cache=True, nogil=True)
+def _columns(f: np.ndarray, dh: np.ndarray, jac: np.ndarray) -> None:
+    """Write J (6, 6) of one configuration from its DH frames f (6, 4, 4)."""
+    nj = dh.shape[0]
+    tx, ty, tz = f[nj - 1, 0, 3], f[nj - 1, 1, 3], f[nj - 1, 2, 3]
+    for i in range(nj):
+        zx, zy, zz = f[i, 0, 2], f[i, 1, 2], f[i, 2, 2]
+        if dh[i, 4] > 0.5:  # prismatic: [z; 0]
+            jac[0, i], jac[1, i], jac[2, i] = zx, zy, zz
+            jac[3, i], jac[4, i], jac[5, i] = 0.0, 0.0, 0.0
+        else:  # revolute: [z x (p_6 - p_i); z]
+            lx, ly, lz = tx - f[i, 0, 3], ty - f[i, 1, 3], tz - f[i, 2, 3]
+            jac[0, i], jac[1, i], jac[2, i] = cross(zx, zy, zz, lx, ly, lz)
+            jac[3, i], jac[4, i], jac[5, i] = zx, zy, zz
 
 
 @numba.njit(cache=True, nogil=True)
 def _jacobian_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
     """Write J of each row of q (N, 6) into out (N, 6, 6), from the frames of chunks of rows."""
-    n, nj = q.shape[0], dh.shape[0]
-    frames = np.empty((min(n, FRAMES_CHUNK), nj, 4, 4))
-    for k0 in range(0, n, FRAMES_CHUNK):
-        k1 = min(k0 + FRAMES_CHUNK, n)
-        _frames_kernel(q[k0:k1], dh, frames)
+    frames = None
+    for k0 in range(0, q.shape[0], FRAMES_CHUNK):
+        k1, frames = chunk_frames(q, dh, k0, frames)
         for k in range(k1 - k0):
-            f, jac = frames[k], out[k0 + k]
-            tx, ty, tz = f[nj - 1, 0, 3], f[nj - 1, 1, 3], f[nj - 1, 2, 3]
-            for i in range(nj):
-                zx, zy, zz = f[i, 0, 2], f[i, 1, 2], f[i, 2, 2]
-                if dh[i, 4] > 0.5:  # prismatic: [z; 0]
-                    jac[0, i], jac[1, i], jac[2, i] = zx, zy, zz
-                    jac[3, i], jac[4, i], jac[5, i] = 0.0, 0.0, 0.0
-                else:  # revolute: [z x (p_6 - p_i); z]
-                    lx, ly, lz = tx - f[i, 0, 3], ty - f[i, 1, 3], tz - f[i, 2, 3]
-                    jac[0, i], jac[1, i], jac[2, i] = cross(zx, zy, zz, lx, ly, lz)
-                    jac[3, i], jac[4, i], jac[5, i] = zx, zy, zz
+            _columns(frames[k], dh, out[k0 + k])
 
 
 @numba.njit(cache=True, nogil=True)
 def _jacobian_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """J of one configuration q (6,) into out (6, 6); False (out unset) if q is not finite."""
-    q2d, finite = finite_row(q)
+    frames = np.empty((dh.shape[0], 4, 4))
+    finite = _link_frames_one(q, dh, frames)
     if finite:
-        _jacobian_kernel(q2d, dh, out.reshape((1, *out.shape)))
+        _columns(frames, dh, out)
     return finite
 
 

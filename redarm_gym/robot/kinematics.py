@@ -90,13 +90,27 @@ FRAMES_CHUNK = 64
 
 
 @numba.njit(cache=True, nogil=True)
+def chunk_frames(q: np.ndarray, dh: np.ndarray, k0: int, frames: np.ndarray | None
+                 ) -> tuple[int, np.ndarray]:
+    """The DH frames of rows k0..k1-1 of q (N, 6) in frames[: k1 - k0], k1 = min(k0 + chunk, N).
+
+    ``frames`` is the buffer of the previous chunk, or None at k0 = 0 (then allocated); returns
+    k1 and the buffer.
+    """
+    n = q.shape[0]
+    if frames is None:
+        frames = np.empty((min(n, FRAMES_CHUNK), dh.shape[0], 4, 4))
+    k1 = min(k0 + FRAMES_CHUNK, n)
+    _frames_kernel(q[k0:k1], dh, frames)
+    return k1, frames
+
+
+@numba.njit(cache=True, nogil=True)
 def _tool_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
     """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4)."""
-    n = q.shape[0]
-    frames = np.empty((min(n, FRAMES_CHUNK), dh.shape[0], 4, 4))
-    for k0 in range(0, n, FRAMES_CHUNK):
-        k1 = min(k0 + FRAMES_CHUNK, n)
-        _frames_kernel(q[k0:k1], dh, frames)
+    frames = None
+    for k0 in range(0, q.shape[0], FRAMES_CHUNK):
+        k1, frames = chunk_frames(q, dh, k0, frames)
         out[k0:k1] = frames[: k1 - k0, -1]
 
 
