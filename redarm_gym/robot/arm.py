@@ -11,16 +11,24 @@ from redarm_gym.robot import dynamics, kinematics
 from redarm_gym.robot import ik as _ik
 from redarm_gym.robot.errors import UnreachableError
 from redarm_gym.robot.ik_numeric import solve_dls
-from redarm_gym.robot.jacobian import geometric_jacobian
+from redarm_gym.robot.jacobian import geometric_jacobian, jacobian_one
 from redarm_gym.robot.spec import JOINTS, Q_HOME
-from redarm_gym.robot.validation import as_batch, as_target, broadcast_q
+from redarm_gym.robot.validation import (
+    are_float_vectors,
+    as_batch,
+    as_target,
+    broadcast_q,
+    is_float_array,
+)
 
 
 class RedArm:
     """The six-joint redundant boom manipulator of the seed paper (Table 1).
 
     q = (theta1 [rad], theta2 [rad], d3 [m], d4 [m], theta5 [rad], theta6 [rad]). Every method
-    accepts arrays of shape (..., 6) and returns results with the same leading dimensions.
+    accepts arrays of shape (..., 6) and returns results with the same leading dimensions. One
+    configuration given as a float64 array (6,) (a target (3,) or (4, 4) for ``ik``) skips the
+    batch machinery and goes straight to the compiled kernel: the same values, bit for bit.
     """
 
     n_joints = len(JOINTS)
@@ -40,11 +48,19 @@ class RedArm:
 
     def fk(self, q: object) -> np.ndarray:
         """Tool pose ^0_6T of Eq. (2) [m]: (..., 6) -> (..., 4, 4), base frame {0}."""
+        if is_float_array(q, (6,)):  # one configuration: no batch machinery
+            pose = kinematics.tool_pose_one(q)
+            if pose is not None:
+                return pose
         q2d, batch = as_batch(q, "q")
         return kinematics.tool_pose(q2d).reshape((*batch, 4, 4))
 
     def link_poses(self, q: object) -> np.ndarray:
         """DH frames ^0_iT, i = 1..6 [m]: (..., 6) -> (..., 6, 4, 4); the last is ``fk(q)``."""
+        if is_float_array(q, (6,)):
+            frames = kinematics.link_frames_one(q)
+            if frames is not None:
+                return frames
         q2d, batch = as_batch(q, "q")
         return kinematics.link_frames(q2d).reshape((*batch, kinematics.N_FRAMES, 4, 4))
 
@@ -64,6 +80,12 @@ class RedArm:
             raise ValueError(f"errors must be 'raise' or 'nan', got {errors!r}")
         if split not in ("eq9", "min_change"):
             raise ValueError(f"split must be 'eq9' or 'min_change', got {split!r}")
+        t = pose_or_position
+        if ((is_float_array(t, (3,)) or is_float_array(t, (4, 4)))
+                and (q_prev is None or is_float_array(q_prev, (6,)))):  # one target
+            q = _ik.solve_one(t, self.q_home if q_prev is None else q_prev, split)
+            if q is not None:
+                return q
         target, batch = as_target(pose_or_position, "pose_or_position")
         prev = broadcast_q(self.q_home if q_prev is None else q_prev, "q_prev", target.shape[0])
         q, code = _ik.solve(target, prev, split)
@@ -105,6 +127,10 @@ class RedArm:
         Rows: linear velocity of the tool origin [m/s] then angular velocity [rad/s], in the
         base frame; columns: joints (revolute [rad/s], prismatic [m/s]).
         """
+        if is_float_array(q, (6,)):
+            jac = jacobian_one(q)
+            if jac is not None:
+                return jac
         q2d, batch = as_batch(q, "q")
         return geometric_jacobian(q2d).reshape((*batch, 6, 6))
 
@@ -113,6 +139,10 @@ class RedArm:
 
         q [rad | m], qd [rad/s | m/s], qdd [rad/s^2 | m/s^2]: (..., 6) each, broadcast together.
         """
+        if are_float_vectors(q, qd, qdd, 6):  # one state: no batch machinery
+            tau = dynamics.rnea_one(q, qd, qdd)
+            if tau is not None:
+                return tau
         (q2d, qd2d, qdd2d), batch = _batches(q=q, qd=qd, qdd=qdd)
         return dynamics.rnea(q2d, qd2d, qdd2d).reshape((*batch, 6))
 

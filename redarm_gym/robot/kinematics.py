@@ -2,7 +2,10 @@
 
 ``link_frames(q)`` returns ^0_iT for i = 1..6 (the DH frames {1}..{6}); ^0_6T is the tool pose of
 Eq. (2) in metres. The kernel is a numba loop over configurations, one 3x3 product per joint,
-so a batch of configurations costs a few hundred flops each and no temporaries.
+so a batch of configurations costs a few hundred flops each and no temporaries. ``tool_pose``
+keeps only the tool frame of each chunk of configurations; ``tool_pose_one`` and
+``link_frames_one`` take one float64 configuration (6,) straight to the kernel (the fast path of
+``RedArm.fk`` and ``RedArm.link_poses``).
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import numba
 import numpy as np
 
 from redarm_gym.robot.spec import JOINTS, JointType
+from redarm_gym.robot.validation import finite_row
 from redarm_gym.robot.vec3 import dh_local
 
 N_JOINTS = len(JOINTS)
@@ -74,4 +78,73 @@ def link_frames(q2d: np.ndarray) -> np.ndarray:
 
 def tool_pose(q2d: np.ndarray) -> np.ndarray:
     """^0_6T of validated configurations q2d (N, 6) -> (N, 4, 4)."""
-    return link_frames(q2d)[:, -1]
+    out = np.empty((q2d.shape[0], 4, 4))
+    _tool_kernel(q2d, DH_TABLE, out)
+    return out
+
+
+# --- kernels that keep some of the frames, and one-configuration entry points ----------------
+# They run ``_frames_kernel`` on chunks of FRAMES_CHUNK configurations, so the six frames of a
+# chunk stay in cache and only what is returned is written out.
+FRAMES_CHUNK = 64
+
+
+@numba.njit(cache=True, nogil=True)
+def chunk_frames(q: np.ndarray, dh: np.ndarray, k0: int, frames: np.ndarray | None
+                 ) -> tuple[int, np.ndarray]:
+    """The DH frames of rows k0..k1-1 of q (N, 6) in frames[: k1 - k0], k1 = min(k0 + chunk, N).
+
+    ``frames`` is the buffer of the previous chunk, or None at k0 = 0 (then allocated); returns
+    k1 and the buffer.
+    """
+    n = q.shape[0]
+    if frames is None:
+        frames = np.empty((min(n, FRAMES_CHUNK), dh.shape[0], 4, 4))
+    k1 = min(k0 + FRAMES_CHUNK, n)
+    _frames_kernel(q[k0:k1], dh, frames)
+    return k1, frames
+
+
+@numba.njit(cache=True, nogil=True)
+def _tool_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
+    """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4)."""
+    frames = None
+    for k0 in range(0, q.shape[0], FRAMES_CHUNK):
+        k1, frames = chunk_frames(q, dh, k0, frames)
+        out[k0:k1] = frames[: k1 - k0, -1]
+
+
+@numba.njit(cache=True, nogil=True)
+def _tool_pose_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
+    """^0_6T of one configuration q (6,) into out (4, 4); False (out unset) if q is not finite."""
+    q2d, finite = finite_row(q)
+    if not finite:
+        return False
+    frames = np.empty((1, dh.shape[0], 4, 4))
+    _frames_kernel(q2d, dh, frames)
+    tool = frames[0, dh.shape[0] - 1]
+    for i in range(4):  # element by element: cheaper than a slice assignment for one matrix
+        for j in range(4):
+            out[i, j] = tool[i, j]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _link_frames_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
+    """^0_iT (i = 1..6) of one configuration q (6,) into out (6, 4, 4); False if not finite."""
+    q2d, finite = finite_row(q)
+    if finite:
+        _frames_kernel(q2d, dh, out.reshape((1, *out.shape)))
+    return finite
+
+
+def tool_pose_one(q: np.ndarray) -> np.ndarray | None:
+    """^0_6T (4, 4) of one float64 configuration q (6,), or None if q holds NaN or inf."""
+    out = np.empty((4, 4))
+    return out if _tool_pose_one(q, DH_TABLE, out) else None
+
+
+def link_frames_one(q: np.ndarray) -> np.ndarray | None:
+    """^0_iT (6, 4, 4) of one float64 configuration q (6,), or None if q holds NaN or inf."""
+    out = np.empty((N_FRAMES, 4, 4))
+    return out if _link_frames_one(q, DH_TABLE, out) else None

@@ -1,8 +1,41 @@
-"""Input checks shared by the robot functions: batch shapes and finite values."""
+"""Input checks shared by the robot functions: batch shapes and finite values.
+
+The one-configuration fast paths of ``RedArm`` test ``is_float_array`` (a float64 array of the
+exact shape, nothing to convert) and let their kernel check finiteness with ``copy_finite``; any
+other input, or a NaN, goes through ``as_batch`` and friends, which raise the errors.
+"""
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def is_float_array(x: object, shape: tuple[int, ...]) -> bool:
+    """True if x is already a float64 ``numpy.ndarray`` of this shape (nothing to convert)."""
+    return type(x) is np.ndarray and x.dtype is _FLOAT64 and x.shape == shape
+
+
+def are_float_vectors(a: object, b: object, c: object, n: int) -> bool:
+    """``is_float_array`` of (n,) for three arrays at once (one call: this is a hot path)."""
+    nd, f64, shape = np.ndarray, _FLOAT64, (n,)
+    return (type(a) is nd and type(b) is nd and type(c) is nd and a.dtype is f64
+            and b.dtype is f64 and c.dtype is f64 and a.shape == shape and b.shape == shape
+            and c.shape == shape)
+
+
+@numba.njit(cache=True, nogil=True)
+def copy_finite(x: np.ndarray, row: np.ndarray) -> bool:
+    """Copy the 1-D array x into row (same size); False if any value is NaN or inf."""
+    finite = True
+    for i in range(x.shape[0]):
+        row[i] = x[i]
+        finite = finite and math.isfinite(x[i])
+    return finite
 
 
 def _float_array(x: object, name: str) -> np.ndarray:
@@ -60,3 +93,10 @@ def broadcast_q(q: object, name: str, n: int) -> np.ndarray:
         raise ValueError(f"{name} must have shape (6,) or the target's batch shape + (6,), "
                          f"got {np.shape(q)} for {n} targets")
     return q2d
+
+
+@numba.njit(cache=True, nogil=True)
+def finite_row(x: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The 1-D array x as a fresh (1, n) array, and whether all its values are finite."""
+    row = np.empty((1, x.shape[0]))
+    return row, copy_finite(x, row[0])
