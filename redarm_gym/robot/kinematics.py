@@ -148,3 +148,19 @@ def link_frames_one(q: np.ndarray) -> np.ndarray | None:
     """^0_iT (6, 4, 4) of one float64 configuration q (6,), or None if q holds NaN or inf."""
     out = np.empty((N_FRAMES, 4, 4))
     return out if _link_frames_one(q, DH_TABLE, out) else None
+
+
+@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
+def compose_link(frame: np.ndarray, dh_row: np.ndarray, qi: float, loc: np.ndarray) -> None:
+    """One step of Eq. (1): ``frame`` (3, 4) = [R | p] of ^0_{i-1}T becomes ^0_iT.
+
+    ``dh_row`` is row i of ``DH_TABLE``, ``qi`` joint variable i [rad or m] and ``loc`` a (3, 3)
+    scratch array; p in metres. Compiled kernels that walk the chain (the collision kernel's
+    capsule placement) call this, so the DH product and its table exist once.
+    """
+    lx, ly, lz = dh_local(dh_row, qi, loc)  # local A of Eq. (1)
+    for r in range(3):
+        r0, r1, r2 = frame[r, 0], frame[r, 1], frame[r, 2]
+        frame[r, 3] = frame[r, 3] + r0 * lx + r1 * ly + r2 * lz
+        for c in range(3):
+            frame[r, c] = r0 * loc[0, c] + r1 * loc[1, c] + r2 * loc[2, c]
