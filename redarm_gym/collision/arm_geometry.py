@@ -16,6 +16,7 @@ import numpy as np
 
 from redarm_gym.collision import kernel
 from redarm_gym.robot import spec
+from redarm_gym.robot.kinematics import DH_TABLE
 
 
 @dataclass(frozen=True)
@@ -28,7 +29,6 @@ class ArmGeometry:
     radius: np.ndarray  # (C,) [m]
     floor_capsules: np.ndarray  # (F,) int64, capsules checked against the floor
     self_pairs: np.ndarray  # (P, 2) int64, capsule pairs checked for self-collision
-    joint_table: np.ndarray  # (6, 7): a, cos alpha, sin alpha, d, cos theta, sin theta, prismatic
     local: np.ndarray  # (C, 6) [m] (p0, p1) side by side, C-contiguous, for the kernels
 
     @property
@@ -43,7 +43,7 @@ class ArmGeometry:
         """
         q2d = np.ascontiguousarray(q2d, dtype=np.float64)
         out = np.empty((q2d.shape[0], self.n_capsules, 6))
-        kernel.place_capsules_batch(q2d, self.joint_table, self.link, self.local, out)
+        kernel.place_capsules_batch(q2d, DH_TABLE, self.link, self.local, out)
         return out
 
 
@@ -71,10 +71,5 @@ def arm_geometry() -> ArmGeometry:
         radius=np.array(radius, dtype=np.float64),
         floor_capsules=np.array(floor, dtype=np.int64),
         self_pairs=np.array(pairs, dtype=np.int64).reshape(-1, 2),
-        joint_table=np.array([
-            [j.a_prev, np.cos(j.alpha_prev), np.sin(j.alpha_prev), j.d, np.cos(j.theta),
-             np.sin(j.theta), float(j.type is spec.JointType.PRISMATIC)]
-            for j in spec.JOINTS
-        ]),
         local=np.ascontiguousarray(np.concatenate([p0_arr, p1_arr], axis=1)),
     )

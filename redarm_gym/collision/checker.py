@@ -10,22 +10,38 @@ of primitives is closer than ``margin`` [m]: ``clearance = min pair distance - m
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
+import numba
 import numpy as np
 
 from redarm_gym.collision import kernel
 from redarm_gym.collision.arm_geometry import arm_geometry
 from redarm_gym.collision.bvh import build_tree
-from redarm_gym.collision.edge import EdgeBound
+from redarm_gym.collision.edge import EdgeBound, bisect_segment, segment_ends, segment_times
 from redarm_gym.collision.errors import CollisionQueryError
+from redarm_gym.collision.kernel import ArmArrays, ObstacleArrays
 from redarm_gym.collision.obstacles import MovingObstacle, Obstacle
 from redarm_gym.collision.primitives import Primitive, Sphere
 from redarm_gym.robot import RedArm
+from redarm_gym.robot.kinematics import DH_TABLE
 from redarm_gym.robot.validation import as_batch
 
 _CACHE_SIZE = 8
 _CHUNK = 65_536  # configurations per kernel call when obstacles move per configuration
+_F64 = np.dtype(np.float64)
+
+
+def _is_one_config(q: object) -> bool:
+    """True for the common single-configuration input: a C-contiguous float64 (6,) array."""
+    return type(q) is np.ndarray and q.shape == (6,) and q.dtype == _F64 and q.flags.c_contiguous
+
+
+def _entry_point(dispatcher: Any, *args: object) -> Callable[..., Any]:
+    """The compiled entry of ``dispatcher`` for the types of ``args``: calling it skips numba's
+    per-call type dispatch; it must only get arguments of exactly these types."""
+    return dispatcher.compile(tuple(numba.typeof(a) for a in args))
 
 
 def _as_configs(q: object) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -55,17 +71,16 @@ def _walls(workspace: tuple[object, object] | None) -> np.ndarray:
 class _Packed:
     """Obstacle arrays for the kernel; the geometry that does not move is built once."""
 
-    __slots__ = ("arrays", "center0", "child", "ext", "half", "kind", "moving", "obstacles",
-                 "prim", "rot")
+    __slots__ = ("arrays", "center0", "moving", "obstacles", "v_max")
 
     def __init__(self, obstacles: tuple[Obstacle, ...]) -> None:
         m = len(obstacles)
         self.obstacles = obstacles  # keeps the objects alive: the cache key is their ids
-        self.kind = np.empty(m, dtype=np.int64)
-        self.center0 = np.empty((1, m, 3))
-        self.rot = np.zeros((m, 3, 3))
-        self.half = np.zeros((m, 3))
-        self.ext = np.empty((m, 3))
+        kind = np.empty(m, dtype=np.int64)
+        self.center0 = np.empty((1, m, 3))  # centres at t = 0 (K = 1 time)
+        rot = np.zeros((m, 3, 3))
+        half = np.zeros((m, 3))
+        ext = np.empty((m, 3))
         self.moving: list[int] = []
         for i, ob in enumerate(obstacles):
             if isinstance(ob, MovingObstacle):
@@ -79,17 +94,19 @@ class _Packed:
                 )
             self.center0[0, i] = shape.center
             if isinstance(shape, Sphere):
-                self.kind[i] = kernel.SPHERE
-                self.half[i, 0] = shape.radius
-                self.ext[i] = shape.radius
-                self.rot[i] = np.eye(3)
+                kind[i] = kernel.SPHERE
+                half[i, 0] = shape.radius
+                ext[i] = shape.radius
+                rot[i] = np.eye(3)
             else:
-                self.kind[i] = kernel.BOX
-                self.half[i] = shape.half_extents
-                self.rot[i] = shape.rotation
-                self.ext[i] = np.abs(shape.rotation) @ shape.half_extents
-        self.child, self.prim = build_tree(self.center0[0])
-        self.arrays = (self.kind, self.rot, self.half, self.ext, self.child, self.prim)
+                kind[i] = kernel.BOX
+                half[i] = shape.half_extents
+                rot[i] = shape.rotation
+                ext[i] = np.abs(shape.rotation) @ shape.half_extents
+        child, prim = build_tree(self.center0[0])
+        self.arrays = ObstacleArrays(kind=kind, rot=rot, half=half, ext=ext, tree_child=child,
+                                     tree_prim=prim)
+        self.v_max = max((obstacles[i].max_speed for i in self.moving), default=0.0)
 
     def times(self, times: object, batch: tuple[int, ...]) -> np.ndarray | None:
         """Validated times: None (nothing moves), a 0-d array, or one time per configuration."""
@@ -126,6 +143,10 @@ class CollisionChecker:
     must stay inside that axis-aligned box (signed distance to its faces, like the floor).
     ``n_checks`` counts the configurations evaluated; ``n_primitive_tests`` the exact
     capsule-obstacle tests and ``n_box_tests`` the node-pair box tests of the hierarchy.
+
+    The packed arrays of the last few obstacle sequences are kept, keyed by the identity of
+    their elements (the checker holds them, so an identity is never reused while cached):
+    obstacles are immutable, and a list changed in place gives another key.
     """
 
     def __init__(self, arm: RedArm | None = None, margin: float = 0.0,
@@ -140,20 +161,17 @@ class CollisionChecker:
         self.use_hierarchy = bool(use_hierarchy)
         self.geometry = arm_geometry()
         g = self.geometry
-        self._cap_link = g.link
-        self._cap_local = g.local
-        self._cap_r = g.radius
-        self._floor = g.floor_capsules
-        self._self_pairs = g.self_pairs
-        self._joints = g.joint_table
         world = self.capsules_in_world(self.arm.q_home)
-        self._a_child, self._a_prim = build_tree(0.5 * (world[:, :3] + world[:, 3:]))
-        self._arm = (self._joints, self._cap_link, self._cap_local, self._cap_r, self._floor,
-                     self._self_pairs, self._a_child, self._a_prim, self.workspace)
+        child, prim = build_tree(0.5 * (world[:, :3] + world[:, 3:]))
+        self.arm_arrays = ArmArrays(dh=DH_TABLE, cap_link=g.link, cap_local=g.local,
+                                    cap_r=g.radius, floor_caps=g.floor_capsules,
+                                    self_pairs=g.self_pairs, tree_child=child, tree_prim=prim,
+                                    walls=self.workspace)
         self._cache: dict[tuple[int, ...], _Packed] = {}
         self._counters = np.zeros(2, dtype=np.int64)
         self.n_checks = 0
-        self.edge_bound = EdgeBound.from_spec(self.arm)
+        self.edge_bound = EdgeBound.for_limits(self.arm.lower, self.arm.upper)
+        self._one: tuple[Callable[..., Any], Callable[..., Any]] | None = None
 
     # -- counters ----------------------------------------------------------------------------
     @property
@@ -187,6 +205,31 @@ class CollisionChecker:
             self._cache[key] = packed
         return packed
 
+    def _single_entries(self, q: np.ndarray, packed: _Packed
+                        ) -> tuple[Callable[..., Any], Callable[..., Any]]:
+        """The compiled single-configuration query and edge entries (``_entry_point``)."""
+        if self._one is None:
+            b = self.edge_bound
+            common = (self.arm_arrays, packed.arrays)
+            self._one = (
+                _entry_point(kernel.query_one, q, *common, packed.center0, self.margin,
+                             kernel.MODE_ANY, self.use_hierarchy, self._counters),
+                _entry_point(kernel.edge_one, q, q, b.weights, b.lower, b.upper, b.resolution,
+                             b.max_samples, *common, packed.center0[0], self.margin,
+                             self.use_hierarchy, self._counters),
+            )
+        return self._one
+
+    def _query_one(self, q: np.ndarray, packed: _Packed, mode: int) -> float:
+        """One C-contiguous float64 (6,) configuration among static obstacles (compiled)."""
+        query, _ = self._single_entries(q, packed)
+        value = query(q, self.arm_arrays, packed.arrays, packed.center0, self.margin, mode,
+                      self.use_hierarchy, self._counters)
+        if value != value:  # the kernel's answer to a NaN or inf entry
+            raise CollisionQueryError("Q contains NaN or inf values")
+        self.n_checks += 1
+        return value
+
     def _run(self, q: object, obstacles: Sequence[Obstacle], times: object,
              mode: int) -> tuple[np.ndarray, tuple[int, ...]]:
         q2d, batch = _as_configs(q)
@@ -198,31 +241,28 @@ class CollisionChecker:
         for i in range(0, n, max(step, 1)):
             j = min(i + step, n)
             centers = packed.centers(t if t is None or t.ndim == 0 else t[i:j])
-            kernel.query_kernel(q2d[i:j], self._arm, packed.arrays, centers, self.margin, mode,
-                                self.use_hierarchy, out[i:j], self._counters)
+            kernel.query_kernel(q2d[i:j], self.arm_arrays, packed.arrays, centers, self.margin,
+                                mode, self.use_hierarchy, out[i:j], self._counters)
         self.n_checks += n
         return out, batch
-
-    def static_edge_in_collision(self, q_a: np.ndarray, q_b: np.ndarray,
-                                 obstacles: Sequence[Obstacle], weights: np.ndarray,
-                                 resolution: float, max_samples: int) -> bool:
-        """The compiled bisection of ``edge`` for obstacles that do not move (validated input)."""
-        packed = self._packed(obstacles)
-        hit, samples = kernel.edge_kernel(q_a, q_b, weights, resolution, max_samples,
-                                          self._arm, packed.arrays, packed.center0[0],
-                                          self.margin, self.use_hierarchy, self._counters)
-        self.n_checks += samples
-        return bool(hit)
 
     def in_collision(self, Q: object, obstacles: Sequence[Obstacle] = (),
                      times: object = None) -> np.ndarray:
         """True where a configuration of Q (..., 6) collides (obstacles, floor, itself)."""
+        if _is_one_config(Q):
+            packed = self._packed(obstacles)
+            if not packed.moving:
+                return np.array(self._query_one(Q, packed, kernel.MODE_ANY) > 0.5)
         out, batch = self._run(Q, obstacles, times, kernel.MODE_ANY)
         return (out > 0.5).reshape(batch)
 
     def clearance(self, Q: object, obstacles: Sequence[Obstacle] = (),
                   times: object = None) -> np.ndarray:
         """Signed clearance [m] of Q (..., 6): min pair distance minus margin (< 0 = collision)."""
+        if _is_one_config(Q):
+            packed = self._packed(obstacles)
+            if not packed.moving:
+                return np.array(self._query_one(Q, packed, kernel.MODE_MIN))
         out, batch = self._run(Q, obstacles, times, kernel.MODE_MIN)
         return out.reshape(batch)
 
@@ -234,15 +274,57 @@ class CollisionChecker:
         False only if the whole segment is proven free; ``times`` = (t_a, t_b) [s] places moving
         obstacles at a time linear along the segment.
         """
-        return self.edge_bound.segment_in_collision(self, q_a, q_b, obstacles, times)
+        packed = self._packed(obstacles)
+        if not packed.moving and _is_one_config(q_a) and _is_one_config(q_b):
+            _, edge = self._single_entries(q_a, packed)
+            b = self.edge_bound
+            status, samples = edge(q_a, q_b, b.weights, b.lower, b.upper, b.resolution,
+                                   b.max_samples, self.arm_arrays, packed.arrays,
+                                   packed.center0[0], self.margin, self.use_hierarchy,
+                                   self._counters)
+            if status == kernel.EDGE_NOT_FINITE:
+                raise CollisionQueryError("q_a or q_b contains NaN or inf values")
+            if status != kernel.EDGE_BEYOND_LIMITS:
+                self.n_checks += samples
+                return bool(status)
+        return self._edge(segment_ends(q_a, q_b), packed, times, compiled=True)
+
+    def _edge(self, ends: np.ndarray, packed: _Packed, times: object, compiled: bool) -> bool:
+        """``edge_in_collision`` of validated ends (2, 6): compiled and depth first among
+        static obstacles (unless ``compiled=False``), else ``edge.bisect_segment``."""
+        bound = self.edge_bound
+        qa, qb = ends[0], ends[1]
+        weights = bound.weights_for(ends)
+        if compiled and not packed.moving:
+            hit, samples = kernel.edge_kernel(qa, qb, weights, bound.resolution,
+                                              bound.max_samples, self.arm_arrays, packed.arrays,
+                                              packed.center0[0], self.margin,
+                                              self.use_hierarchy, self._counters)
+            self.n_checks += samples
+            return bool(hit)
+        if times is None:
+            if packed.moving:
+                raise CollisionQueryError("times=(t_a, t_b) is required with MovingObstacle")
+            t_a = t_b = 0.0
+        else:
+            t_a, t_b = segment_times(times)
+        lipschitz = float(weights @ np.abs(qb - qa)) + packed.v_max * abs(t_b - t_a)
+        moving = bool(packed.moving)
+
+        def clearance(s: np.ndarray) -> np.ndarray:
+            q = qa + s[:, None] * (qb - qa)
+            return self.clearance(q, packed.obstacles,
+                                  times=t_a + s * (t_b - t_a) if moving else None)
+
+        return bisect_segment(clearance, lipschitz, bound.resolution, bound.max_samples)
 
     def edges_in_collision(self, Q_a: object, Q_b: object,
                            obstacles: Sequence[Obstacle] = (),
                            times: object = None) -> np.ndarray:
         """``edge_in_collision`` for each pair of rows of Q_a, Q_b (N, 6) -> bool (N,).
 
-        With static obstacles the whole batch runs compiled (~1 us per edge less overhead than
-        single calls); with moving ones ``times`` (N, 2) gives (t_a, t_b) per edge.
+        With static obstacles the whole batch runs compiled in one call; with moving ones
+        ``times`` (N, 2) gives (t_a, t_b) per edge.
         """
         qa, qb = np.asarray(Q_a, dtype=np.float64), np.asarray(Q_b, dtype=np.float64)
         if qa.ndim != 2 or qa.shape[1] != 6 or qb.shape != qa.shape:
@@ -265,6 +347,6 @@ class CollisionChecker:
         out = np.empty(qa.shape[0], dtype=np.bool_)
         self.n_checks += kernel.edges_kernel(
             np.ascontiguousarray(qa), np.ascontiguousarray(qb), weights, bound.resolution,
-            bound.max_samples, self._arm, packed.arrays, packed.center0[0], self.margin,
+            bound.max_samples, self.arm_arrays, packed.arrays, packed.center0[0], self.margin,
             self.use_hierarchy, self._counters, out)
         return out

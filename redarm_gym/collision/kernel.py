@@ -16,15 +16,10 @@ Modes: ``MODE_ANY`` stops at the first pair closer than ``margin`` and writes 1.
 """
 from __future__ import annotations
 
-import hashlib
 import math
-import shutil
-import tempfile
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import NamedTuple
 
-import numba
 import numpy as np
 
 from redarm_gym.collision.bvh import box_gap, box_size, refit
@@ -33,63 +28,40 @@ from redarm_gym.collision.distance import (
     segment_point_distance,
     segment_segment_distance,
 )
+from redarm_gym.numba_cache import cache_dir, cached_njit
+from redarm_gym.robot.kinematics import compose_link
 
-# numba's on-disk cache is stamped with the source of the file that defines a kernel only, but
-# these kernels compile in functions of ``distance`` and ``bvh``: after an edit there, numba would
-# load stale machine code (touching this file does not help: numba 0.68 stamps the content, not
-# the mtime). So the kernels are cached in a directory named by a hash of all three sources:
-# other sources, other directory. Stale directories of this checkout are removed. Nothing outside
-# the cache directory is written; with no writable cache directory the kernels are not cached.
-_CACHED_SOURCES = ("kernel.py", "distance.py", "bvh.py")
-
-
-def _cache_dir(here: Path, sources: tuple[str, ...] = _CACHED_SOURCES) -> str | None:
-    """The kernels' numba cache directory (created) for the current ``sources`` in ``here``.
-
-    First writable of ``NUMBA_CACHE_DIR`` (if set), ``here/__pycache__``, ``~/.cache/redarm_gym``;
-    None if no source can be read or no directory written.
-    """
-    try:
-        digest = hashlib.sha256(b"".join((here / name).read_bytes() for name in sources))
-        bases = [Path(numba.config.CACHE_DIR)] if numba.config.CACHE_DIR else []
-        bases += [here / "__pycache__", Path.home() / ".cache" / "redarm_gym"]
-    except (OSError, RuntimeError):  # sources not on disk (zip, frozen) or no home directory
-        return None
-    tag = "kernel-" + hashlib.sha1(str(here.resolve()).encode()).hexdigest()[:8]
-    for base in bases:
-        path = base / f"{tag}-{digest.hexdigest()[:16]}"
-        try:
-            path.mkdir(parents=True, exist_ok=True)
-            tempfile.TemporaryFile(dir=path).close()
-        except OSError:
-            continue
-        for old in base.glob(f"{tag}-*"):
-            if old != path:
-                shutil.rmtree(old, ignore_errors=True)
-        return str(path)
-    return None
+# The kernels compile in functions of these sources (paths relative to this directory): the
+# cache directory is named by a hash of all of them (``numba_cache``).
+_CACHED_SOURCES = ("kernel.py", "distance.py", "bvh.py", "../robot/kinematics.py",
+                   "../robot/vec3.py", "../numba_cache.py")
+_CACHE_DIR = cache_dir(Path(__file__).parent, _CACHED_SOURCES)
+_njit = cached_njit(_CACHE_DIR)
 
 
-_CACHE_DIR = _cache_dir(Path(__file__).parent)
+class ArmArrays(NamedTuple):
+    """The arm as the kernels read it (all C-contiguous; C capsules sorted by link)."""
+
+    dh: np.ndarray  # (6, 9) ``robot.kinematics.DH_TABLE``
+    cap_link: np.ndarray  # (C,) int64 link of each capsule (0 = base, i = DH frame {i})
+    cap_local: np.ndarray  # (C, 6) [m] segment (p0, p1) in the link frame
+    cap_r: np.ndarray  # (C,) [m] radius
+    floor_caps: np.ndarray  # (F,) int64 capsules checked against the floor z = 0
+    self_pairs: np.ndarray  # (P, 2) int64 capsule pairs checked for self-collision
+    tree_child: np.ndarray  # (2C - 1, 2) int64 AABB tree over the capsules (``bvh``)
+    tree_prim: np.ndarray  # (2C - 1,) int64
+    walls: np.ndarray  # (2, 3) [m] workspace (low, high), +-inf where there is no wall
 
 
-def _njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
-    """``numba.njit(**options)``, cached in ``_CACHE_DIR`` (not cached without one).
+class ObstacleArrays(NamedTuple):
+    """The geometry of M obstacles that does not move (their centres are passed apart)."""
 
-    numba places a cache when the function is decorated, in ``config.CACHE_DIR`` if set: it is set
-    to ``_CACHE_DIR`` for that moment and restored.
-    """
-    def decorate(func: Callable[..., Any]) -> Any:
-        if _CACHE_DIR is None:
-            return numba.njit(**options)(func)
-        saved = numba.config.CACHE_DIR
-        numba.config.CACHE_DIR = _CACHE_DIR
-        try:
-            return numba.njit(cache=True, **options)(func)
-        finally:
-            numba.config.CACHE_DIR = saved
-
-    return decorate
+    kind: np.ndarray  # (M,) int64 ``SPHERE`` or ``BOX``
+    rot: np.ndarray  # (M, 3, 3) box rotation (identity for spheres)
+    half: np.ndarray  # (M, 3) [m] box half extents; a sphere's radius in [m, 0]
+    ext: np.ndarray  # (M, 3) [m] half extents of the axis-aligned box around the obstacle
+    tree_child: np.ndarray  # (2M - 1, 2) int64 AABB tree over the obstacles (``bvh``)
+    tree_prim: np.ndarray  # (2M - 1,) int64
 
 
 TREE_MIN_OBSTACLES = 8  # below this, a flat loop of per-pair AABB tests beats the traversal
@@ -100,55 +72,38 @@ BOX = 1
 
 
 @_njit()
-def place_capsules(q: np.ndarray, k: int, joints: np.ndarray, cap_link: np.ndarray,
-                   cap_local: np.ndarray, world: np.ndarray) -> None:
-    """World endpoints (C, 6) = (p0, p1) of the capsules for configuration q[k].
+def place_capsules(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
+                   world: np.ndarray, frame: np.ndarray, loc: np.ndarray) -> None:
+    """World endpoints (C, 6) = (p0, p1) [m] of the capsules for one configuration q (6,).
 
-    The modified-DH product of Eq. (1) with the constants precomputed (``arm_geometry`` joint
-    table: a, cos alpha, sin alpha, d, cos theta, sin theta, prismatic); only the revolute
-    joints cost a cos/sin. Kept here rather than calling the robot's FK kernel because numba's
-    on-disk cache does not notice changes in functions of other modules. Tested against
-    ``RedArm.link_poses``. Capsules must be sorted by link.
+    Walks the chain with ``robot.kinematics.compose_link`` (Eq. (1), the robot's DH table);
+    ``frame`` (3, 4) and ``loc`` (3, 3) are scratch. Capsules must be sorted by link.
     """
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-    px, py, pz = 0.0, 0.0, 0.0
+    for r in range(3):
+        for col in range(4):
+            frame[r, col] = 1.0 if r == col else 0.0
     n_caps = cap_link.shape[0]
     c = 0
-    for link in range(joints.shape[0] + 1):
+    for link in range(dh.shape[0] + 1):
         if link > 0:
-            i = link - 1
-            a, ca, sa = joints[i, 0], joints[i, 1], joints[i, 2]
-            if joints[i, 6] > 0.5:
-                d, ct, st = q[k, i], joints[i, 4], joints[i, 5]
-            else:
-                d, ct, st = joints[i, 3], math.cos(q[k, i]), math.sin(q[k, i])
-            l10, l11 = st * ca, ct * ca
-            l20, l21 = st * sa, ct * sa
-            ly, lz = -sa * d, ca * d
-            px, py, pz = (px + r00 * a + r01 * ly + r02 * lz,
-                          py + r10 * a + r11 * ly + r12 * lz,
-                          pz + r20 * a + r21 * ly + r22 * lz)
-            r00, r01, r02 = (r00 * ct + r01 * l10 + r02 * l20, -r00 * st + r01 * l11 + r02 * l21,
-                             -r01 * sa + r02 * ca)
-            r10, r11, r12 = (r10 * ct + r11 * l10 + r12 * l20, -r10 * st + r11 * l11 + r12 * l21,
-                             -r11 * sa + r12 * ca)
-            r20, r21, r22 = (r20 * ct + r21 * l10 + r22 * l20, -r20 * st + r21 * l11 + r22 * l21,
-                             -r21 * sa + r22 * ca)
+            compose_link(frame, dh[link - 1], q[link - 1], loc)
         while c < n_caps and cap_link[c] == link:
             for e in range(2):
                 x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
-                world[c, 3 * e] = r00 * x + r01 * y + r02 * z + px
-                world[c, 3 * e + 1] = r10 * x + r11 * y + r12 * z + py
-                world[c, 3 * e + 2] = r20 * x + r21 * y + r22 * z + pz
+                for r in range(3):
+                    world[c, 3 * e + r] = (frame[r, 0] * x + frame[r, 1] * y + frame[r, 2] * z
+                                           + frame[r, 3])
             c += 1
 
 
 @_njit()
-def place_capsules_batch(q: np.ndarray, joints: np.ndarray, cap_link: np.ndarray,
+def place_capsules_batch(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray,
                          cap_local: np.ndarray, world: np.ndarray) -> None:
     """``place_capsules`` for every configuration of q (N, 6) into world (N, C, 6)."""
+    frame = np.empty((3, 4))
+    loc = np.empty((3, 3))
     for k in range(q.shape[0]):
-        place_capsules(q, k, joints, cap_link, cap_local, world[k])
+        place_capsules(q[k], dh, cap_link, cap_local, world[k], frame, loc)
 
 
 @_njit(inline="always")
@@ -165,13 +120,14 @@ def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np
 
 
 @_njit(inline="always")
-def _exact_pair(world: np.ndarray, c: int, r: float, obs: tuple, m: int, centers: np.ndarray,
+def _exact_pair(world: np.ndarray, c: int, r: float, obs: ObstacleArrays, m: int,
+                centers: np.ndarray,
                 margin: float, any_mode: bool, best: float) -> float:
     """min(best, exact distance of capsule c and obstacle m)."""
     stop = margin if any_mode else -np.inf  # early exit of the capsule-box search
     skip = margin if any_mode else best  # values above this cannot change the answer
-    return min(best, _capsule_obstacle(world, c, r, obs[0][m], centers[m], obs[1][m], obs[2][m],
-                                       stop, skip))
+    return min(best, _capsule_obstacle(world, c, r, obs.kind[m], centers[m], obs.rot[m],
+                                       obs.half[m], stop, skip))
 
 
 @_njit(inline="always")
@@ -195,24 +151,26 @@ def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.
 
 
 @_njit()
-def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, margin: float,
-                 mode: int, use_tree: bool, out: np.ndarray, counters: np.ndarray) -> None:
+def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
+                 margin: float, mode: int, use_tree: bool, out: np.ndarray,
+                 counters: np.ndarray) -> None:
     """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
 
-    arm = (joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim, walls)
-    with walls (2, 3) = workspace (low, high) [m], +-inf where there is no wall;
-    obs = (kind, rot, half, ext, o_child, o_prim). ob_center is (K, M, 3) with K = 1 (one time
-    for all) or K = N (one time per configuration). counters[0] += exact capsule-obstacle
-    tests, counters[1] += box tests. One function with local counters on purpose: measured
-    ~1.4x faster than the same body in a called function writing to ``counters``.
+    ob_center is (K, M, 3) [m] with K = 1 (one time for all) or K = N (one time per
+    configuration). counters[0] += exact capsule-obstacle tests, counters[1] += box tests. One
+    function with local counters on purpose: a called function writing to ``counters`` per
+    configuration is slower.
     """
-    joints, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim, walls = arm
+    cap_link, cap_r, floor_caps = arm.cap_link, arm.cap_r, arm.floor_caps
+    self_pairs, a_child, a_prim, walls = arm.self_pairs, arm.tree_child, arm.tree_prim, arm.walls
     has_walls = np.isfinite(walls).any()
-    ob_kind, o_child, o_prim = obs[0], obs[4], obs[5]
+    ob_kind, o_child, o_prim = obs.kind, obs.tree_child, obs.tree_prim
     n = q.shape[0]
     n_caps = cap_link.shape[0]
     n_obs = ob_kind.shape[0]
     world = np.empty((n_caps, 6))
+    frame = np.empty((3, 4))
+    loc = np.empty((3, 3))
     mid = np.empty((n_caps, 3))
     reach = np.empty(n_caps)
     cap_lo = np.empty((n_caps, 3))
@@ -231,9 +189,9 @@ def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, m
     n_boxes = 0
     any_mode = mode == MODE_ANY
     if use_tree and n_obs > 0 and ob_center.shape[0] == 1:
-        _refit_obstacles(ob_center[0], obs[3], o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+        _refit_obstacles(ob_center[0], obs.ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
     for k in range(n):
-        place_capsules(q, k, joints, cap_link, cap_local, world)
+        place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world, frame, loc)
         best = np.inf
         # floor z = 0
         for i in range(floor_caps.shape[0]):
@@ -283,7 +241,7 @@ def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, m
         if not hit and n_obs > 0:
             centers = ob_center[kk]
             if use_tree and ob_center.shape[0] > 1:
-                _refit_obstacles(centers, obs[3], o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+                _refit_obstacles(centers, obs.ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
             if not use_tree or n_obs < TREE_MIN_OBSTACLES:
                 flat = use_tree  # few obstacles: one AABB test per pair, then the exact test
                 if flat:
@@ -355,8 +313,8 @@ def query_kernel(q: np.ndarray, arm: tuple, obs: tuple, ob_center: np.ndarray, m
 
 @_njit()
 def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution: float,
-                max_samples: int, arm: tuple, obs: tuple, centers: np.ndarray, margin: float,
-                use_tree: bool, counters: np.ndarray) -> tuple[bool, int]:
+                max_samples: int, arm: ArmArrays, obs: ObstacleArrays, centers: np.ndarray,
+                margin: float, use_tree: bool, counters: np.ndarray) -> tuple[bool, int]:
     """Conservative check of the segment qa -> qb among static obstacles (see ``edge``).
 
     Depth-first bisection with the Lipschitz constant sum_j weights_j |qb_j - qa_j| [m];
@@ -408,8 +366,8 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
 
 @_njit()
 def edges_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution: float,
-                 max_samples: int, arm: tuple, obs: tuple, centers: np.ndarray, margin: float,
-                 use_tree: bool, counters: np.ndarray, out: np.ndarray) -> int:
+                 max_samples: int, arm: ArmArrays, obs: ObstacleArrays, centers: np.ndarray,
+                 margin: float, use_tree: bool, counters: np.ndarray, out: np.ndarray) -> int:
     """``edge_kernel`` for each row pair of qa, qb (N, 6) into ``out`` (N,); total samples."""
     total = 0
     for i in range(qa.shape[0]):
@@ -418,3 +376,41 @@ def edges_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution
         out[i] = hit
         total += samples
     return total
+
+
+EDGE_FREE = 0
+EDGE_HIT = 1
+EDGE_NOT_FINITE = 2  # an end has a NaN or inf entry: nothing evaluated
+EDGE_BEYOND_LIMITS = 3  # an end leaves [lower, upper]: the weights must widen, nothing evaluated
+
+
+@_njit()
+def query_one(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
+              margin: float, mode: int, use_tree: bool, counters: np.ndarray) -> float:
+    """``query_kernel`` for one configuration q (6,) and centres (1, M, 3); NaN if q has a NaN
+    or inf entry (nothing evaluated)."""
+    for j in range(q.shape[0]):
+        if not math.isfinite(q[j]):
+            return math.nan
+    out = np.empty(1)
+    query_kernel(q.reshape((1, q.shape[0])), arm, obs, ob_center, margin, mode, use_tree, out,
+                 counters)
+    return out[0]
+
+
+@_njit()
+def edge_one(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, lower: np.ndarray,
+             upper: np.ndarray, resolution: float, max_samples: int, arm: ArmArrays,
+             obs: ObstacleArrays, centers: np.ndarray, margin: float, use_tree: bool,
+             counters: np.ndarray) -> tuple[int, int]:
+    """``edge_kernel`` for ends qa, qb (6,) whose ``weights`` hold inside [lower, upper]:
+    (``EDGE_FREE`` | ``EDGE_HIT`` | ``EDGE_NOT_FINITE`` | ``EDGE_BEYOND_LIMITS``, samples)."""
+    for j in range(qa.shape[0]):
+        if not (math.isfinite(qa[j]) and math.isfinite(qb[j])):
+            return EDGE_NOT_FINITE, 0
+    for j in range(qa.shape[0]):
+        if min(qa[j], qb[j]) < lower[j] or max(qa[j], qb[j]) > upper[j]:
+            return EDGE_BEYOND_LIMITS, 0
+    hit, samples = edge_kernel(qa, qb, weights, resolution, max_samples, arm, obs, centers,
+                               margin, use_tree, counters)
+    return (EDGE_HIT if hit else EDGE_FREE), samples

@@ -302,8 +302,8 @@ def random_workspace_shapes(rng: np.random.Generator, arm: RedArm, n: int,
                             spread: float = 0.8) -> list[Primitive]:
     """``n`` static shapes (``random_shape``, sizes uniform in ``size_range`` [m]) centred near
     the arm: at the origin of a random DH frame {1}..{5} of a random in-range configuration,
-    plus Gaussian noise of std ``spread`` [m], reflected above the floor. With 3 shapes of
-    0.2-1.5 m about half of random configurations collide."""
+    plus Gaussian noise of std ``spread`` [m], reflected above the floor (so the shapes crowd
+    the space the arm sweeps)."""
     frames = arm.link_poses(rng.uniform(arm.lower, arm.upper, (n, 6)))
     centers = frames[np.arange(n), rng.integers(1, 6, n), :3, 3]
     centers = centers + rng.normal(scale=spread, size=(n, 3))

@@ -209,3 +209,65 @@ def test_workspace_walls(arm, make_scene) -> None:
     assert walled.in_collision(q, obs).sum() > plain.in_collision(q, obs).sum()
     with pytest.raises(CollisionQueryError, match="workspace"):
         CollisionChecker(arm, workspace=((0, 0, 0), (1, -1, 1)))
+
+
+def test_single_configuration_fast_path_equals_the_batch(arm, make_scene) -> None:
+    """A C-contiguous float64 (6,) array takes the compiled single path: same answers, bit for
+    bit, as the batched query and as other spellings of the same configuration."""
+    rng = np.random.default_rng(21)
+    checker = CollisionChecker(arm)
+    obs = make_scene(rng, 3)
+    q = rng.uniform(arm.lower, arm.upper, (200, 6))
+    batch_clear, batch_hit = checker.clearance(q, obs), checker.in_collision(q, obs)
+    n0 = checker.n_checks
+    single = np.array([checker.clearance(row, obs) for row in q])
+    hits = np.array([checker.in_collision(row, obs) for row in q])
+    assert checker.n_checks - n0 == 400
+    assert single.tobytes() == batch_clear.tobytes() and np.array_equal(hits, batch_hit)
+    wide = np.zeros((200, 12))
+    wide[:, ::2] = q  # a strided (6,) view, then lists and float32: the general path
+    assert np.array([checker.clearance(row, obs) for row in wide[:, ::2]]).tobytes() \
+        == batch_clear.tobytes()
+    assert checker.clearance(list(q[0]), obs) == batch_clear[0]
+    assert isinstance(checker.in_collision(q[0], obs), np.ndarray)
+    for value in (np.nan, np.inf):
+        bad = q[0].copy()
+        bad[4] = value
+        with pytest.raises(CollisionQueryError, match="Q contains NaN or inf values"):
+            checker.clearance(bad, obs)
+        with pytest.raises(CollisionQueryError, match="q_a or q_b contains NaN or inf values"):
+            checker.edge_in_collision(q[0], bad, obs)
+
+
+def test_obstacle_cache_never_returns_stale_packings(arm) -> None:
+    """The packed obstacles are keyed by the identity of the elements: a list edited in place,
+    or a new obstacle where an old one was, is packed anew."""
+    checker = CollisionChecker(arm)
+    tool = arm.fk(arm.q_home)[:3, 3]
+    far, near = Sphere(center=(0.0, 9.0, 9.0), radius=0.3), Sphere(center=tool, radius=0.2)
+    obs = [far]
+    assert not checker.in_collision(arm.q_home, obs)
+    obs[0] = near  # same list object, other content
+    assert checker.in_collision(arm.q_home, obs)
+    obs.append(far)
+    assert checker.in_collision(arm.q_home, obs)
+    obs[:] = [Sphere(center=(0.0, 9.0, 9.0), radius=0.3)]
+    assert not checker.in_collision(arm.q_home, obs)
+    assert not checker.edge_in_collision(arm.q_home, arm.q_home, obs)
+    for _ in range(20):  # more distinct sets than the cache holds, each answered afresh
+        obs = [Sphere(center=tool, radius=0.2)]
+        assert checker.in_collision(arm.q_home, obs)
+
+
+def test_edge_single_path_beyond_the_limits_widens_the_weights(arm, make_scene) -> None:
+    """Ends outside the joint limits leave the compiled single path for the widened bound: the
+    same verdicts as the batched edge check, which widens over all ends."""
+    rng = np.random.default_rng(22)
+    checker = CollisionChecker(arm)
+    obs = make_scene(rng, 3, (0.2, 0.8))
+    qa = rng.uniform(arm.lower, arm.upper, (40, 6))
+    qb = qa + rng.normal(scale=0.05, size=(40, 6)) * (arm.upper - arm.lower)
+    qb[:, 2] = arm.upper[2] + 0.3  # d3 past its upper limit
+    single = np.array([checker.edge_in_collision(a, b, obs) for a, b in zip(qa, qb, strict=True)])
+    for i in range(40):  # one edge at a time, so the widening is per edge as in single calls
+        assert checker.edges_in_collision(qa[i:i + 1], qb[i:i + 1], obs)[0] == single[i]

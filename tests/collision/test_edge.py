@@ -4,13 +4,14 @@ import numpy as np
 import pytest
 
 from redarm_gym.collision import CollisionQueryError, Sphere
-from redarm_gym.collision.edge import joint_displacement_weights
+from redarm_gym.collision.edge import bisect_segment
 from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
+from redarm_gym.robot.motion_bound import joint_motion_bound
 
 
 def test_displacement_weights_bound_capsule_motion(arm, checker) -> None:
     """Max endpoint displacement over small random joint steps <= sum_j w_j |dq_j|."""
-    w = joint_displacement_weights(np.asarray(arm.lower), np.asarray(arm.upper))
+    w = joint_motion_bound(np.asarray(arm.lower), np.asarray(arm.upper))
     rng = np.random.default_rng(8)
     q = rng.uniform(arm.lower, arm.upper, (5000, 6))
     dq = rng.normal(scale=1e-4, size=(5000, 6))
@@ -81,7 +82,10 @@ def test_compiled_and_python_bisection_agree(arm, checker, make_scene) -> None:
         qb = np.clip(qa + rng.normal(scale=0.1, size=6) * (arm.upper - arm.lower),
                      arm.lower, arm.upper)
         fast = checker.edge_in_collision(qa, qb, obs)
-        slow = checker.edge_bound.segment_in_collision(checker, qa, qb, obs, None, compiled=False)
+        lipschitz = float(checker.edge_bound.weights @ np.abs(qb - qa))
+        slow = bisect_segment(lambda s, qa=qa, qb=qb: checker.clearance(
+            qa + s[:, None] * (qb - qa), obs), lipschitz, checker.edge_bound.resolution,
+            checker.edge_bound.max_samples)
         agree += fast == slow
     assert agree == 80
 

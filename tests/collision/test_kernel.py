@@ -6,6 +6,8 @@ import numba
 import pytest
 
 from redarm_gym.collision import kernel
+from redarm_gym.numba_cache import cache_dir
+from redarm_gym.robot import kinematics, vec3
 
 
 @pytest.fixture
@@ -17,12 +19,12 @@ def sources(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def test_cache_dir_follows_every_source_and_prunes_stale_ones(sources: Path) -> None:
-    first = kernel._cache_dir(sources, ("a.py", "b.py"))
+    first = cache_dir(sources, ("a.py", "b.py"))
     assert first is not None and Path(first).is_dir()
     assert Path(first).parent == sources / "__pycache__"
-    assert kernel._cache_dir(sources, ("a.py", "b.py")) == first  # same sources, same place
+    assert cache_dir(sources, ("a.py", "b.py")) == first  # same sources, same place
     (sources / "b.py").write_text("# b.py, edited\n")  # a dependency changes
-    second = kernel._cache_dir(sources, ("a.py", "b.py"))
+    second = cache_dir(sources, ("a.py", "b.py"))
     assert second is not None and second != first
     assert Path(second).is_dir() and not Path(first).exists()
     assert sorted(p.name for p in (sources / "__pycache__").iterdir()) == [Path(second).name]
@@ -32,16 +34,23 @@ def test_cache_dir_honours_numba_cache_dir(sources: Path, tmp_path_factory,
                                            monkeypatch: pytest.MonkeyPatch) -> None:
     user = tmp_path_factory.mktemp("numba_cache")
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(user))
-    assert Path(kernel._cache_dir(sources, ("a.py", "b.py"))).parent == user
+    assert Path(cache_dir(sources, ("a.py", "b.py"))).parent == user
 
 
 def test_missing_source_disables_the_cache(sources: Path) -> None:
-    assert kernel._cache_dir(sources, ("a.py", "missing.py")) is None
+    assert cache_dir(sources, ("a.py", "missing.py")) is None
 
 
 def test_kernels_are_cached_in_the_keyed_directory() -> None:
     assert kernel._CACHE_DIR is not None
     for name in ("place_capsules", "place_capsules_batch", "query_kernel", "edge_kernel",
-                 "edges_kernel"):
+                 "edges_kernel", "query_one", "edge_one"):
         assert getattr(kernel, name)._cache.cache_path.startswith(kernel._CACHE_DIR)
     assert numba.config.CACHE_DIR != kernel._CACHE_DIR  # restored after decorating
+
+
+def test_cache_dir_covers_the_robot_kinematics() -> None:
+    """The capsule placement compiles in the robot's DH step: its sources key the cache."""
+    here = Path(kernel.__file__).parent
+    covered = {(here / name).resolve() for name in kernel._CACHED_SOURCES}
+    assert {Path(kinematics.__file__).resolve(), Path(vec3.__file__).resolve()} <= covered
