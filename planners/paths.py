@@ -8,11 +8,13 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-# Upper bound of the tool displacement [m] per unit of joint motion [rad or m]: the lever arm
-# of each joint over the whole workspace (boom ~7.5 m, wrist 1.6 m, tool 0.4 m). Used only to
-# choose how densely a segment is sampled for the planners' objective; feasibility is always
+from redarm_gym.robot.motion_bound import MOTION_BOUND
+
+# Upper bound of the displacement [m] of any point of the arm (the tool included) per unit of
+# joint motion [rad or m], derived from the spec (``redarm_gym.robot.motion_bound``). Used only
+# to choose how densely a segment is sampled for the planners' objective; feasibility is always
 # decided by the checker's own ``edge_in_collision``.
-SWEEP_WEIGHTS = np.array([7.5, 7.5, 1.0, 1.0, 1.6, 0.4])
+SWEEP_WEIGHTS = MOTION_BOUND
 
 
 def segment_samples(q_a: np.ndarray, q_b: np.ndarray, resolution: float) -> int:

@@ -25,10 +25,11 @@ from redarm_gym.envs.world import Contact, World
 from redarm_gym.robot import RedArm
 
 CLEARANCE_QUERY = 5.0  # [m] ``min_clearance`` is capped at this distance
-# Longest physics substep [s]: the arm's points move at most ~7.4 m/s (Jacobian column norms x
-# max_velocity, max over 20,000 random configurations) and an obstacle at a few m/s, so in
-# 0.05 s nothing moves by more than ~0.45 m, less than the 0.72 m needed to pass through the
-# thinnest arm capsule (r = 0.16 m) plus the thinnest default obstacle (0.2 m) undetected.
+# Longest physics substep [s]: no point of the arm moves faster than ``MAX_POINT_SPEED`` [m/s]
+# (``robot.motion_bound``) and an obstacle at a few m/s, so in one substep nothing moves by
+# more than (MAX_POINT_SPEED + obstacle speed) * MAX_SUBSTEP [m], less than the 0.72 m needed to
+# pass through the thinnest arm capsule (r = 0.16 m) plus the thinnest default obstacle (0.2 m)
+# undetected (tests/envs check the inequality).
 MAX_SUBSTEP = 0.05
 _TRACK_CHUNK_STEPS = 20  # obstacle motion is tabulated this many control steps at a time
 

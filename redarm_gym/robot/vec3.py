@@ -1,7 +1,9 @@
 """Scalar 3-vector helpers for the numba kernels (inlined; no temporaries, no allocation).
 
-Numba caches a kernel by its own file: after editing this module, touch the kernels that
-inline it (``kinematics.py``, ``dynamics.py``) or clear ``__pycache__`` so they recompile.
+numba keys a cached kernel by the content of its own file only. The collision kernels are cached
+under a hash that covers this module (``redarm_gym.numba_cache``); the robot kernels that inline
+it (``kinematics.py``, ``dynamics.py``) are not: after editing this module, delete the numba
+cache files (``*.nbi``, ``*.nbc``) in ``redarm_gym/robot/__pycache__`` so they recompile.
 """
 
 from __future__ import annotations
