@@ -7,6 +7,9 @@
    obstacles near the arm (dense, most configurations collide) and spread out (sparse).
 3. Single-configuration latency of ``in_collision`` / ``clearance`` (median of per-call times).
 4. ``edge_in_collision`` on random short joint-space segments (time per edge).
+5. The named peer, Pinocchio + Coal on the same capsules, floor, obstacles and pairs:
+   ``computeCollisions`` (stop at the first) and ``computeDistances`` per configuration, their
+   batch rate and single-call latency beside ours, verdicts and clearances compared.
 
 Run: ``.venv/bin/python benchmarks/bench_collision.py [--seed 0] [--quick]``. numba kernels run
 on one core; the first call of each kernel (compilation / cache load) is excluded.
@@ -19,7 +22,9 @@ import json
 import platform
 import time
 
+import coal
 import numpy as np
+import pinocchio as pin
 import pybullet as pb
 
 from redarm_gym.collision import Box, CollisionChecker, Sphere
@@ -77,6 +82,89 @@ def pybullet_rate(arm: RedArm, obstacles: list, q: np.ndarray,
     rate = len(q) / (time.perf_counter() - t0)
     pb.disconnect(cid)
     return rate, int((verdict != ours).sum())
+
+
+def pinocchio_model(arm: RedArm, checker: CollisionChecker, obstacles: list
+                    ) -> tuple[pin.Model, pin.GeometryModel]:
+    """Pinocchio model of the URDF (its joint frames are the DH frames) and a Coal geometry
+    model with the checker's capsules, the floor half-space, the obstacles and the checker's
+    pairs: self pairs, floor pairs, every capsule against every obstacle."""
+    model = pin.buildModelFromUrdf(str(arm.urdf_path()))
+    geom = pin.GeometryModel()
+    g = checker.geometry
+    for c in range(g.n_capsules):
+        p0, p1 = g.p0[c], g.p1[c]
+        axis = p1 - p0
+        length = float(np.linalg.norm(axis))
+        z = axis / length
+        x = np.cross(z, (1.0, 0.0, 0.0) if abs(z[0]) < 0.9 else (0.0, 1.0, 0.0))
+        x /= np.linalg.norm(x)
+        rot = np.column_stack([x, np.cross(z, x), z])
+        joint = int(g.link[c])  # pinocchio joint i moves DH frame {i}; 0 = the fixed base
+        geom.addGeometryObject(pin.GeometryObject(
+            f"capsule{c}", joint, pin.SE3(rot, 0.5 * (p0 + p1)),
+            coal.Capsule(float(g.radius[c]), length)))
+    floor = geom.addGeometryObject(pin.GeometryObject(
+        "floor", 0, pin.SE3.Identity(), coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)))
+    first = geom.ngeoms
+    for ob in obstacles:
+        if isinstance(ob, Sphere):
+            shape, rot = coal.Sphere(ob.radius), np.eye(3)
+        else:
+            shape, rot = coal.Box(*(2.0 * ob.half_extents)), ob.rotation
+        geom.addGeometryObject(pin.GeometryObject(f"obstacle{geom.ngeoms}", 0,
+                                                  pin.SE3(rot, ob.center.copy()), shape))
+    for a, b in g.self_pairs:
+        geom.addCollisionPair(pin.CollisionPair(int(a), int(b)))
+    for c in g.floor_capsules:
+        geom.addCollisionPair(pin.CollisionPair(int(c), floor))
+    for c in range(g.n_capsules):
+        for o in range(first, geom.ngeoms):
+            geom.addCollisionPair(pin.CollisionPair(c, o))
+    return model, geom
+
+
+def pinocchio_peer(arm: RedArm, checker: CollisionChecker, obstacles: list, q: np.ndarray,
+                   n_single: int) -> dict:
+    """Pinocchio + Coal against ``checker`` on the same configurations ``q`` (N, 6)."""
+    model, geom = pinocchio_model(arm, checker, obstacles)
+    data, gdata = model.createData(), geom.createData()
+    n = len(q)
+    hit = np.empty(n, dtype=bool)
+    t0 = time.perf_counter()
+    for k in range(n):
+        hit[k] = pin.computeCollisions(model, data, geom, gdata, q[k], True)
+    collide_rate = n / (time.perf_counter() - t0)
+    dist = np.empty(n)
+    t0 = time.perf_counter()
+    for k in range(n):
+        pin.computeDistances(model, data, geom, gdata, q[k])
+        dist[k] = min(r.min_distance for r in gdata.distanceResults)
+    distance_rate = n / (time.perf_counter() - t0)
+    ours_hit = checker.in_collision(q, obstacles)
+    ours_clear = checker.clearance(q, obstacles)
+    free = (dist > 0) & (ours_clear > 0)
+    lat: dict = {}
+    for name, call in (("computeCollisions", lambda qk: pin.computeCollisions(
+            model, data, geom, gdata, qk, True)),
+            ("computeDistances", lambda qk: pin.computeDistances(model, data, geom, gdata, qk))):
+        times = np.empty(n_single)
+        for k in range(n_single):
+            qk = q[k]
+            t1 = time.perf_counter()
+            call(qk)
+            times[k] = time.perf_counter() - t1
+        lat[name] = {"median_us": float(np.median(times) * 1e6),
+                     "p90_us": float(np.percentile(times, 90) * 1e6)}
+    return {
+        "configurations": n, "collision_pairs": len(geom.collisionPairs),
+        "computeCollisions_configs_per_s": collide_rate,
+        "computeDistances_configs_per_s": distance_rate,
+        "single_configuration": lat,
+        "verdicts_differing": int((hit != ours_hit).sum()),
+        "max_clearance_difference_m_where_both_free": float(
+            np.abs(dist[free] - ours_clear[free]).max()) if free.any() else None,
+    }
 
 
 def sparse_scene(rng: np.random.Generator, n: int) -> list[Sphere | Box]:
@@ -173,14 +261,31 @@ def main() -> None:
     ends = np.clip(starts + steps, arm.lower, arm.upper)
     checker.edge_in_collision(starts[0], ends[0], obs3)  # compile / load cache
     checks0 = checker.n_checks
-    t0 = time.perf_counter()
-    blocked = [checker.edge_in_collision(a, b, obs3) for a, b in zip(starts, ends, strict=True)]
-    elapsed = time.perf_counter() - t0
+    per_edge = np.empty(n_edges)
+    blocked = []
+    for k, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        t0 = time.perf_counter()
+        blocked.append(checker.edge_in_collision(a, b, obs3))
+        per_edge[k] = time.perf_counter() - t0
     report["edge_check_3_obstacles"] = {
-        "edges": n_edges, "us_per_edge": elapsed / n_edges * 1e6,
+        "edges": n_edges, "us_per_edge": float(per_edge.mean() * 1e6),
+        "median_us_per_edge": float(np.median(per_edge) * 1e6),
         "configurations_per_edge": (checker.n_checks - checks0) / n_edges,
         "blocked_fraction": float(np.mean(blocked)),
     }
+
+    # 5. Pinocchio + Coal on the same geometry, and the ratios of ours to theirs
+    n_pin = 20_000 // scale
+    peer = pinocchio_peer(arm, checker, obs3, q[:n_pin], m)
+    peer["ratio_in_collision_batch_to_computeCollisions"] = (
+        rate / peer["computeCollisions_configs_per_s"])
+    peer["ratio_computeCollisions_to_in_collision_single"] = (
+        peer["single_configuration"]["computeCollisions"]["median_us"]
+        / lat["in_collision"]["median_us"])
+    peer["ratio_computeDistances_to_clearance_single"] = (
+        peer["single_configuration"]["computeDistances"]["median_us"]
+        / lat["clearance"]["median_us"])
+    report["pinocchio_coal_3_obstacles"] = peer
     print(json.dumps(report, indent=2))
 
 

@@ -11,6 +11,7 @@ of primitives is closer than ``margin`` [m]: ``clearance = min pair distance - m
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import partial
 from typing import Any
 
 import numba
@@ -34,8 +35,8 @@ _F64 = np.dtype(np.float64)
 
 
 def _is_one_config(q: object) -> bool:
-    """True for the common single-configuration input: a C-contiguous float64 (6,) array."""
-    return type(q) is np.ndarray and q.shape == (6,) and q.dtype == _F64 and q.flags.c_contiguous
+    """True for the common single-configuration input: a contiguous float64 (6,) array."""
+    return type(q) is np.ndarray and q.shape == (6,) and q.strides == (8,) and q.dtype == _F64
 
 
 def _entry_point(dispatcher: Any, *args: object) -> Callable[..., Any]:
@@ -71,7 +72,7 @@ def _walls(workspace: tuple[object, object] | None) -> np.ndarray:
 class _Packed:
     """Obstacle arrays for the kernel; the geometry that does not move is built once."""
 
-    __slots__ = ("arrays", "center0", "moving", "obstacles", "v_max")
+    __slots__ = ("arrays", "bound", "center0", "moving", "obstacles", "v_max")
 
     def __init__(self, obstacles: tuple[Obstacle, ...]) -> None:
         m = len(obstacles)
@@ -107,6 +108,9 @@ class _Packed:
         self.arrays = ObstacleArrays(kind=kind, rot=rot, half=half, ext=ext, tree_child=child,
                                      tree_prim=prim)
         self.v_max = max((obstacles[i].max_speed for i in self.moving), default=0.0)
+        # the compiled single-configuration calls with everything but q bound (the checker's
+        # ``_bind``): (MODE_ANY query, MODE_MIN query, edge)
+        self.bound: tuple[Callable[..., Any], ...] | None = None
 
     def times(self, times: object, batch: tuple[int, ...]) -> np.ndarray | None:
         """Validated times: None (nothing moves), a 0-d array, or one time per configuration."""
@@ -168,10 +172,10 @@ class CollisionChecker:
                                     self_pairs=g.self_pairs, tree_child=child, tree_prim=prim,
                                     walls=self.workspace)
         self._cache: dict[tuple[int, ...], _Packed] = {}
+        self._last: tuple[tuple[Obstacle, ...], _Packed] | None = None  # a tuple is immutable
         self._counters = np.zeros(2, dtype=np.int64)
         self.n_checks = 0
         self.edge_bound = EdgeBound.for_limits(self.arm.lower, self.arm.upper)
-        self._one: tuple[Callable[..., Any], Callable[..., Any]] | None = None
 
     # -- counters ----------------------------------------------------------------------------
     @property
@@ -192,9 +196,14 @@ class CollisionChecker:
 
     # -- queries -----------------------------------------------------------------------------
     def _packed(self, obstacles: Sequence[Obstacle]) -> _Packed:
-        if isinstance(obstacles, Primitive | MovingObstacle):
-            raise CollisionQueryError("obstacles must be a sequence of obstacles, not one obstacle")
-        if not isinstance(obstacles, list | tuple):
+        last = self._last
+        if last is not None and obstacles is last[0]:  # the same tuple object as last time
+            return last[1]
+        kind = type(obstacles)
+        if kind is not list and kind is not tuple:
+            if isinstance(obstacles, Primitive | MovingObstacle):
+                raise CollisionQueryError(
+                    "obstacles must be a sequence of obstacles, not one obstacle")
             obstacles = tuple(obstacles)
         key = tuple(map(id, obstacles))
         packed = self._cache.get(key)
@@ -203,28 +212,30 @@ class CollisionChecker:
             if len(self._cache) >= _CACHE_SIZE:
                 self._cache.pop(next(iter(self._cache)))
             self._cache[key] = packed
+        if kind is tuple:
+            self._last = (obstacles, packed)
         return packed
 
-    def _single_entries(self, q: np.ndarray, packed: _Packed
-                        ) -> tuple[Callable[..., Any], Callable[..., Any]]:
-        """The compiled single-configuration query and edge entries (``_entry_point``)."""
-        if self._one is None:
+    def _bind(self, packed: _Packed) -> tuple[Callable[..., Any], ...]:
+        """``packed.bound``: the compiled single-configuration entries (``_entry_point``) with
+        every argument but the configuration(s) bound."""
+        if packed.bound is None:
             b = self.edge_bound
             common = (self.arm_arrays, packed.arrays)
-            self._one = (
-                _entry_point(kernel.query_one, q, *common, packed.center0, self.margin,
-                             kernel.MODE_ANY, self.use_hierarchy, self._counters),
-                _entry_point(kernel.edge_one, q, q, b.weights, b.lower, b.upper, b.resolution,
-                             b.max_samples, *common, packed.center0[0], self.margin,
-                             self.use_hierarchy, self._counters),
-            )
-        return self._one
+            query = (*common, packed.center0, self.margin)
+            tail = (self.use_hierarchy, self._counters)
+            edge = (b.weights, b.lower, b.upper, b.resolution, b.max_samples, *common,
+                    packed.center0[0], self.margin, *tail)
+            q = np.zeros(6)
+            query_entry = _entry_point(kernel.query_one, *query, kernel.MODE_ANY, *tail, q)
+            packed.bound = (partial(query_entry, *query, kernel.MODE_ANY, *tail),
+                            partial(query_entry, *query, kernel.MODE_MIN, *tail),
+                            partial(_entry_point(kernel.edge_one, *edge, q, q), *edge))
+        return packed.bound
 
     def _query_one(self, q: np.ndarray, packed: _Packed, mode: int) -> float:
-        """One C-contiguous float64 (6,) configuration among static obstacles (compiled)."""
-        query, _ = self._single_entries(q, packed)
-        value = query(q, self.arm_arrays, packed.arrays, packed.center0, self.margin, mode,
-                      self.use_hierarchy, self._counters)
+        """One contiguous float64 (6,) configuration among static obstacles (compiled)."""
+        value = (packed.bound or self._bind(packed))[mode](q)
         if value != value:  # the kernel's answer to a NaN or inf entry
             raise CollisionQueryError("Q contains NaN or inf values")
         self.n_checks += 1
@@ -276,12 +287,7 @@ class CollisionChecker:
         """
         packed = self._packed(obstacles)
         if not packed.moving and _is_one_config(q_a) and _is_one_config(q_b):
-            _, edge = self._single_entries(q_a, packed)
-            b = self.edge_bound
-            status, samples = edge(q_a, q_b, b.weights, b.lower, b.upper, b.resolution,
-                                   b.max_samples, self.arm_arrays, packed.arrays,
-                                   packed.center0[0], self.margin, self.use_hierarchy,
-                                   self._counters)
+            status, samples = (packed.bound or self._bind(packed))[2](q_a, q_b)
             if status == kernel.EDGE_NOT_FINITE:
                 raise CollisionQueryError("q_a or q_b contains NaN or inf values")
             if status != kernel.EDGE_BEYOND_LIMITS:

@@ -150,6 +150,13 @@ def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.
             hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
 
 
+@_njit(inline="always")
+def _cut(buf: np.ndarray, at: int, rows: int, cols: int) -> tuple[np.ndarray, int]:
+    """The (rows, cols) view of ``buf`` from offset ``at``, and the offset after it."""
+    end = at + rows * cols
+    return buf[at:end].reshape((rows, cols)), end
+
+
 @_njit()
 def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
                  margin: float, mode: int, use_tree: bool, out: np.ndarray,
@@ -168,23 +175,28 @@ def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: 
     n = q.shape[0]
     n_caps = cap_link.shape[0]
     n_obs = ob_kind.shape[0]
-    world = np.empty((n_caps, 6))
-    frame = np.empty((3, 4))
-    loc = np.empty((3, 3))
-    mid = np.empty((n_caps, 3))
-    reach = np.empty(n_caps)
-    cap_lo = np.empty((n_caps, 3))
-    cap_hi = np.empty((n_caps, 3))
     na = a_child.shape[0]
-    a_lo = np.empty((na, 3))
-    a_hi = np.empty((na, 3))
     no = o_child.shape[0]
-    o_lo = np.empty((max(no, 1), 3))
-    o_hi = np.empty((max(no, 1), 3))
-    prim_lo = np.empty((max(n_obs, 1), 3))
-    prim_hi = np.empty((max(n_obs, 1), 3))
-    stack_a = np.empty(na + no + 8, dtype=np.int64)
-    stack_o = np.empty(na + no + 8, dtype=np.int64)
+    n_ob, n_op = max(no, 1), max(n_obs, 1)
+    # one allocation of scratch, cut into the working arrays below
+    buf = np.empty(21 + 16 * n_caps + 6 * (na + n_ob + n_op))
+    world, at = _cut(buf, 0, n_caps, 6)
+    frame, at = _cut(buf, at, 3, 4)
+    loc, at = _cut(buf, at, 3, 3)
+    mid, at = _cut(buf, at, n_caps, 3)
+    reach = buf[at:at + n_caps]
+    at += n_caps
+    cap_lo, at = _cut(buf, at, n_caps, 3)
+    cap_hi, at = _cut(buf, at, n_caps, 3)
+    a_lo, at = _cut(buf, at, na, 3)
+    a_hi, at = _cut(buf, at, na, 3)
+    o_lo, at = _cut(buf, at, n_ob, 3)
+    o_hi, at = _cut(buf, at, n_ob, 3)
+    prim_lo, at = _cut(buf, at, n_op, 3)
+    prim_hi, at = _cut(buf, at, n_op, 3)
+    stacks = np.empty(2 * (na + no + 8), dtype=np.int64)
+    stack_a = stacks[:na + no + 8]
+    stack_o = stacks[na + no + 8:]
     n_exact = 0
     n_boxes = 0
     any_mode = mode == MODE_ANY
@@ -385,10 +397,11 @@ EDGE_BEYOND_LIMITS = 3  # an end leaves [lower, upper]: the weights must widen, 
 
 
 @_njit()
-def query_one(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
-              margin: float, mode: int, use_tree: bool, counters: np.ndarray) -> float:
+def query_one(arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray, margin: float,
+              mode: int, use_tree: bool, counters: np.ndarray, q: np.ndarray) -> float:
     """``query_kernel`` for one configuration q (6,) and centres (1, M, 3); NaN if q has a NaN
-    or inf entry (nothing evaluated)."""
+    or inf entry (nothing evaluated). The configuration comes last, so the rest can be bound
+    once (``functools.partial``)."""
     for j in range(q.shape[0]):
         if not math.isfinite(q[j]):
             return math.nan
@@ -399,12 +412,13 @@ def query_one(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.
 
 
 @_njit()
-def edge_one(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, lower: np.ndarray,
-             upper: np.ndarray, resolution: float, max_samples: int, arm: ArmArrays,
-             obs: ObstacleArrays, centers: np.ndarray, margin: float, use_tree: bool,
-             counters: np.ndarray) -> tuple[int, int]:
+def edge_one(weights: np.ndarray, lower: np.ndarray, upper: np.ndarray, resolution: float,
+             max_samples: int, arm: ArmArrays, obs: ObstacleArrays, centers: np.ndarray,
+             margin: float, use_tree: bool, counters: np.ndarray, qa: np.ndarray,
+             qb: np.ndarray) -> tuple[int, int]:
     """``edge_kernel`` for ends qa, qb (6,) whose ``weights`` hold inside [lower, upper]:
-    (``EDGE_FREE`` | ``EDGE_HIT`` | ``EDGE_NOT_FINITE`` | ``EDGE_BEYOND_LIMITS``, samples)."""
+    (``EDGE_FREE`` | ``EDGE_HIT`` | ``EDGE_NOT_FINITE`` | ``EDGE_BEYOND_LIMITS``, samples).
+    The ends come last, so the rest can be bound once (``functools.partial``)."""
     for j in range(qa.shape[0]):
         if not (math.isfinite(qa[j]) and math.isfinite(qb[j])):
             return EDGE_NOT_FINITE, 0
