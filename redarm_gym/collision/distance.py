@@ -30,7 +30,7 @@ def _clamp01(x: float) -> float:
     return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def segment_segment_distance(a0: np.ndarray, a1: np.ndarray, b0: np.ndarray,
                              b1: np.ndarray) -> float:
     """Distance [m] between segments a0-a1 and b0-b1 (each (3,)); Ericson, RTCD 5.1.9."""
@@ -68,7 +68,7 @@ def segment_segment_distance(a0: np.ndarray, a1: np.ndarray, b0: np.ndarray,
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def segment_point_distance(a0: np.ndarray, a1: np.ndarray, p: np.ndarray) -> float:
     """Distance [m] between segment a0-a1 and point p (each (3,))."""
     dx, dy, dz = a1[0] - a0[0], a1[1] - a0[1], a1[2] - a0[2]
@@ -158,7 +158,7 @@ def _deepest(px: float, py: float, pz: float, dx: float, dy: float, dz: float, h
     return best
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def segment_box_signed_distance(a0: np.ndarray, a1: np.ndarray, center: np.ndarray,
                                 rotation: np.ndarray, half: np.ndarray,
                                 stop_below: float, skip_above: float = np.inf) -> float:

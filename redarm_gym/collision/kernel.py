@@ -71,7 +71,7 @@ SPHERE = 0
 BOX = 1
 
 
-@_njit()
+@_njit(inline="always")
 def place_capsules(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
                    world: np.ndarray, frame: np.ndarray, loc: np.ndarray) -> None:
     """World endpoints (C, 6) = (p0, p1) [m] of the capsules for one configuration q (6,).
@@ -164,13 +164,14 @@ def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: 
     """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
 
     ob_center is (K, M, 3) [m] with K = 1 (one time for all) or K = N (one time per
-    configuration). counters[0] += exact capsule-obstacle tests, counters[1] += box tests. One
-    function with local counters on purpose: a called function writing to ``counters`` per
-    configuration is slower.
+    configuration). counters[0] += exact capsule-obstacle tests, counters[1] += box tests
+    (counted locally, written once per call).
     """
     cap_link, cap_r, floor_caps = arm.cap_link, arm.cap_r, arm.floor_caps
     self_pairs, a_child, a_prim, walls = arm.self_pairs, arm.tree_child, arm.tree_prim, arm.walls
-    has_walls = np.isfinite(walls).any()
+    has_walls = False
+    for ax in range(3):
+        has_walls = has_walls or math.isfinite(walls[0, ax]) or math.isfinite(walls[1, ax])
     ob_kind, o_child, o_prim = obs.kind, obs.tree_child, obs.tree_prim
     n = q.shape[0]
     n_caps = cap_link.shape[0]
