@@ -28,13 +28,13 @@ from redarm_gym.collision.distance import (
     segment_point_distance,
     segment_segment_distance,
 )
-from redarm_gym.numba_cache import cache_dir, cached_njit
 from redarm_gym.robot.kinematics import compose_link
+from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 # The kernels compile in functions of these sources (paths relative to this directory): the
 # cache directory is named by a hash of all of them (``numba_cache``).
 _CACHED_SOURCES = ("kernel.py", "distance.py", "bvh.py", "../robot/kinematics.py",
-                   "../robot/vec3.py", "../numba_cache.py")
+                   "../robot/vec3.py", "../robot/numba_cache.py")
 _CACHE_DIR = cache_dir(Path(__file__).parent, _CACHED_SOURCES)
 _njit = cached_njit(_CACHE_DIR)
 

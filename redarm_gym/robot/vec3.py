@@ -1,7 +1,7 @@
 """Scalar 3-vector helpers for the numba kernels (inlined; no temporaries, no allocation).
 
 numba keys a cached kernel by the content of its own file only. The collision kernels are cached
-under a hash that covers this module (``redarm_gym.numba_cache``); the robot kernels that inline
+under a hash that covers this module (``robot.numba_cache``); the robot kernels that inline
 it (``kinematics.py``, ``dynamics.py``) are not: after editing this module, delete the numba
 cache files (``*.nbi``, ``*.nbc``) in ``redarm_gym/robot/__pycache__`` so they recompile.
 """

@@ -6,8 +6,8 @@ import numba
 import pytest
 
 from redarm_gym.collision import kernel
-from redarm_gym.numba_cache import cache_dir
 from redarm_gym.robot import kinematics, vec3
+from redarm_gym.robot.numba_cache import cache_dir
 
 
 @pytest.fixture
