@@ -13,9 +13,8 @@ import numpy as np
 
 from planners.errors import PlannerParameterError
 from planners.paths import path_is_free
-from planners.problem import Problem, is_static
+from planners.problem import Problem
 from planners.result import PlanResult, path_cost
-from redarm_gym.collision import CollisionChecker
 
 
 @dataclass
@@ -80,25 +79,13 @@ class EdgeMemo:
     Planners and the final verification ask for the same segments (a path's edges were already
     checked while it was built); the memo returns the checker's own earlier answer for an
     identical segment (same end configurations, same obstacles). Everything else is forwarded.
-
-    With a ``CollisionChecker`` (its own ``edge_in_collision``, not a subclass's) and static
-    obstacles, a segment whose ends are finite and inside the limits of the checker's
-    ``edge_bound`` goes straight to ``static_edge_in_collision``, the compiled check that
-    ``edge_in_collision`` itself ends in for such a segment (the same verdict, without
-    re-validating the input each time); any other segment takes the checker's full path.
+    (The checker's own ``edge_in_collision`` runs float64 (6,) ends among static obstacles
+    compiled, validation included.)
     """
 
     def __init__(self, checker: object) -> None:
         self._checker = checker
         self._memo: dict[tuple[bytes, bytes, int], bool] = {}
-        own = (isinstance(checker, CollisionChecker)
-               and type(checker).edge_in_collision is CollisionChecker.edge_in_collision)
-        bound = checker.edge_bound if own else None
-        self._bound = bound if bound is not None and bound.lower is not None else None
-        if self._bound is not None:  # the limits as floats: cheaper to compare than arrays
-            self._lower = bound.lower.tolist() * 2
-            self._upper = bound.upper.tolist() * 2
-        self._static: dict[int, bool] = {}  # id(obstacles) -> every obstacle static
 
     def __getattr__(self, name: str) -> object:
         return getattr(self._checker, name)
@@ -131,23 +118,7 @@ class EdgeMemo:
         return edge_free
 
     def _check(self, a: np.ndarray, b: np.ndarray, obstacles: object) -> bool:
-        bound = self._bound
-        if bound is not None and a.shape == b.shape == (6,) and self._all_static(obstacles):
-            ends = np.array((a, b))  # fresh, contiguous and writable as the kernel expects
-            # inside the limits (False for NaN): the weights of ``bound`` hold
-            x = ends.ravel().tolist()
-            if all(map(float.__le__, self._lower, x)) and all(map(float.__le__, x, self._upper)):
-                return self._checker.static_edge_in_collision(
-                    ends[0], ends[1], obstacles, bound.weights, bound.resolution,
-                    bound.max_samples)
         return bool(self._checker.edge_in_collision(a, b, obstacles))
-
-    def _all_static(self, obstacles: object) -> bool:
-        static = self._static.get(id(obstacles))
-        if static is None:
-            static = isinstance(obstacles, tuple) and all(map(is_static, obstacles))
-            self._static[id(obstacles)] = static
-        return static
 
 
 def _with_checker(problem: Problem, checker: object) -> Problem:
