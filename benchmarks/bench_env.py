@@ -31,7 +31,7 @@ import gymnasium as gym
 import numpy as np
 
 import redarm_gym
-from redarm_gym.envs import PathFollowerPolicy, StraightLinePolicy
+from planners.control import PathFollowerPolicy, StraightLinePolicy
 
 ENV_ID = redarm_gym.DEFAULT_ENV_ID
 

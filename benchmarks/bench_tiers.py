@@ -36,7 +36,7 @@ import gymnasium as gym
 import numpy as np
 
 import redarm_gym
-from redarm_gym.envs import StraightLinePolicy
+from planners.control import StraightLinePolicy
 
 
 def _hold(env: gym.Env) -> Callable[[Any], np.ndarray]:

@@ -5,6 +5,7 @@
 ``make_policy(name, env, **params)`` the scripted SB3-style policy built on a planner.
 """
 
+from planners.control import make_policy
 from planners.errors import (
     PlannerError,
     PlannerParameterError,
@@ -29,10 +30,3 @@ __all__ = [
     "planner_names",
 ]
 
-
-def __getattr__(name: str) -> object:
-    if name == "make_policy":  # lazy: the policy pulls in the env and trajectory packages
-        from planners.policy import make_policy
-
-        return make_policy
-    raise AttributeError(f"module 'planners' has no attribute {name!r}")

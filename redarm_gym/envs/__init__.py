@@ -3,12 +3,7 @@
 from redarm_gym.envs.avoid import AvoidEnv, ControlMode, RewardType
 from redarm_gym.envs.errors import EnvConfigError, InvalidActionError, ScenarioGenerationError
 from redarm_gym.envs.scenarios import ObstacleMotion, ObstacleShape, Scenario, ScenarioConfig
-from redarm_gym.envs.straight_line import (
-    PathFollowerPolicy,
-    PiecewiseLinearMotion,
-    StraightLineMotion,
-    StraightLinePolicy,
-)
+from redarm_gym.envs.straight_line import StraightLineMotion
 from redarm_gym.envs.tiers import TIERS, Tier, TierError
 
 __all__ = [
@@ -19,14 +14,11 @@ __all__ = [
     "InvalidActionError",
     "ObstacleMotion",
     "ObstacleShape",
-    "PathFollowerPolicy",
-    "PiecewiseLinearMotion",
     "RewardType",
     "Scenario",
     "ScenarioConfig",
     "ScenarioGenerationError",
     "StraightLineMotion",
-    "StraightLinePolicy",
     "Tier",
     "TierError",
 ]

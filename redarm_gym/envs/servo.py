@@ -100,3 +100,15 @@ def command_velocity(action: np.ndarray, q: np.ndarray, velocity_mode: bool,
         return action * max_velocity
     target = np.minimum(np.maximum(q + action * max_velocity * control_dt, lower), upper)
     return (target - q) / control_dt
+
+
+def action_for_target(q_target: np.ndarray, q: np.ndarray, control_dt: float,
+                      max_velocity: np.ndarray) -> np.ndarray:
+    """The action in [-1, 1] that moves the joints from ``q`` towards ``q_target`` [rad|m] in
+    one control period: the inverse of ``command_velocity`` in either mode.
+
+    (q_target - q) / (max_velocity * control_dt), clipped to [-1, 1]. Its command is the
+    velocity (q_target - q) / control_dt whenever that is within +-max_velocity (and, in
+    position-increment mode, ``q_target`` within the joint limits).
+    """
+    return np.clip((q_target - q) / (max_velocity * control_dt), -1.0, 1.0)

@@ -11,15 +11,14 @@ from gymnasium.utils.passive_env_checker import env_render_passive_checker
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import redarm_gym
+from planners.control import PathFollowerPolicy, StraightLinePolicy
 from redarm_gym.collision import CollisionChecker, Sphere
 from redarm_gym.collision.obstacles import MovingObstacle, Patrol
 from redarm_gym.envs import (
     EnvConfigError,
     InvalidActionError,
-    PathFollowerPolicy,
     Scenario,
     StraightLineMotion,
-    StraightLinePolicy,
 )
 from redarm_gym.envs.observation import decode_obstacles
 

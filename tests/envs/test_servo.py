@@ -1,8 +1,14 @@
 """The joint servo: limits of velocity, acceleration and position hold; it tracks commands."""
 
 import numpy as np
+import pytest
 
-from redarm_gym.envs.servo import command_velocity, servo_rollout, servo_substep
+from redarm_gym.envs.servo import (
+    action_for_target,
+    command_velocity,
+    servo_rollout,
+    servo_substep,
+)
 from redarm_gym.robot import RedArm
 
 ARM = RedArm()
@@ -100,3 +106,23 @@ def test_rollout_matches_the_env_step():
     np.testing.assert_array_equal(q_pred[0, -1], env.q)
     np.testing.assert_array_equal(qd_pred[0, -1], env.qd)
     env.close()
+
+
+@pytest.mark.parametrize("velocity_mode", [False, True])
+def test_action_for_target_inverts_the_action_law(velocity_mode):
+    """The action for a reachable target commands exactly the velocity that reaches it in one
+    control period, in either mode; unreachable targets give the saturated action."""
+    rng = np.random.default_rng(6)
+    dt = 0.05
+    for _ in range(50):
+        q = rng.uniform(ARM.lower, ARM.upper)
+        step = rng.uniform(-1, 1, 6) * ARM.max_velocity * dt
+        target = np.clip(q + step, ARM.lower, ARM.upper)
+        action = action_for_target(target, q, dt, ARM.max_velocity)
+        assert np.all(np.abs(action) <= 1.0)
+        v = command_velocity(action, q, velocity_mode, dt, ARM.lower, ARM.upper,
+                             ARM.max_velocity)
+        np.testing.assert_allclose(v, (target - q) / dt, rtol=1e-12, atol=1e-12)
+    q = ARM.q_home
+    far = action_for_target(q + 3 * ARM.max_velocity * dt, q, dt, ARM.max_velocity)
+    np.testing.assert_array_equal(far, 1.0)

@@ -1,0 +1,160 @@
+"""The follower's options, grouped by concern: replanning, the safety filter, evasion.
+
+This module is the one place the options of ``planners.make_policy`` are documented: each is a
+field of ``ReplanningConfig``, ``SafetyConfig`` or ``EvasionConfig`` (documented in its class),
+and ``FollowerConfig.from_options`` maps ``make_policy``'s flat keywords onto them. The values
+are checked when a config is built; a bad one raises ``PlannerParameterError``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+from planners.base import check_non_negative, check_positive
+from planners.errors import PlannerParameterError
+
+
+def _times(name: str, values: Any, at_least: float = 0.0) -> tuple[float, ...]:
+    """``values`` as a non-empty tuple of finite floats >= ``at_least``."""
+    try:
+        out = tuple(float(v) for v in values)
+    except (TypeError, ValueError) as exc:
+        raise PlannerParameterError(f"{name} must be a sequence of numbers, got {values!r}"
+                                    ) from exc
+    if not out or not all(math.isfinite(v) and v >= at_least for v in out):
+        raise PlannerParameterError(
+            f"{name} must be a non-empty sequence of finite numbers >= {at_least}, got {values!r}")
+    return out
+
+
+def _set(config: object, name: str, value: object) -> None:
+    object.__setattr__(config, name, value)  # normalising a frozen dataclass's own field
+
+
+@dataclass(frozen=True)
+class ReplanningConfig:
+    """How the follower plans, times and checks its plans.
+
+    - ``plan_budget`` [s]: wall-clock budget of each planning call.
+    - ``max_iterations``: iteration budget of each planning call (None: ``plan_budget`` alone
+      bounds it). With an iteration budget and a ``plan_budget`` the calls never reach, the
+      actions depend only on the seed and the episode, not on the machine's speed.
+    - ``sweep_times`` [s]: offsets at which the obstacles are copied for the swept-volume
+      plans (the first half of them, then all).
+    - ``long_sweep`` [s]: the last obstacle set sweeps each obstacle densely over this long.
+    - ``delays`` [s]: holding times before a plan starts, tried in order.
+    - ``slowdowns``: time scalings of a plan (>= 1 keeps every limit), tried in order.
+    - ``check_horizon`` [s]: how far ahead a plan is checked in space-time.
+    - ``min_horizon`` [s]: the least collision-free motion a partial plan must offer.
+    - ``max_lag`` [s]: the plan is dropped when the arm lags it by more than this much
+      full-speed motion.
+    - ``safety_margin`` [m]: inflation of the arm for the space-time check (it is sampled);
+      ``tight_margin`` [m]: the smaller inflation tried when ``safety_margin`` finds nothing.
+    - ``retry_steps``: control periods until a failed or partial plan is re-planned.
+    """
+
+    plan_budget: float = 0.1
+    max_iterations: int | None = None
+    sweep_times: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0)
+    long_sweep: float = 6.0
+    delays: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
+    slowdowns: tuple[float, ...] = (1.0, 1.5, 2.5)
+    check_horizon: float = 8.0
+    min_horizon: float = 2.0
+    max_lag: float = 0.25
+    safety_margin: float = 0.1
+    tight_margin: float = 0.03
+    retry_steps: int = 4
+
+    def __post_init__(self) -> None:
+        _set(self, "plan_budget", check_positive("plan_budget", self.plan_budget))
+        if self.max_iterations is not None:
+            _set(self, "max_iterations",
+                 int(check_positive("max_iterations", self.max_iterations, integer=True)))
+        _set(self, "sweep_times", _times("sweep_times", self.sweep_times))
+        _set(self, "delays", _times("delays", self.delays))
+        _set(self, "slowdowns", _times("slowdowns", self.slowdowns, at_least=1.0))
+        for name in ("long_sweep", "check_horizon", "max_lag"):
+            _set(self, name, check_positive(name, getattr(self, name)))
+        for name in ("min_horizon", "safety_margin", "tight_margin"):
+            _set(self, name, check_non_negative(name, getattr(self, name)))
+        _set(self, "retry_steps", int(check_positive("retry_steps", self.retry_steps, True)))
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """The safety filter's last check of each action and its evasive fallback.
+
+    - ``min_clearance`` [m]: the least predicted clearance an action may keep over the next
+      control period (and, for evasive candidates, braking after it).
+    - ``safety_steps``: braking control periods after an evasive candidate's first period.
+    - ``escape_steps``: control periods an evasive candidate is held in its longer rollout.
+    - ``n_candidates``: random evasive candidates (besides the scripted ones).
+    - ``comfortable_clearance`` [m]: holding still wins when it keeps this much clearance.
+    """
+
+    min_clearance: float = 0.03
+    safety_steps: int = 4
+    escape_steps: int = 20
+    n_candidates: int = 24
+    comfortable_clearance: float = 0.3
+
+    def __post_init__(self) -> None:
+        for name in ("min_clearance", "comfortable_clearance"):
+            _set(self, name, check_non_negative(name, getattr(self, name)))
+        for name in ("safety_steps", "escape_steps", "n_candidates"):
+            _set(self, name, int(check_non_negative(name, getattr(self, name), integer=True)))
+
+
+@dataclass(frozen=True)
+class EvasionConfig:
+    """Sub-goals when no plan reaches the goal.
+
+    - ``evade_reach`` [s]: the sub-goals lie about this much full-speed motion away, tried in
+      order.
+    - ``evade_hold`` [s]: a sub-goal must stay clear while the arm waits there this long.
+    - ``n_evade``: random sub-goals drawn per reach.
+    """
+
+    evade_reach: tuple[float, ...] = (1.5, 3.0)
+    evade_hold: float = 3.0
+    n_evade: int = 64
+
+    def __post_init__(self) -> None:
+        _set(self, "evade_reach", _times("evade_reach", self.evade_reach))
+        _set(self, "evade_hold", check_non_negative("evade_hold", self.evade_hold))
+        _set(self, "n_evade", int(check_positive("n_evade", self.n_evade, integer=True)))
+
+
+GROUPS: dict[str, type] = {"replanning": ReplanningConfig, "safety": SafetyConfig,
+                           "evasion": EvasionConfig}
+
+
+@dataclass(frozen=True)
+class FollowerConfig:
+    """All of the follower's options, one frozen config per concern."""
+
+    replanning: ReplanningConfig = field(default_factory=ReplanningConfig)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    evasion: EvasionConfig = field(default_factory=EvasionConfig)
+
+    @staticmethod
+    def option_names() -> tuple[str, ...]:
+        """Every flat option name ``from_options`` accepts (the fields of the three groups)."""
+        return tuple(f.name for cls in GROUPS.values() for f in fields(cls))
+
+    @classmethod
+    def from_options(cls, **options: Any) -> FollowerConfig:
+        """The config with the named fields of any group set (``min_clearance=0.05``, ...)."""
+        per_group: dict[str, dict[str, Any]] = {g: {} for g in GROUPS}
+        owner = {f.name: g for g, c in GROUPS.items() for f in fields(c)}
+        unknown = sorted(set(options) - set(owner))
+        if unknown:
+            raise PlannerParameterError(
+                f"unknown option(s) {', '.join(map(repr, unknown))}; valid: "
+                f"{', '.join(cls.option_names())}")
+        for name, value in options.items():
+            per_group[owner[name]][name] = value
+        return cls(**{g: GROUPS[g](**per_group[g]) for g in GROUPS})

@@ -1,0 +1,103 @@
+"""``SafetyFilter``: the last check of each action, and the evasive fallback.
+
+The env's servo (``redarm_gym.envs.servo``: the action read by ``command_velocity``, velocity
+ramps within the acceleration limits, braking before the joint limits) is rolled out with the
+env's ``physics_substeps`` for candidate actions, and the checker predicts the arm's clearance
+along each rollout against the obstacles of the ``WorldState`` (at the times of the rollout).
+
+- ``worst_clearance``: the worst predicted clearance [m] of each candidate action, held for
+  some control periods and then braking.
+- ``is_safe``: whether an action keeps ``min_clearance`` over the next period.
+- ``fallback``: an evasive action. Holding still when holding keeps ``comfortable_clearance``
+  over the escape horizon; otherwise the candidate (hold, reversal, unit joint moves,
+  clearance ascent, random) whose rollout, held for ``escape_steps`` periods then braking,
+  keeps the largest predicted clearance among those safe (``min_clearance``) over the next
+  period and braking (``safety_steps``).
+
+The prediction is as good as the obstacles' predicted motion: with the oracle's motion models
+(``privileged_state``) it is the env's own future up to the checker's exactness.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planners.control.config import SafetyConfig
+from planners.control.world import ControlSetup, WorldState
+from redarm_gym.envs.servo import command_velocity, servo_rollout
+
+
+def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first: np.ndarray,
+                    n_first: int = 1, n_brake: int = 0) -> np.ndarray:
+    """Positions (n, physics_substeps (n_first + n_brake), 6) of the env's servo for n commands.
+
+    The first ``n_first`` control periods command the velocity ``v_first`` (n, 6) [rad/s|m/s],
+    the next ``n_brake`` periods zero velocity (braking). The law is the env's own
+    (``servo_rollout``, with the env's substeps), joint-limit braking included.
+    """
+    n_sub, dt = setup.physics_substeps, setup.control_dt
+    v_first = np.asarray(v_first, dtype=np.float64)
+    v_cmd = np.zeros((len(v_first), n_sub * (n_first + n_brake), 6))
+    v_cmd[:, : n_sub * n_first] = v_first[:, None, :]
+    arm = setup.arm
+    positions, _ = servo_rollout(q, qd, v_cmd, dt / n_sub, arm.lower, arm.upper,
+                                 arm.max_acceleration)
+    return positions
+
+
+class SafetyFilter:
+    """Predicted-clearance check of actions and the evasive fallback (see module docstring)."""
+
+    def __init__(self, setup: ControlSetup, config: SafetyConfig) -> None:
+        self.setup = setup
+        self.config = config
+
+    def worst_clearance(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
+                        n_brake: int | None = None) -> np.ndarray:
+        """Worst predicted clearance [m] of each action (n, 6) from ``state``: held
+        ``n_first`` periods (the same action each period), then braking ``n_brake`` periods
+        (default ``safety_steps``)."""
+        s, arm = self.setup, self.setup.arm
+        n_brake = self.config.safety_steps if n_brake is None else n_brake
+        v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
+                                 arm.upper, arm.max_velocity)
+        qs = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
+        n, m = qs.shape[:2]
+        times = state.time + s.control_dt / s.physics_substeps * np.arange(1, m + 1)
+        clear = s.checker.clearance(qs.reshape(-1, 6), state.obstacles, times=np.tile(times, n))
+        return clear.reshape(n, m).min(axis=1)
+
+    def is_safe(self, state: WorldState, action: np.ndarray) -> bool:
+        """Whether the servo's motion for ``action`` (6,) over the next period keeps
+        ``min_clearance`` (no braking periods: a plan's next step)."""
+        worst = self.worst_clearance(state, action[None], n_brake=0)[0]
+        return not worst < self.config.min_clearance
+
+    def fallback(self, state: WorldState, last_action: np.ndarray,
+                 rng: np.random.Generator) -> np.ndarray:
+        """An evasive action (6,): the candidate whose longer rollout keeps the most clearance.
+
+        Candidates: hold, reversal of ``last_action``, unit moves of each joint, the direction
+        of steepest clearance increase (finite differences) and ``n_candidates`` random
+        actions (from ``rng``), at full and half amplitude. Each is rolled out held for
+        ``escape_steps`` periods and then braking; among those that are safe over the next
+        period and braking, the largest worst-case clearance wins.
+        """
+        s, c, arm, q = self.setup, self.config, self.setup.arm, state.q
+        h = 1e-3 * arm.max_velocity
+        probe = np.clip(q + np.vstack([np.diag(h), -np.diag(h)]), arm.lower, arm.upper)
+        clear = s.checker.clearance(probe, state.obstacles, times=state.time + s.control_dt)
+        grad = (clear[:6] - clear[6:]) / (2 * h) * arm.max_velocity
+        norm = np.max(np.abs(grad))
+        ascent = grad / norm if norm > 0 else np.zeros(6)
+        base = np.vstack([-last_action, np.eye(6), -np.eye(6), ascent,
+                          rng.uniform(-1.0, 1.0, (c.n_candidates, 6))])
+        candidates = np.vstack([np.zeros(6), base, 0.5 * base])
+        short = self.worst_clearance(state, candidates)
+        long = self.worst_clearance(state, candidates, n_first=c.escape_steps)
+        score = np.where(short >= c.min_clearance, np.minimum(short, long), -np.inf)
+        if not np.any(np.isfinite(score)):
+            score = short
+        if score[0] >= c.comfortable_clearance:
+            return candidates[0]  # holding still is safe enough: wait for a plan
+        return candidates[int(np.argmax(score))]
