@@ -1,7 +1,8 @@
-"""The follower's options, grouped by concern: replanning, the safety filter, evasion.
+"""The policy's options, grouped by concern: replanning, the safety filter, evasion, prediction.
 
 This module is the one place the options of ``planners.make_policy`` are documented: each is a
-field of ``ReplanningConfig``, ``SafetyConfig`` or ``EvasionConfig`` (documented in its class),
+field of ``ReplanningConfig``, ``SafetyConfig``, ``EvasionConfig`` or ``PredictionConfig``
+(documented in its class),
 and ``FollowerConfig.from_options`` maps ``make_policy``'s flat keywords onto them. The values
 are checked when a config is built; a bad one raises ``PlannerParameterError``.
 """
@@ -53,6 +54,13 @@ class ReplanningConfig:
     - ``safety_margin`` [m]: inflation of the arm for the space-time check (it is sampled);
       ``tight_margin`` [m]: the smaller inflation tried when ``safety_margin`` finds nothing.
     - ``retry_steps``: control periods until a failed or partial plan is re-planned.
+    - ``keep_valid_partial``: a replan replaces a partial plan that is still valid only by a
+      complete one (a plan starts at rest: replacing a moving plan by another partial one
+      every few periods would hardly move the arm).
+
+    The observation-only policy's defaults differ where ``OBSERVATION_DEFAULTS`` says: its
+    predicted obstacles grow with the horizon, so holding before a plan starts never helps
+    and plans are re-checked against every new observation.
     """
 
     plan_budget: float = 0.1
@@ -67,6 +75,7 @@ class ReplanningConfig:
     safety_margin: float = 0.1
     tight_margin: float = 0.03
     retry_steps: int = 4
+    keep_valid_partial: bool = False
 
     def __post_init__(self) -> None:
         _set(self, "plan_budget", check_positive("plan_budget", self.plan_budget))
@@ -81,6 +90,9 @@ class ReplanningConfig:
         for name in ("min_horizon", "safety_margin", "tight_margin"):
             _set(self, name, check_non_negative(name, getattr(self, name)))
         _set(self, "retry_steps", int(check_positive("retry_steps", self.retry_steps, True)))
+        if not isinstance(self.keep_valid_partial, bool):
+            raise PlannerParameterError(
+                f"keep_valid_partial must be True or False, got {self.keep_valid_partial!r}")
 
 
 @dataclass(frozen=True)
@@ -128,17 +140,56 @@ class EvasionConfig:
         _set(self, "n_evade", int(check_positive("n_evade", self.n_evade, integer=True)))
 
 
+@dataclass(frozen=True)
+class PredictionConfig:
+    """How the observation-only policy predicts the obstacles (unused with ``privileged``).
+
+    - ``obstacle_max_speed`` [m/s], ``obstacle_max_acceleration`` [m/s^2]: the bounds the
+      reachable sets assume (None: the env tier's documented bounds, ``env.unwrapped.tier``).
+    - ``observation_tolerance`` [m]: added to every observed obstacle's covering radius (the
+      observation is float32).
+    - ``fine_slice_until`` [s], ``coarse_slice`` [s]: the reachable sets are sliced every
+      control period up to ``fine_slice_until`` after the observation, then every
+      ``coarse_slice``.
+    """
+
+    obstacle_max_speed: float | None = None
+    obstacle_max_acceleration: float | None = None
+    observation_tolerance: float = 0.01
+    fine_slice_until: float = 1.0
+    coarse_slice: float = 0.25
+
+    def __post_init__(self) -> None:
+        for name in ("obstacle_max_speed", "obstacle_max_acceleration"):
+            value = getattr(self, name)
+            if value is not None:
+                v = float(value)
+                if math.isnan(v) or v < 0.0:
+                    raise PlannerParameterError(
+                        f"{name} must be >= 0 [SI] or None (the tier's), got {value!r}")
+                _set(self, name, v)
+        _set(self, "observation_tolerance",
+             check_non_negative("observation_tolerance", self.observation_tolerance))
+        for name in ("fine_slice_until", "coarse_slice"):
+            _set(self, name, check_positive(name, getattr(self, name)))
+
+
+# The observation-only policy's defaults where they differ from the fields' (privileged) ones.
+OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "min_horizon": 0.5, "retry_steps": 2,
+                                        "keep_valid_partial": True}
+
 GROUPS: dict[str, type] = {"replanning": ReplanningConfig, "safety": SafetyConfig,
-                           "evasion": EvasionConfig}
+                           "evasion": EvasionConfig, "prediction": PredictionConfig}
 
 
 @dataclass(frozen=True)
 class FollowerConfig:
-    """All of the follower's options, one frozen config per concern."""
+    """All of the policy's options, one frozen config per concern."""
 
     replanning: ReplanningConfig = field(default_factory=ReplanningConfig)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     evasion: EvasionConfig = field(default_factory=EvasionConfig)
+    prediction: PredictionConfig = field(default_factory=PredictionConfig)
 
     @staticmethod
     def option_names() -> tuple[str, ...]:

@@ -31,8 +31,8 @@ def evasion_plan(setup: ControlSetup, state: WorldState, start: np.ndarray,
         subs = np.clip(start + rng.uniform(-1.0, 1.0, (config.n_evade, 6)) * reach,
                        arm.lower, arm.upper)
         times = now + reach_time + np.linspace(0.0, config.evade_hold, HOLD_SAMPLES)
-        clear = checker.clearance(np.repeat(subs, len(times), axis=0), state.obstacles,
-                                  times=np.tile(times, len(subs))).reshape(len(subs), -1)
+        clear = state.obstacles.clearance(checker, np.repeat(subs, len(times), axis=0),
+                                          np.tile(times, len(subs))).reshape(len(subs), -1)
         worst = clear.min(axis=1)
         for i in np.argsort(-worst)[:TIMED_PER_REACH]:
             if worst[i] <= 0.0:

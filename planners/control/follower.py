@@ -14,14 +14,16 @@ Per control step (``act``), given the ``WorldState``:
    starting delay. The complete candidate arriving first becomes the plan; else the partial
    one moving free the longest, if it offers ``min_horizon``; else an evasion sub-goal
    (``evasion.evasion_plan``). A failed or partial plan is re-planned ``retry_steps`` control
-   periods later (a failed replan keeps the partial plan it replaces).
+   periods later (a failed replan keeps the partial plan it replaces; with
+   ``keep_valid_partial`` only a complete plan replaces a still-valid partial one).
 3. The action is the one whose servo command moves towards the plan's next sample
    (``redarm_gym.envs.servo.action_for_target``).
 4. The safety filter (``safety.SafetyFilter``) rolls the env's servo out for that action; if
    it predicts a clearance below ``min_clearance`` over the next period, the plan is dropped
    and the action replaced by an evasive one. Without a plan the fallback action is taken.
 
-The options are ``planners.control.config.FollowerConfig``'s.
+The options are ``planners.control.config.FollowerConfig``'s; ``between_substeps`` is the
+safety filter's (``SafetyFilter``).
 """
 
 from __future__ import annotations
@@ -72,12 +74,13 @@ class PlanFollower:
     """Executes plans of ``planner`` in one env (see module docstring)."""
 
     def __init__(self, planner: Planner, setup: ControlSetup,
-                 config: FollowerConfig | None = None, seed: int = 0) -> None:
+                 config: FollowerConfig | None = None, seed: int = 0,
+                 between_substeps: bool = False) -> None:
         self.planner = planner
         self.setup = setup
         self.config = FollowerConfig() if config is None else config
         self.seed = int(seed)
-        self.safety = SafetyFilter(setup, self.config.safety)
+        self.safety = SafetyFilter(setup, self.config.safety, between_substeps)
         rep = self.config.replanning
         self.checkers = (CollisionChecker(setup.arm, margin=rep.safety_margin),
                          CollisionChecker(setup.arm, margin=rep.tight_margin))
@@ -122,8 +125,7 @@ class PlanFollower:
             self._record_tracking(self.active.plan.reference(t), q)
             if not self._still_valid(self.active, state):
                 self.active = None
-        partial = self.active is not None and (
-            self.active.horizon < rep.check_horizon or self.active.evading)
+        partial = self.active is not None and self._is_partial(self.active)
         if (self.active is None or partial) and t >= self.next_replan_time:
             kept = self.active
             self.active = self._replan(state)
@@ -131,6 +133,8 @@ class PlanFollower:
                 if partial:
                     self.active = kept
                 self.next_replan_time = t + rep.retry_steps * dt - 1e-9
+            elif partial and rep.keep_valid_partial and self._is_partial(self.active):
+                self.active = kept  # only a complete plan replaces a valid partial one
         if self.active is not None:
             q_next = self.active.plan.reference(t + dt)
             action = action_for_target(q_next, q, dt, self.setup.arm.max_velocity)
@@ -145,6 +149,9 @@ class PlanFollower:
         self.last_action = action
         self.stats.step_times.append(time.perf_counter() - t_start)
         return action
+
+    def _is_partial(self, active: ActivePlan) -> bool:
+        return active.horizon < self.config.replanning.check_horizon or active.evading
 
     def _record_tracking(self, q_ref: np.ndarray, q: np.ndarray) -> None:
         self.stats.tracking_errors.append(float(np.max(np.abs(q_ref - q))))

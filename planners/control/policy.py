@@ -1,8 +1,30 @@
 """``make_policy``: a planner as an SB3-style policy (``predict``), one ``PlanFollower`` per env.
 
-The policy reads the live env(s) through ``env.unwrapped`` each step (``privileged_state``:
-q, qd, sim_time, q_goal and the obstacles' motion models), not only the observation; see
-``planners.control.follower`` for what it does each step.
+Observation-only (the default): each ``predict(observation)`` uses the observation and what
+was read once at construction: the arm model, the control period and servo substeps, the
+action mode (``ControlSetup``) and the obstacle bounds of the env's tier
+(``env.unwrapped.tier``: ``obstacle_max_speed`` [m/s], ``obstacle_max_acceleration``
+[m/s^2]). ``Observer`` decodes the observation; the obstacles' future is the reachable set of
+each observed obstacle under those bounds (``planners.control.prediction.ReachableSets``).
+
+What the safety filter then guarantees: when it accepts the plan's action (``is_safe``), then
+at every instant of the next control period, every point of the arm keeps at least
+``min_clearance`` from every obstacle whose motion since the observation kept its speed
+<= ``obstacle_max_speed`` and its acceleration <= ``obstacle_max_acceleration``, starting from
+the observed position and velocity (within ``observation_tolerance``), as long as the env's
+servo moves the arm as ``redarm_gym.envs.servo`` says and the obstacles' observed entries are
+inside the observation's bounds; and the arm keeps that clearance from the floor and from
+itself. An evasive action (``fallback``) has the same guarantee when one of its candidates is
+predicted safe over the next period and braking; when none is, the candidate with the largest
+predicted clearance is taken and nothing is guaranteed (an obstacle within the bounds can
+reach the arm whatever it does). With both bounds infinite nothing is predicted beyond the
+observation: every check fails and the arm takes the fallback.
+
+``privileged=True``: the oracle. Each step reads the live env(s) through ``env.unwrapped`` (q,
+qd, sim_time, q_goal and the obstacles' motion models: their true future) instead of the
+observation; its figures are the upper bound of the observation-only policy's.
+
+See ``planners.control.follower`` for what the policy does each step.
 """
 
 from __future__ import annotations
@@ -11,13 +33,14 @@ from typing import Any
 
 import numpy as np
 
-from planners.control.config import FollowerConfig
+from planners.control.config import OBSERVATION_DEFAULTS, FollowerConfig
 from planners.control.follower import PlanFollower, StepStats
+from planners.control.observer import Observer, tier_bounds
 from planners.control.world import ControlSetup, privileged_state
 from planners.errors import PlannerParameterError
 from planners.registry import make
 
-POLICY_OPTIONS: tuple[str, ...] = ("seed", "planner_params")  # make_policy's own options
+POLICY_OPTIONS: tuple[str, ...] = ("privileged", "seed", "planner_params")  # make_policy's own
 
 
 def _envs(env: Any) -> list[Any]:
@@ -29,46 +52,62 @@ def _envs(env: Any) -> list[Any]:
     return [env]
 
 
+def _row(observation: Any, i: int, batched: bool) -> Any:
+    if not batched:
+        return observation
+    return {k: np.asarray(v)[i] for k, v in observation.items()}
+
+
 class ScriptedPolicy:
     """SB3-style policy: ``predict(observation, state, episode_start, deterministic)``."""
 
-    def __init__(self, name: str, env: Any, seed: int = 0, planner_params: dict | None = None,
-                 **options: Any) -> None:
+    def __init__(self, name: str, env: Any, privileged: bool = False, seed: int = 0,
+                 planner_params: dict | None = None, **options: Any) -> None:
         self.name = name
-        self.env = env
+        self.privileged = bool(privileged)
         unknown = sorted(set(options) - set(FollowerConfig.option_names()))
         if unknown:
             raise PlannerParameterError(
                 f"unknown option(s) {', '.join(map(repr, unknown))} for make_policy; valid: "
                 f"{', '.join((*POLICY_OPTIONS, *FollowerConfig.option_names()))}")
-        self.config = FollowerConfig.from_options(**options)
-        self._envs = _envs(env)
+        defaults = {} if self.privileged else OBSERVATION_DEFAULTS
+        self.config = FollowerConfig.from_options(**{**defaults, **options})
+        envs = _envs(env)
         planner = make(name, **(planner_params or {}))
-        self.followers = [PlanFollower(planner, ControlSetup.from_env(e), self.config,
-                                       seed=seed + i) for i, e in enumerate(self._envs)]
+        setups = [ControlSetup.from_env(e) for e in envs]
+        self.followers = [PlanFollower(planner, s, self.config, seed=seed + i,
+                                       between_substeps=not self.privileged)
+                          for i, s in enumerate(setups)]
+        # privileged: the live envs, read every step; else observers built from them once
+        self._live = envs if self.privileged else []
+        self.observers = [] if self.privileged else [
+            Observer(s, tier_bounds(e, self.config.prediction), self.config.prediction)
+            for s, e in zip(setups, envs, strict=True)]
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[np.ndarray, Any]:
-        """Actions for one observation or a batch of ``n_envs`` (from a VecEnv).
-
-        The observation only decides the batch shape; the actions come from the live env(s).
-        """
+        """Actions for one observation or a batch of ``n_envs`` (from a VecEnv)."""
         first = observation["observation"] if isinstance(observation, dict) else observation
         first = np.asarray(first)
         batched = first.ndim == 2
         n = first.shape[0] if batched else 1
-        if n != len(self._envs):
+        if n != len(self.followers):
             raise PlannerParameterError(
-                f"got {n} observations for {len(self._envs)} env(s); pass the same (Vec)Env to "
-                "make_policy and evaluate_policy")
-        if episode_start is not None:
-            for f, start in zip(self.followers, np.atleast_1d(episode_start), strict=True):
-                if start:
-                    f.reset()
-        actions = np.stack([f.act(privileged_state(e))
-                            for f, e in zip(self.followers, self._envs, strict=True)])
-        actions = actions.astype(np.float32)
-        return (actions if batched else actions[0]), state
+                f"got {n} observations for {len(self.followers)} env(s); pass the same (Vec)Env "
+                "to make_policy and evaluate_policy")
+        starts = (np.zeros(n, dtype=bool) if episode_start is None
+                  else np.broadcast_to(np.asarray(episode_start, dtype=bool), (n,)))
+        actions = []
+        for i, follower in enumerate(self.followers):
+            if starts[i]:
+                follower.reset()
+            if self.privileged:
+                world = privileged_state(self._live[i])
+            else:
+                world = self.observers[i].observe(_row(observation, i, batched), starts[i])
+            actions.append(follower.act(world))
+        out = np.stack(actions).astype(np.float32)
+        return (out if batched else out[0]), state
 
     @property
     def stats(self) -> list[StepStats]:
@@ -79,10 +118,12 @@ class ScriptedPolicy:
 def make_policy(name: str, env: Any, **options: Any) -> ScriptedPolicy:
     """The scripted policy of planner ``name`` on ``env`` (gymnasium env or DummyVecEnv).
 
-    ``options``: ``seed`` (of the follower's random choices; env i of a VecEnv gets seed + i),
-    ``planner_params`` (dict of keywords for ``planners.make``), and any field of the
-    follower's configs, documented in ``planners.control.config`` (``ReplanningConfig``:
-    ``plan_budget``, ``max_iterations``, ...; ``SafetyConfig``; ``EvasionConfig``). Any other
-    option raises ``PlannerParameterError`` listing the valid ones.
+    Observation-only unless ``privileged=True`` (the oracle); see the module docstring for what
+    each reads and what the safety filter guarantees. ``options``: ``privileged``, ``seed``
+    (of the follower's random choices; env i of a VecEnv gets seed + i), ``planner_params``
+    (dict of keywords for ``planners.make``), and any field of the policy's configs,
+    documented in ``planners.control.config`` (``ReplanningConfig``: ``plan_budget``,
+    ``max_iterations``, ...; ``SafetyConfig``; ``EvasionConfig``; ``PredictionConfig``). Any
+    other option raises ``PlannerParameterError`` listing the valid ones.
     """
     return ScriptedPolicy(name, env, **options)

@@ -9,31 +9,31 @@ first and the partial one that moves free the longest.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
 from planners.base import Planner
 from planners.control.config import ReplanningConfig
 from planners.control.timed_plan import TimedPlan, time_path
-from planners.control.world import ControlSetup, WorldState
+from planners.control.world import ControlSetup, Obstacles, WorldState
 from planners.problem import Problem
-from redarm_gym.collision import CollisionChecker, Sphere
+from redarm_gym.collision import CollisionChecker
 
 CHECKS_PER_PERIOD = 4  # space-time samples per control period
 ARRIVAL_SLACK = 0.5  # [s] checked after a plan arrives (the arm stays at its goal)
 
 
 def free_time(plan: TimedPlan, now: float, horizon: float, checker: CollisionChecker,
-              obstacles: Sequence[Any], control_dt: float) -> float:
+              obstacles: Obstacles, control_dt: float) -> float:
     """Seconds from ``now`` until ``plan``'s first predicted collision (inf: none within
     ``horizon`` [s] or until ``ARRIVAL_SLACK`` after it arrives), checked every control_dt /
     ``CHECKS_PER_PERIOD``."""
     end = min(plan.end_time + ARRIVAL_SLACK, now + horizon)
     times = np.arange(now, end + 1e-9, control_dt / CHECKS_PER_PERIOD)
     q = plan.reference(times).reshape(-1, 6)
-    hit = checker.in_collision(q, obstacles, times=times)
-    return float(times[np.argmax(hit)] - now) if np.any(hit) else np.inf
+    first = obstacles.first_collision(checker, q, times)
+    return np.inf if first is None else float(times[first] - now)
 
 
 class Candidate(NamedTuple):
@@ -70,32 +70,14 @@ def score(plan: TimedPlan, delay: float, scale: float, now: float, checker: Coll
     return Candidate(timed, checker, delay, free)
 
 
-def obstacle_sets(obstacles: Sequence[Any], now: float, config: ReplanningConfig
-                  ) -> list[tuple]:
+def obstacle_sets(obstacles: Obstacles, now: float, config: ReplanningConfig) -> list[tuple]:
     """Static obstacle sets to plan against: the obstacles at ``now``, swept over the first
     half of ``sweep_times`` and over all of them, and swept densely over ``long_sweep`` [s]
     (consecutive copies overlap)."""
     sweep = config.sweep_times
     half = sweep[: max(1, (len(sweep) + 1) // 2)]
-    sets = []
-    for times in ((0.0,), half, sweep, None):
-        shapes = []
-        for o in obstacles:
-            speed = float(getattr(o, "max_speed", 0.0))
-            if speed == 0.0:
-                shapes.append(o.state_at(now))
-                continue
-            if times is None:
-                shape = o.shape
-                size = (shape.radius if isinstance(shape, Sphere)
-                        else float(np.min(shape.half_extents)))
-                n = int(np.ceil(speed * config.long_sweep / size)) + 1
-                offsets = np.linspace(0.0, config.long_sweep, n)
-            else:
-                offsets = times
-            shapes.extend(o.state_at(now + float(s)) for s in offsets)
-        sets.append(tuple(shapes))
-    return sets
+    return [obstacles.snapshots(now, (0.0,)), obstacles.snapshots(now, half),
+            obstacles.snapshots(now, sweep), obstacles.dense_sweep(now, config.long_sweep)]
 
 
 def search(planner: Planner, setup: ControlSetup, state: WorldState, start: np.ndarray,

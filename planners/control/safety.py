@@ -28,8 +28,9 @@ from redarm_gym.envs.servo import command_velocity, servo_rollout
 
 
 def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first: np.ndarray,
-                    n_first: int = 1, n_brake: int = 0) -> np.ndarray:
-    """Positions (n, physics_substeps (n_first + n_brake), 6) of the env's servo for n commands.
+                    n_first: int = 1, n_brake: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities (n, physics_substeps (n_first + n_brake), 6) of the env's servo
+    for n commands, after each substep.
 
     The first ``n_first`` control periods command the velocity ``v_first`` (n, 6) [rad/s|m/s],
     the next ``n_brake`` periods zero velocity (braking). The law is the env's own
@@ -40,17 +41,24 @@ def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first:
     v_cmd = np.zeros((len(v_first), n_sub * (n_first + n_brake), 6))
     v_cmd[:, : n_sub * n_first] = v_first[:, None, :]
     arm = setup.arm
-    positions, _ = servo_rollout(q, qd, v_cmd, dt / n_sub, arm.lower, arm.upper,
-                                 arm.max_acceleration)
-    return positions
+    return servo_rollout(q, qd, v_cmd, dt / n_sub, arm.lower, arm.upper, arm.max_acceleration)
 
 
 class SafetyFilter:
-    """Predicted-clearance check of actions and the evasive fallback (see module docstring)."""
+    """Predicted-clearance check of actions and the evasive fallback (see module docstring).
 
-    def __init__(self, setup: ControlSetup, config: SafetyConfig) -> None:
+    ``between_substeps``: the clearance of each rollout sample is also reduced by how far any
+    point of the arm can travel within the substep before it (the joint-to-Cartesian motion
+    bound of ``checker.edge_bound`` times the larger servo speed at the substep's two ends), so
+    that a check holds at every instant, not only at the samples (the observation-only
+    policy's filter; the privileged one checks the samples).
+    """
+
+    def __init__(self, setup: ControlSetup, config: SafetyConfig,
+                 between_substeps: bool = False) -> None:
         self.setup = setup
         self.config = config
+        self.between_substeps = bool(between_substeps)
 
     def worst_clearance(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
                         n_brake: int | None = None) -> np.ndarray:
@@ -61,11 +69,17 @@ class SafetyFilter:
         n_brake = self.config.safety_steps if n_brake is None else n_brake
         v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
                                  arm.upper, arm.max_velocity)
-        qs = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
+        qs, qds = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
         n, m = qs.shape[:2]
-        times = state.time + s.control_dt / s.physics_substeps * np.arange(1, m + 1)
-        clear = s.checker.clearance(qs.reshape(-1, 6), state.obstacles, times=np.tile(times, n))
-        return clear.reshape(n, m).min(axis=1)
+        dt_sub = s.control_dt / s.physics_substeps
+        times = state.time + dt_sub * np.arange(1, m + 1)
+        clear = state.obstacles.clearance(s.checker, qs.reshape(-1, 6), np.tile(times, n))
+        clear = clear.reshape(n, m)
+        if self.between_substeps:
+            before = np.concatenate([np.broadcast_to(state.qd, (n, 1, 6)), qds[:, :-1]], axis=1)
+            speed = np.maximum(np.abs(before), np.abs(qds))  # servo speeds are linear in a substep
+            clear = clear - dt_sub * (speed @ s.checker.edge_bound.weights)
+        return clear.min(axis=1)
 
     def is_safe(self, state: WorldState, action: np.ndarray) -> bool:
         """Whether the servo's motion for ``action`` (6,) over the next period keeps
@@ -86,7 +100,7 @@ class SafetyFilter:
         s, c, arm, q = self.setup, self.config, self.setup.arm, state.q
         h = 1e-3 * arm.max_velocity
         probe = np.clip(q + np.vstack([np.diag(h), -np.diag(h)]), arm.lower, arm.upper)
-        clear = s.checker.clearance(probe, state.obstacles, times=state.time + s.control_dt)
+        clear = state.obstacles.clearance(s.checker, probe, state.time + s.control_dt)
         grad = (clear[:6] - clear[6:]) / (2 * h) * arm.max_velocity
         norm = np.max(np.abs(grad))
         ascent = grad / norm if norm > 0 else np.zeros(6)

@@ -2,7 +2,8 @@
 
 ``ControlSetup.from_env`` reads the arm model, the control period, the servo substeps and the
 action mode from the env once; ``privileged_state`` reads the live state of the env each step,
-obstacle motion models included (the oracle: their true future).
+obstacle motion models included (the oracle: their true future). The observation-only state
+is ``planners.control.observer.Observer``'s.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from planners.control.prediction import KnownMotion, ReachableSets
 from redarm_gym.collision import CollisionChecker
 from redarm_gym.envs import ControlMode
 from redarm_gym.robot import RedArm
@@ -40,17 +42,19 @@ class ControlSetup:
                    u.control_mode is ControlMode.VELOCITY, CollisionChecker(u.arm))
 
 
+Obstacles = KnownMotion | ReachableSets  # the obstacles' future, as known or as predicted
+
+
 @dataclass(frozen=True, eq=False)
 class WorldState:
     """One control instant: ``time`` [s], joint positions ``q`` [rad|m] and velocities ``qd``
-    (6,), the goal configuration ``q_goal`` (6,) and the obstacles as the checker takes them
-    (static primitives and/or ``MovingObstacle``s, whose motion is what is predicted)."""
+    (6,), the goal configuration ``q_goal`` (6,) and the obstacles' future (``prediction``)."""
 
     time: float
     q: np.ndarray
     qd: np.ndarray
     q_goal: np.ndarray
-    obstacles: tuple
+    obstacles: Obstacles
 
 
 def privileged_state(env: Any) -> WorldState:
@@ -58,4 +62,4 @@ def privileged_state(env: Any) -> WorldState:
     u = env.unwrapped
     return WorldState(float(u.sim_time), np.array(u.q, dtype=np.float64),
                       np.array(u.qd, dtype=np.float64), np.array(u.q_goal, dtype=np.float64),
-                      tuple(u.obstacles))
+                      KnownMotion(u.obstacles))

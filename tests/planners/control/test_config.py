@@ -10,11 +10,12 @@ import planners
 from planners.control.config import (
     EvasionConfig,
     FollowerConfig,
+    PredictionConfig,
     ReplanningConfig,
     SafetyConfig,
 )
 
-GROUPS = (ReplanningConfig, SafetyConfig, EvasionConfig)
+GROUPS = (ReplanningConfig, SafetyConfig, EvasionConfig, PredictionConfig)
 
 
 def test_every_option_is_documented_in_its_config_class():

@@ -28,7 +28,7 @@ def _step_from(u, env, setup, q, qd, action):
     dt, arm = u.control_dt, u.arm
     target = np.clip(q + action * arm.max_velocity * dt, arm.lower, arm.upper)
     v_cmd = ((target - q) / dt)[None]
-    pred = hold_then_brake(setup, q, qd, v_cmd)[0, -1]
+    pred = hold_then_brake(setup, q, qd, v_cmd)[0][0, -1]
     n_sub = setup.physics_substeps
     ramp, _ = servo_rollout(q, qd, np.repeat(v_cmd[:, None], n_sub, axis=1), dt / n_sub,
                             np.full(6, -np.inf), np.full(6, np.inf), arm.max_acceleration)
@@ -118,7 +118,7 @@ def test_policy_whose_plans_the_filter_overrides_never_collides(seed):
     many times, and PyBullet reports no contact over the whole episode."""
     env = gym.make(ENV_ID, n_obstacles=12, obstacle_speed_range=(1.0, 2.0),
                    obstacle_size_range=(0.5, 0.9), obstacle_motion="mixed")
-    policy = planners.make_policy("hs", env, plan_budget=1e6, max_iterations=2,
+    policy = planners.make_policy("hs", env, privileged=True, plan_budget=1e6, max_iterations=2,
                                   min_clearance=0.2, safety_margin=0.05, n_evade=4,
                                   evade_reach=(0.3,))
     obs, _ = env.reset(seed=seed)

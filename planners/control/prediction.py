@@ -1,0 +1,230 @@
+"""The obstacles' future as the controller sees it: known motion (the oracle) or reachable sets.
+
+Both kinds answer the same space-time queries for the follower and the safety filter: for
+configurations ``Q`` (n, 6) at absolute times ``times`` [s], collision and clearance against
+the obstacles as they will be (``in_collision``, ``clearance``, ``first_collision``), and static
+obstacle sets for the planners (``snapshots``, ``dense_sweep``).
+
+- ``KnownMotion``: the env's obstacles with their motion models, so the queries are the
+  checker's own space-time queries (``privileged=True``: the true future).
+- ``ReachableSets``: obstacles observed at time t_o at position p [m] with velocity v [m/s],
+  covered by a sphere of radius r [m] (a sphere's radius, a box's half-diagonal: the
+  observation does not carry a box's orientation) plus ``tolerance``, moving with speed at most
+  ``v_max`` and acceleration at most ``a_max`` (``ObstacleBounds``). At tau = t - t_o >= 0 such
+  an obstacle lies inside both balls B(p + v tau, r + a_max tau^2 / 2) and B(p, r + v_max tau);
+  over an interval [tau_a, tau_b] inside both B(p + v (tau_a + tau_b) / 2, r + a_max tau_b^2 / 2
+  + |v| (tau_b - tau_a) / 2) and B(p, r + v_max tau_b). ``ReachableSets`` covers each slice of
+  time [e_j - ``substep``, e_(j+1)] (edges e_j from the observation time, ``slice_edges``) by the
+  smaller of the two for each obstacle, and answers a query at tau from the static spheres of
+  tau's slice. So every query is conservative for every obstacle motion within the bounds, at
+  the queried instant and over the ``substep`` before it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from planners.errors import PlannerParameterError
+from redarm_gym.collision import CollisionChecker, Sphere
+
+SWEEP_SLICE = 0.5  # [s] slices of a predicted dense sweep
+
+
+@dataclass(frozen=True)
+class ObstacleBounds:
+    """Bounds on every obstacle's motion: ``max_speed`` [m/s], ``max_acceleration`` [m/s^2]
+    (math.inf: unbounded)."""
+
+    max_speed: float
+    max_acceleration: float
+
+    def __post_init__(self) -> None:
+        for name in ("max_speed", "max_acceleration"):
+            v = float(getattr(self, name))
+            if math.isnan(v) or v < 0.0:
+                raise PlannerParameterError(f"{name} must be >= 0 (math.inf: unbounded), got {v!r}")
+            object.__setattr__(self, name, v)
+
+    @property
+    def bounded(self) -> bool:
+        """Whether either bound is finite (else nothing is known of the future)."""
+        return math.isfinite(self.max_speed) or math.isfinite(self.max_acceleration)
+
+
+def slice_edges(fine_step: float, fine_until: float, coarse_step: float, until: float
+                ) -> np.ndarray:
+    """Slice edges [s] from 0: every ``fine_step`` up to ``fine_until``, then every
+    ``coarse_step``, up to at least ``until``."""
+    fine = np.arange(0.0, fine_until + 1e-9, fine_step)
+    start = fine[-1]
+    n = max(1, int(np.ceil((until - start) / coarse_step)) + 1)
+    return np.concatenate([fine, start + coarse_step * np.arange(1, n + 1)])
+
+
+class KnownMotion:
+    """The obstacles with their motion models: the checker's space-time queries (the oracle)."""
+
+    def __init__(self, obstacles: Sequence[Any]) -> None:
+        self.obstacles = tuple(obstacles)
+
+    def in_collision(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
+        """``checker.in_collision`` of ``Q`` at ``times`` [s]."""
+        return checker.in_collision(Q, self.obstacles, times=times)
+
+    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
+        """``checker.clearance`` [m] of ``Q`` at ``times`` [s]."""
+        return checker.clearance(Q, self.obstacles, times=times)
+
+    def first_collision(self, checker: CollisionChecker, Q: np.ndarray, times: np.ndarray
+                        ) -> int | None:
+        """Index of the first colliding row of ``Q`` (times ascending), or None."""
+        hit = self.in_collision(checker, Q, times)
+        return int(np.argmax(hit)) if np.any(hit) else None
+
+    def snapshots(self, now: float, offsets: Sequence[float]) -> tuple:
+        """Static copies of each obstacle ``offsets`` [s] after ``now`` (one if it is still)."""
+        shapes = []
+        for o in self.obstacles:
+            if float(getattr(o, "max_speed", 0.0)) == 0.0:
+                shapes.append(o.state_at(now))
+            else:
+                shapes.extend(o.state_at(now + float(s)) for s in offsets)
+        return tuple(shapes)
+
+    def dense_sweep(self, now: float, duration: float) -> tuple:
+        """Static copies of each obstacle over ``duration`` [s] from ``now``, consecutive copies
+        overlapping."""
+        shapes = []
+        for o in self.obstacles:
+            speed = float(getattr(o, "max_speed", 0.0))
+            if speed == 0.0:
+                shapes.append(o.state_at(now))
+                continue
+            shape = o.shape
+            size = shape.radius if isinstance(shape, Sphere) else float(np.min(shape.half_extents))
+            n = int(np.ceil(speed * duration / size)) + 1
+            shapes.extend(o.state_at(now + float(s)) for s in np.linspace(0.0, duration, n))
+        return tuple(shapes)
+
+
+class ReachableSets:
+    """Observed obstacles and the spheres that cover where they can be (module docstring).
+
+    ``centers`` (M, 3) [m] and ``velocities`` (M, 3) [m/s] observed at ``observed_at`` [s];
+    ``radii`` (M,) [m] of spheres covering each obstacle (observation tolerance included).
+    """
+
+    def __init__(self, centers: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
+                 observed_at: float, bounds: ObstacleBounds, edges: np.ndarray,
+                 substep: float) -> None:
+        self.centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
+        self.velocities = np.asarray(velocities, dtype=np.float64).reshape(-1, 3)
+        self.radii = np.asarray(radii, dtype=np.float64).reshape(-1)
+        self.speeds = np.linalg.norm(self.velocities, axis=1)
+        self.observed_at = float(observed_at)
+        self.bounds = bounds
+        self.edges = np.asarray(edges, dtype=np.float64)
+        self.substep = float(substep)
+        self._covers: dict[int, tuple | None] = {}
+
+    # -- reachable sets ----------------------------------------------------------------------
+    def reach(self, tau_a: float, tau_b: float) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (M, 3) and radii (M,) [m] of spheres covering each obstacle over
+        [tau_a, tau_b] [s] after the observation (radius inf: unbounded)."""
+        if tau_b <= 0.0:
+            return self.centers, self.radii
+        a, v_max = self.bounds.max_acceleration, self.bounds.max_speed
+        drift = a * tau_b * tau_b / 2.0 + self.speeds * (tau_b - tau_a) / 2.0
+        still = np.full_like(drift, v_max * tau_b)
+        use_drift = drift <= still
+        centers = np.where(use_drift[:, None],
+                           self.centers + self.velocities * (0.5 * (tau_a + tau_b)),
+                           self.centers)
+        return centers, self.radii + np.where(use_drift, drift, still)
+
+    def _cover(self, tau_a: float, tau_b: float) -> tuple | None:
+        centers, radii = self.reach(tau_a, tau_b)
+        if not np.all(np.isfinite(radii)):
+            return None  # somewhere unbounded: everything may be hit
+        return tuple(Sphere(center=c, radius=r) for c, r in zip(centers, radii, strict=True))
+
+    def _slice_cover(self, j: int) -> tuple | None:
+        if j not in self._covers:
+            lo = max(0.0, float(self.edges[j]) - self.substep)
+            self._covers[j] = self._cover(lo, float(self.edges[j + 1]))
+        return self._covers[j]
+
+    def _slices(self, times: Any, n: int) -> np.ndarray:
+        tau = np.broadcast_to(np.asarray(times, dtype=np.float64) - self.observed_at, (n,))
+        while tau.max(initial=0.0) >= self.edges[-1]:
+            step = self.edges[-1] - self.edges[-2]
+            self.edges = np.append(self.edges, self.edges[-1] + step * np.arange(1, 9))
+        return np.maximum(np.searchsorted(self.edges, tau, side="right") - 1, 0)
+
+    # -- space-time queries ------------------------------------------------------------------
+    def _query(self, checker: CollisionChecker, Q: np.ndarray, times: Any, clearance: bool
+               ) -> np.ndarray:
+        q = np.asarray(Q, dtype=np.float64)
+        flat = q.reshape(-1, 6)
+        slices = self._slices(times, len(flat))
+        out = np.empty(len(flat), dtype=np.float64 if clearance else bool)
+        for j in np.unique(slices):
+            rows = slices == j
+            shapes = self._slice_cover(int(j))
+            if shapes is None:
+                out[rows] = -np.inf if clearance else True
+            elif clearance:
+                out[rows] = checker.clearance(flat[rows], shapes)
+            else:
+                out[rows] = checker.in_collision(flat[rows], shapes)
+        return out.reshape(q.shape[:-1])
+
+    def in_collision(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
+        """Whether each configuration may collide at its time [s] (conservative)."""
+        return self._query(checker, Q, times, clearance=False)
+
+    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
+        """A lower bound [m] of each configuration's clearance at its time [s]."""
+        return self._query(checker, Q, times, clearance=True)
+
+    def first_collision(self, checker: CollisionChecker, Q: np.ndarray, times: np.ndarray
+                        ) -> int | None:
+        """Index of the first row of ``Q`` (times ascending) that may collide, or None; checks
+        slice by slice and stops at the first hit."""
+        flat = np.asarray(Q, dtype=np.float64).reshape(-1, 6)
+        slices = self._slices(times, len(flat))
+        for j in np.unique(slices):
+            rows = np.flatnonzero(slices == j)
+            shapes = self._slice_cover(int(j))
+            if shapes is None:
+                return int(rows[0])
+            hit = checker.in_collision(flat[rows], shapes)
+            if np.any(hit):
+                return int(rows[np.argmax(hit)])
+        return None
+
+    # -- static sets for the planners --------------------------------------------------------
+    def snapshots(self, now: float, offsets: Sequence[float]) -> tuple:
+        """Spheres covering each obstacle at each of ``offsets`` [s] after ``now`` (unbounded
+        ones left out: no static set holds them)."""
+        shapes: list[Sphere] = []
+        tau = now - self.observed_at
+        for s in offsets:
+            shapes.extend(self._cover(tau + float(s), tau + float(s)) or ())
+        return tuple(shapes)
+
+    def dense_sweep(self, now: float, duration: float) -> tuple:
+        """Spheres covering each obstacle over consecutive slices of ``duration`` [s] from
+        ``now``."""
+        tau = now - self.observed_at
+        edges = np.linspace(0.0, duration, max(2, int(np.ceil(duration / SWEEP_SLICE)) + 1))
+        shapes: list[Sphere] = []
+        for lo, hi in itertools.pairwise(edges):
+            shapes.extend(self._cover(tau + float(lo), tau + float(hi)) or ())
+        return tuple(shapes)
