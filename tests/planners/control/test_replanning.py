@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from planners.control.config import ReplanningConfig
+from planners.control.prediction import KnownMotion
 from planners.control.replanning import free_time, obstacle_sets, score
 from planners.control.timed_plan import TimedPlan, time_path
 from planners.control.world import WorldState
@@ -46,12 +47,12 @@ def test_reference_starts_holds_and_stretches(swing):
 def test_free_time_finds_the_first_collision(arm, swing, checker):
     plan, _, _, mid = swing
     blocked = (Sphere(center=mid, radius=0.3),)
-    hit = free_time(plan, 0.0, 8.0, checker, blocked, DT)
+    hit = free_time(plan, 0.0, 8.0, checker, KnownMotion(blocked), DT)
     assert 0.0 < hit < plan.duration
     times = np.arange(0.0, hit + 1e-9, DT / 4)
     assert not np.any(checker.in_collision(plan.reference(times[:-1]), blocked))
     assert checker.in_collision(plan.reference(hit), blocked)
-    assert free_time(plan, 0.0, 8.0, checker, (), DT) == np.inf
+    assert free_time(plan, 0.0, 8.0, checker, KnownMotion(()), DT) == np.inf
 
 
 def test_score_is_pure_and_waiting_lets_an_obstacle_pass(arm, swing):
@@ -62,7 +63,7 @@ def test_score_is_pure_and_waiting_lets_an_obstacle_pass(arm, swing):
     v = np.array([0.0, 0.0, 2.0])  # at the middle when the arm passes it without waiting
     ob = MovingObstacle(Sphere(center=mid - 0.5 * plan.duration * v, radius=0.3),
                         ConstantVelocity(v, mid - 50.0, mid + 50.0))
-    state = WorldState(0.0, start, np.zeros(6), goal, (ob,))
+    state = WorldState(0.0, start, np.zeros(6), goal, KnownMotion([ob]))
     config = ReplanningConfig()
     grid = plan.grid_q.copy()
     now = score(plan, 0.0, 1.0, 0.0, checker, state, config, DT)
@@ -81,7 +82,7 @@ def test_obstacle_sets_sweep_moving_obstacles_only(arm):
     moving = MovingObstacle(Sphere(center=(5.0, 3.0, 3.0), radius=0.4),
                             ConstantVelocity((0.5, 0.0, 0.0), (-20, -20, -20), (20, 20, 20)))
     config = ReplanningConfig(sweep_times=(0.0, 1.0, 2.0), long_sweep=4.0)
-    now_set, half, full, long = obstacle_sets((still, moving), 1.0, config)
+    now_set, half, full, long = obstacle_sets(KnownMotion([still, moving]), 1.0, config)
     assert len(now_set) == 2 and len(half) == 1 + 2 and len(full) == 1 + 3
     xs = sorted(s.center[0] for s in long[1:])
     assert xs[0] == pytest.approx(5.5) and xs[-1] == pytest.approx(5.5 + 2.0)
