@@ -1,7 +1,8 @@
 """``Observer``: the observation-only ``WorldState``, from each observation and nothing else.
 
 Read once at construction (``ControlSetup``: the arm model, the control period, the servo
-substeps, the action mode; and the obstacle bounds). Per observation (``observe``): the
+substeps, the action mode; the obstacle bounds and whether boxes are axis-aligned). Per
+observation (``observe``): the
 joint positions and velocities and each present obstacle's position, velocity and size are
 decoded from the observation vector (``redarm_gym.envs.observation``), the goal configuration
 is the arm's closed-form IK of ``desired_goal`` from the episode's first configuration (as the
@@ -23,6 +24,12 @@ from planners.errors import PlannerParameterError
 from redarm_gym.envs.observation import decode_obstacles, decode_robot
 
 
+def boxes_axis_aligned(env: Any) -> bool:
+    """Whether the env's tier documents its boxes as axis-aligned (else any orientation)."""
+    tier = getattr(env.unwrapped, "tier", None)  # an env without a tier documents nothing
+    return tier is not None and not tier.yawed_boxes
+
+
 def tier_bounds(env: Any, config: PredictionConfig) -> ObstacleBounds:
     """The obstacle bounds: ``config``'s where given, else the env tier's documented ones."""
     speed, accel = config.obstacle_max_speed, config.obstacle_max_acceleration
@@ -41,10 +48,11 @@ def tier_bounds(env: Any, config: PredictionConfig) -> ObstacleBounds:
 class Observer:
     """Turns the observations of one env into ``WorldState``s (see module docstring)."""
 
-    def __init__(self, setup: ControlSetup, bounds: ObstacleBounds, config: PredictionConfig
-                 ) -> None:
+    def __init__(self, setup: ControlSetup, bounds: ObstacleBounds, config: PredictionConfig,
+                 axis_aligned_boxes: bool = False) -> None:
         self.setup = setup
         self.bounds = bounds
+        self.axis_aligned_boxes = bool(axis_aligned_boxes)
         self.config = config
         dt = setup.control_dt
         self._edges = slice_edges(dt, max(config.fine_slice_until, dt), config.coarse_slice,
@@ -89,14 +97,18 @@ class Observer:
             self.q_goal = self._goal_configuration(target, q)
         slots = [s for s in decode_obstacles(flat) if s.present]
         tol = self.config.observation_tolerance
+        boxes = [s.is_box and self.axis_aligned_boxes for s in slots]
         radii = [(float(np.linalg.norm(s.half_extents)) if s.is_box else float(s.half_extents[0]))
                  + tol for s in slots]
+        half = [s.half_extents + tol if box else np.full(3, np.nan)
+                for s, box in zip(slots, boxes, strict=True)]
         time = self.steps * self.setup.control_dt
         obstacles = ReachableSets(
             np.array([s.position for s in slots]).reshape(-1, 3),
             np.array([s.velocity for s in slots]).reshape(-1, 3),
             np.array(radii), time, self.bounds, self._edges,
-            self.setup.control_dt / self.setup.physics_substeps)
+            self.setup.control_dt / self.setup.physics_substeps,
+            np.array(half).reshape(-1, 3))
         self.steps += 1
         self.last_q = q
         return WorldState(time, q, qd, self.q_goal.copy(), obstacles)

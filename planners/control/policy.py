@@ -35,7 +35,7 @@ import numpy as np
 
 from planners.control.config import OBSERVATION_DEFAULTS, FollowerConfig
 from planners.control.follower import PlanFollower, StepStats
-from planners.control.observer import Observer, tier_bounds
+from planners.control.observer import Observer, boxes_axis_aligned, tier_bounds
 from planners.control.world import ControlSetup, privileged_state
 from planners.errors import PlannerParameterError
 from planners.registry import make
@@ -81,7 +81,8 @@ class ScriptedPolicy:
         # privileged: the live envs, read every step; else observers built from them once
         self._live = envs if self.privileged else []
         self.observers = [] if self.privileged else [
-            Observer(s, tier_bounds(e, self.config.prediction), self.config.prediction)
+            Observer(s, tier_bounds(e, self.config.prediction), self.config.prediction,
+                     boxes_axis_aligned(e))
             for s, e in zip(setups, envs, strict=True)]
 
     def predict(self, observation: Any, state: Any = None, episode_start: Any = None,

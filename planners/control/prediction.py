@@ -8,8 +8,9 @@ obstacle sets for the planners (``snapshots``, ``dense_sweep``).
 - ``KnownMotion``: the env's obstacles with their motion models, so the queries are the
   checker's own space-time queries (``privileged=True``: the true future).
 - ``ReachableSets``: obstacles observed at time t_o at position p [m] with velocity v [m/s],
-  covered by a sphere of radius r [m] (a sphere's radius, a box's half-diagonal: the
-  observation does not carry a box's orientation) plus ``tolerance``, moving with speed at most
+  covered by a sphere of radius r [m] (a sphere's radius; a box's half-diagonal when the tier
+  does not say boxes are axis-aligned, since the observation carries no orientation; else the
+  box itself, grown by the same amount on each axis) plus ``tolerance``, moving with speed at most
   ``v_max`` and acceleration at most ``a_max`` (``ObstacleBounds``). At tau = t - t_o >= 0 such
   an obstacle lies inside both balls B(p + v tau, r + a_max tau^2 / 2) and B(p, r + v_max tau);
   over an interval [tau_a, tau_b] inside both B(p + v (tau_a + tau_b) / 2, r + a_max tau_b^2 / 2
@@ -31,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from planners.errors import PlannerParameterError
-from redarm_gym.collision import CollisionChecker, Sphere
+from redarm_gym.collision import Box, CollisionChecker, Sphere
 
 SWEEP_SLICE = 0.5  # [s] slices of a predicted dense sweep
 
@@ -114,18 +115,25 @@ class KnownMotion:
 
 
 class ReachableSets:
-    """Observed obstacles and the spheres that cover where they can be (module docstring).
+    """Observed obstacles and the shapes that cover where they can be (module docstring).
 
     ``centers`` (M, 3) [m] and ``velocities`` (M, 3) [m/s] observed at ``observed_at`` [s];
-    ``radii`` (M,) [m] of spheres covering each obstacle (observation tolerance included).
+    ``radii`` (M,) [m]: of spheres covering each obstacle (observation tolerance included).
+    ``half_extents`` (M, 3) [m], optional: rows that are finite describe axis-aligned boxes
+    (tolerance included) whose covers are boxes grown by the same amount on every axis (which
+    contain the box grown by a ball); the other obstacles are covered by spheres.
     """
 
     def __init__(self, centers: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
                  observed_at: float, bounds: ObstacleBounds, edges: np.ndarray,
-                 substep: float) -> None:
+                 substep: float, half_extents: np.ndarray | None = None) -> None:
         self.centers = np.asarray(centers, dtype=np.float64).reshape(-1, 3)
         self.velocities = np.asarray(velocities, dtype=np.float64).reshape(-1, 3)
         self.radii = np.asarray(radii, dtype=np.float64).reshape(-1)
+        m = len(self.radii)
+        self.half_extents = (np.full((m, 3), np.nan) if half_extents is None
+                             else np.asarray(half_extents, dtype=np.float64).reshape(m, 3))
+        self.is_box = np.all(np.isfinite(self.half_extents), axis=1)
         self.speeds = np.linalg.norm(self.velocities, axis=1)
         self.observed_at = float(observed_at)
         self.bounds = bounds
@@ -135,10 +143,11 @@ class ReachableSets:
 
     # -- reachable sets ----------------------------------------------------------------------
     def reach(self, tau_a: float, tau_b: float) -> tuple[np.ndarray, np.ndarray]:
-        """Centres (M, 3) and radii (M,) [m] of spheres covering each obstacle over
-        [tau_a, tau_b] [s] after the observation (radius inf: unbounded)."""
+        """Centres (M, 3) [m] and growths (M,) [m] of the covers of each obstacle over
+        [tau_a, tau_b] [s] after the observation (its observed shape grown by that much; inf:
+        unbounded)."""
         if tau_b <= 0.0:
-            return self.centers, self.radii
+            return self.centers, np.zeros(len(self.radii))
         a, v_max = self.bounds.max_acceleration, self.bounds.max_speed
         drift = a * tau_b * tau_b / 2.0 + self.speeds * (tau_b - tau_a) / 2.0
         still = np.full_like(drift, v_max * tau_b)
@@ -146,13 +155,15 @@ class ReachableSets:
         centers = np.where(use_drift[:, None],
                            self.centers + self.velocities * (0.5 * (tau_a + tau_b)),
                            self.centers)
-        return centers, self.radii + np.where(use_drift, drift, still)
+        return centers, np.where(use_drift, drift, still)
 
     def _cover(self, tau_a: float, tau_b: float) -> tuple | None:
-        centers, radii = self.reach(tau_a, tau_b)
-        if not np.all(np.isfinite(radii)):
+        centers, growth = self.reach(tau_a, tau_b)
+        if not np.all(np.isfinite(growth)):
             return None  # somewhere unbounded: everything may be hit
-        return tuple(Sphere(center=c, radius=r) for c, r in zip(centers, radii, strict=True))
+        return tuple(Box(center=c, half_extents=h + g) if box else Sphere(center=c, radius=r + g)
+                     for c, g, r, h, box in zip(centers, growth, self.radii, self.half_extents,
+                                                self.is_box, strict=True))
 
     def _slice_cover(self, j: int) -> tuple | None:
         if j not in self._covers:

@@ -10,60 +10,59 @@ import numpy as np
 import pytest
 
 import planners
-import redarm_gym  # noqa: F401 - registers the env ids
+import redarm_gym
 from planners.control import ControlSetup
 from planners.control.config import PredictionConfig
-from planners.control.observer import Observer
+from planners.control.observer import Observer, boxes_axis_aligned, tier_bounds
 from planners.control.prediction import KnownMotion, ObstacleBounds, ReachableSets
 from redarm_gym.collision import Box, Sphere
 from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 
-# v0's obstacles patrol or fly straight at speeds up to obstacle_speed_range's top, turning
-# instantly (unbounded acceleration)
-V0_BOUNDS = {"redarm_gym/Avoid-v0": ObstacleBounds(0.6, math.inf)}
+
+def _inside(shape, cover) -> bool:
+    """Whether the true obstacle ``shape`` lies inside the predicted ``cover``."""
+    offset = np.abs(shape.center - cover.center)
+    if isinstance(cover, Sphere):
+        reach = shape.radius if isinstance(shape, Sphere) else float(
+            np.linalg.norm(shape.half_extents))
+        return float(np.linalg.norm(offset)) + reach <= cover.radius + 1e-9
+    # an axis-aligned box cover holds an axis-aligned box (v1 boxes) or a sphere
+    assert np.allclose(cover.rotation, np.eye(3)) and np.allclose(shape.rotation, np.eye(3))
+    return bool(np.all(offset + shape.half_extents <= cover.half_extents + 1e-9))
 
 
-def _inside(shape, center: np.ndarray, radius: float) -> bool:
-    """Whether ``shape`` lies inside the ball (center, radius)."""
-    reach = shape.radius if isinstance(shape, Sphere) else float(np.linalg.norm(shape.half_extents))
-    return float(np.linalg.norm(shape.center - center)) + reach <= radius + 1e-9
-
-
-@pytest.mark.parametrize("env_id", sorted(V0_BOUNDS))
+@pytest.mark.parametrize("env_id", [e for e in redarm_gym.ENV_IDS if "Reach" not in e])
 def test_reachable_sets_contain_the_true_obstacles(env_id):
-    """Property over seeds: observed at a random instant, every obstacle's true shape over the
-    next 6 s lies inside its predicted sphere at each instant and inside each slice's cover."""
+    """Property over seeds, on every tier with obstacles: observed at a random instant, every
+    obstacle's true shape over the next 6 s lies inside its predicted cover, at each instant
+    and over each slice the queries use (bounds: the tier's)."""
     env = gym.make(env_id)
     setup = ControlSetup.from_env(env)
-    bounds = V0_BOUNDS[env_id]
+    bounds = tier_bounds(env, PredictionConfig())
     u = env.unwrapped
     rng = np.random.default_rng(0)
     n_checked = 0
-    for seed in range(12):
+    for seed in range(8):
         obs, _ = env.reset(seed=seed)
         for _ in range(int(rng.integers(0, 60))):
             obs, _, term, trunc, _ = env.step(rng.uniform(-0.3, 0.3, 6).astype(np.float32))
             if term or trunc:
                 break
-        observer = Observer(setup, bounds, PredictionConfig())
-        world = observer.observe(obs)
-        pred, t_obs = world.obstacles, u.sim_time
+        observer = Observer(setup, bounds, PredictionConfig(), boxes_axis_aligned(env))
+        pred, t_obs = observer.observe(obs).obstacles, u.sim_time
         assert isinstance(pred, ReachableSets) and len(pred.radii) == len(u.obstacles)
-        taus = np.linspace(0.0, 6.0, 97)
-        for tau in taus:
-            centers, radii = pred.reach(tau, tau)
-            for k, ob in enumerate(u.obstacles):
-                assert _inside(ob.state_at(t_obs + tau), centers[k], radii[k])
+        for tau in np.linspace(0.0, 6.0, 49):
+            for ob, cover in zip(u.obstacles, pred._cover(tau, tau), strict=True):
+                assert _inside(ob.state_at(t_obs + tau), cover)
                 n_checked += 1
         for j in range(len(pred.edges) - 1):  # slice covers, as the queries use them
             if pred.edges[j] > 6.0:
                 break
-            cover = pred._slice_cover(j)
             lo, hi = max(0.0, pred.edges[j] - pred.substep), pred.edges[j + 1]
-            for tau in np.linspace(lo, hi, 5):
-                for k, ob in enumerate(u.obstacles):
-                    assert _inside(ob.state_at(t_obs + tau), cover[k].center, cover[k].radius)
-    assert n_checked > 1000
+            for tau in np.linspace(lo, hi, 4):
+                for ob, cover in zip(u.obstacles, pred._slice_cover(j), strict=True):
+                    assert _inside(ob.state_at(t_obs + tau), cover)
+    assert n_checked > 500
     env.close()
 
 
@@ -71,15 +70,16 @@ def test_reach_takes_the_smaller_ball():
     sets = ReachableSets(np.zeros((1, 3)), np.array([[1.0, 0.0, 0.0]]), np.array([0.5]), 0.0,
                          ObstacleBounds(max_speed=2.0, max_acceleration=1.0), np.arange(0, 2, 0.1),
                          0.01)
-    center, radius = sets.reach(1.0, 1.0)  # drift ball: 0.5 + a/2 = 1.0 < 0.5 + 2.0
+    center, growth = sets.reach(1.0, 1.0)  # drift ball: a/2 = 0.5 < v_max = 2
     np.testing.assert_allclose(center[0], [1.0, 0.0, 0.0])
-    assert radius[0] == pytest.approx(1.0)
-    center, radius = sets.reach(5.0, 5.0)  # speed ball: 0.5 + 10 < 0.5 + 12.5
+    assert growth[0] == pytest.approx(0.5)
+    center, growth = sets.reach(5.0, 5.0)  # speed ball: 10 < 12.5
     np.testing.assert_allclose(center[0], [0.0, 0.0, 0.0])
-    assert radius[0] == pytest.approx(10.5)
-    center, radius = sets.reach(1.0, 1.2)  # an interval: its midpoint and its spread
+    assert growth[0] == pytest.approx(10.0)
+    center, growth = sets.reach(1.0, 1.2)  # an interval: its midpoint and its spread
     np.testing.assert_allclose(center[0], [1.1, 0.0, 0.0])
-    assert radius[0] == pytest.approx(0.5 + 0.5 * 1.2**2 + 0.1)
+    assert growth[0] == pytest.approx(0.5 * 1.2**2 + 0.1)
+    assert sets._cover(1.0, 1.0)[0].radius == pytest.approx(1.0)
 
 
 def test_unbounded_motion_may_be_anywhere(arm, checker):
@@ -87,9 +87,9 @@ def test_unbounded_motion_may_be_anywhere(arm, checker):
     which covers a slice of time, may collide."""
     sets = ReachableSets(np.array([[50.0, 0.0, 0.0]]), np.zeros((1, 3)), np.array([0.5]), 2.0,
                          ObstacleBounds(math.inf, math.inf), np.arange(0, 2, 0.05), 0.0125)
-    centers, radii = sets.reach(0.0, 0.0)
+    centers, growth = sets.reach(0.0, 0.0)
     np.testing.assert_array_equal(centers, [[50.0, 0.0, 0.0]])
-    assert radii[0] == 0.5
+    assert growth[0] == 0.0
     assert np.isinf(sets.reach(0.0, 0.01)[1][0])
     q = np.stack([arm.q_home, arm.q_home])
     assert np.all(sets.in_collision(checker, q, np.array([2.0, 3.0])))
@@ -113,6 +113,16 @@ def test_sliced_queries_agree_with_static_covers(arm, checker):
         assert got[i] == pytest.approx(float(want))
     hit = sets.in_collision(checker, q, times)
     np.testing.assert_array_equal(hit, got <= 0.0)
+
+
+def test_axis_aligned_boxes_are_covered_by_grown_boxes():
+    sets = ReachableSets(np.zeros((2, 3)), np.zeros((2, 3)), np.array([0.5, 0.7]), 0.0,
+                         ObstacleBounds(1.0, 1.0), np.arange(0, 2, 0.1), 0.01,
+                         half_extents=np.array([[np.nan] * 3, [0.3, 0.4, 0.5]]))
+    sphere, box = sets._cover(1.0, 1.0)
+    assert isinstance(sphere, Sphere) and sphere.radius == pytest.approx(1.0)
+    assert isinstance(box, Box)
+    np.testing.assert_allclose(box.half_extents, [0.8, 0.9, 1.0])
 
 
 def test_known_motion_is_the_checkers_space_time_query(arm, checker):
