@@ -55,8 +55,9 @@ class ReplanningConfig:
       ``tight_margin`` [m]: the smaller inflation tried when ``safety_margin`` finds nothing.
     - ``retry_steps``: control periods until a failed or partial plan is re-planned.
     - ``keep_valid_partial``: a replan replaces a partial plan that is still valid only by a
-      complete one (a plan starts at rest: replacing a moving plan by another partial one
-      every few periods would hardly move the arm).
+      complete one or a partial one free over a longer horizon (a plan starts at rest:
+      replacing a moving plan by another partial one every few periods would hardly move the
+      arm).
 
     The observation-only policy's defaults differ where ``OBSERVATION_DEFAULTS`` says: its
     predicted obstacles grow with the horizon, so holding before a plan starts never helps
@@ -175,8 +176,8 @@ class PredictionConfig:
 
 
 # The observation-only policy's defaults where they differ from the fields' (privileged) ones.
-OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "min_horizon": 0.5, "retry_steps": 2,
-                                        "keep_valid_partial": True}
+OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "slowdowns": (1.0,), "min_horizon": 1.0,
+                                        "retry_steps": 2, "keep_valid_partial": True}
 
 GROUPS: dict[str, type] = {"replanning": ReplanningConfig, "safety": SafetyConfig,
                            "evasion": EvasionConfig, "prediction": PredictionConfig}

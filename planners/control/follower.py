@@ -15,7 +15,8 @@ Per control step (``act``), given the ``WorldState``:
    one moving free the longest, if it offers ``min_horizon``; else an evasion sub-goal
    (``evasion.evasion_plan``). A failed or partial plan is re-planned ``retry_steps`` control
    periods later (a failed replan keeps the partial plan it replaces; with
-   ``keep_valid_partial`` only a complete plan replaces a still-valid partial one).
+   ``keep_valid_partial`` only a complete plan, or a partial one checked free over a longer
+   horizon, replaces a still-valid partial one).
 3. The action is the one whose servo command moves towards the plan's next sample
    (``redarm_gym.envs.servo.action_for_target``).
 4. The safety filter (``safety.SafetyFilter``) rolls the env's servo out for that action; if
@@ -133,8 +134,9 @@ class PlanFollower:
                 if partial:
                     self.active = kept
                 self.next_replan_time = t + rep.retry_steps * dt - 1e-9
-            elif partial and rep.keep_valid_partial and self._is_partial(self.active):
-                self.active = kept  # only a complete plan replaces a valid partial one
+            elif (partial and rep.keep_valid_partial and self._is_partial(self.active)
+                  and self.active.horizon <= kept.horizon):
+                self.active = kept  # a valid partial plan stays unless a better one is found
         if self.active is not None:
             q_next = self.active.plan.reference(t + dt)
             action = action_for_target(q_next, q, dt, self.setup.arm.max_velocity)

@@ -11,7 +11,7 @@ from planners.cli import main
 
 def test_demo_default_seed_succeeds_and_writes_files(tmp_path, capsys) -> None:
     out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--frame-every", "8"]) == 0
+    assert main(["demo", "--privileged", "--out", str(out), "--frame-every", "8"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["success"] is True and summary["collision"] is False
     assert summary["min_clearance_m"] > 0

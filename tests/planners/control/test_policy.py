@@ -21,9 +21,7 @@ from planners.control.policy import POLICY_OPTIONS
 
 ENV_ID = "redarm_gym/Avoid-v0"
 DETERMINISTIC = {"plan_budget": 1e6, "max_iterations": 20}
-# v0's obstacles move at up to 0.6 m/s (its obstacle_speed_range) and turn instantly
-V0_BOUNDS = {"obstacle_max_speed": 0.6, "obstacle_max_acceleration": math.inf}
-OBSERVED = {**DETERMINISTIC, **V0_BOUNDS}
+OBSERVED = DETERMINISTIC  # observation-only, the tier's bounds
 PRIVILEGED = {**DETERMINISTIC, "privileged": True}
 
 
@@ -89,18 +87,19 @@ def test_bad_option_values_are_clear_errors(env, option, value):
 
 def test_options_reach_their_config_group(env):
     policy = make_policy("hs", env, min_clearance=0.05, escape_steps=10, delays=[0, 1],
-                         n_evade=8, max_iterations=5, **V0_BOUNDS)
+                         n_evade=8, max_iterations=5, obstacle_max_speed=0.4)
     follower = policy.followers[0]
     assert follower.safety.config.min_clearance == 0.05
     assert follower.safety.config.escape_steps == 10
     assert follower.config.replanning.delays == (0.0, 1.0)
     assert follower.config.replanning.max_iterations == 5
     assert follower.config.evasion.n_evade == 8
-    assert policy.observers[0].bounds.max_speed == 0.6
+    bounds = policy.observers[0].bounds  # the speed bound overridden, the tier's acceleration
+    assert bounds.max_speed == 0.4 and bounds.max_acceleration == math.inf
 
 
 def test_each_mode_has_its_defaults(env):
-    observed = make_policy("hs", env, **V0_BOUNDS).config.replanning
+    observed = make_policy("hs", env).config.replanning
     oracle = make_policy("hs", env, privileged=True).config.replanning
     assert oracle == ReplanningConfig()
     for name, value in OBSERVATION_DEFAULTS.items():
@@ -128,22 +127,18 @@ def test_same_seed_same_actions_on_another_env_instance(options):
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-@pytest.mark.parametrize("seed", [4])
-def test_observation_only_policy_drives_another_env_instance(seed):
+@pytest.mark.parametrize(("env_id", "seed"), [("redarm_gym/Avoid-v1", 0)])
+def test_observation_only_policy_drives_another_env_instance(env_id, seed,
+                                                             contact_free_episode):
     """Built on one env instance (closed before use), the policy drives a second one, on a
-    seed the first never saw, to success without contact: it needs only the observations."""
-    built_on = gym.make(ENV_ID)
+    seed the first never saw, to success without contact: it needs only the observations
+    (and the tier's bounds, read at construction)."""
+    built_on = gym.make(env_id)
     built_on.reset(seed=1000)
     policy = planners.make_policy("hs", built_on, **OBSERVED)
     built_on.close()
-    env = gym.make(ENV_ID)
-    obs, _ = env.reset(seed=seed)
-    done = False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(policy.predict(obs)[0])
-        assert not info["collision"]
-        done = terminated or truncated
-    assert info["is_success"]
+    env = gym.make(env_id)
+    assert contact_free_episode(env, policy, seed)["is_success"]
     env.close()
 
 

@@ -145,3 +145,14 @@ def test_bad_bounds_are_clear_errors(speed, accel):
         ObstacleBounds(speed, accel)
     with pytest.raises(planners.PlannerParameterError, match="obstacle_max"):
         PredictionConfig(obstacle_max_speed=speed, obstacle_max_acceleration=accel)
+
+
+def test_an_env_without_a_tier_needs_explicit_bounds():
+    from types import SimpleNamespace
+
+    no_tier = SimpleNamespace(unwrapped=SimpleNamespace())
+    with pytest.raises(planners.PlannerParameterError, match="privileged=True"):
+        tier_bounds(no_tier, PredictionConfig())
+    given = PredictionConfig(obstacle_max_speed=1.0, obstacle_max_acceleration=2.0)
+    assert tier_bounds(no_tier, given) == ObstacleBounds(1.0, 2.0)
+    assert not boxes_axis_aligned(no_tier)

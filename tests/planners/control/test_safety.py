@@ -113,7 +113,7 @@ def test_fallback_evades_an_obstacle_that_hits_a_still_arm(speed, distance, axis
 
 
 @pytest.mark.parametrize("seed", [0, 5])
-def test_policy_whose_plans_the_filter_overrides_never_collides(seed):
+def test_policy_whose_plans_the_filter_overrides_never_collides(seed, contact_free_episode):
     """Fast, large obstacles and a strict filter: the filter overrides the plan's action
     many times, and PyBullet reports no contact over the whole episode."""
     env = gym.make(ENV_ID, n_obstacles=12, obstacle_speed_range=(1.0, 2.0),
@@ -121,11 +121,6 @@ def test_policy_whose_plans_the_filter_overrides_never_collides(seed):
     policy = planners.make_policy("hs", env, privileged=True, plan_budget=1e6, max_iterations=2,
                                   min_clearance=0.2, safety_margin=0.05, n_evade=4,
                                   evade_reach=(0.3,))
-    obs, _ = env.reset(seed=seed)
-    done = False
-    while not done:
-        obs, _, terminated, truncated, info = env.step(policy.predict(obs)[0])
-        assert not info["collision"]
-        done = terminated or truncated
+    contact_free_episode(env, policy, seed)
     assert policy.stats[0].n_safety_overrides >= 5
     env.close()
