@@ -12,13 +12,16 @@ at every instant of the next control period, every point of the arm keeps at lea
 ``min_clearance`` from every obstacle whose motion since the observation kept its speed
 <= ``obstacle_max_speed`` and its acceleration <= ``obstacle_max_acceleration``, starting from
 the observed position and velocity (within ``observation_tolerance``), as long as the env's
-servo moves the arm as ``redarm_gym.envs.servo`` says and the obstacles' observed entries are
-inside the observation's bounds; and the arm keeps that clearance from the floor and from
-itself. An evasive action (``fallback``) has the same guarantee when one of its candidates is
-predicted safe over the next period and braking; when none is, the candidate with the largest
-predicted clearance is taken and nothing is guaranteed (an obstacle within the bounds can
-reach the arm whatever it does). With both bounds infinite nothing is predicted beyond the
-observation: every check fails and the arm takes the fallback.
+servo moves the arm as ``redarm_gym.envs.servo`` says from the observed joint state (exact up
+to the observation's float32 precision) and the obstacles' observed entries are inside the
+observation's bounds; the arm also keeps that clearance from the floor at every instant and
+from itself at the servo's substep instants. An evasive action (``fallback``) has the same
+guarantee when one of its candidates is predicted safe over the next period and braking; when
+none is, the candidate with the largest predicted clearance is taken and nothing is guaranteed
+(an obstacle within the bounds can reach the arm whatever it does). Nothing is guaranteed
+beyond the next period either: the filter looks one period ahead, so a later step may find
+no safe action. With both bounds infinite nothing is predicted beyond the observation: every
+check fails and the arm takes the fallback.
 
 ``privileged=True``: the oracle. Each step reads the live env(s) through ``env.unwrapped`` (q,
 qd, sim_time, q_goal and the obstacles' motion models: their true future) instead of the
