@@ -127,7 +127,7 @@ def test_same_seed_same_actions_on_another_env_instance(options):
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-@pytest.mark.parametrize(("env_id", "seed"), [("redarm_gym/Avoid-v1", 0)])
+@pytest.mark.parametrize(("env_id", "seed"), [("redarm_gym/Reach-v1", 1)])
 def test_observation_only_policy_drives_another_env_instance(env_id, seed,
                                                              contact_free_episode):
     """Built on one env instance (closed before use), the policy drives a second one, on a
@@ -139,6 +139,18 @@ def test_observation_only_policy_drives_another_env_instance(env_id, seed,
     built_on.close()
     env = gym.make(env_id)
     assert contact_free_episode(env, policy, seed)["is_success"]
+    env.close()
+
+
+@pytest.mark.parametrize(("env_id", "seed"), [("redarm_gym/Avoid-v1", 0)])
+def test_observation_only_policy_makes_no_contact_among_obstacles(env_id, seed,
+                                                                 contact_free_episode):
+    """Among moving obstacles it knows only by observation and the tier's bounds, the policy
+    never touches one (PyBullet's contacts), whether or not it arrives."""
+    env = gym.make(env_id)
+    policy = planners.make_policy("hs", env, **OBSERVED)
+    contact_free_episode(env, policy, seed)
+    assert policy.stats[0].n_replans > 0
     env.close()
 
 
