@@ -1,12 +1,14 @@
 """``redarm demo``: plan, time-parameterise and execute one episode, and write what happened.
 
 On a seeded scenario of ``--env`` (moving obstacles) the scripted policy plans with the chosen
-planner, times each plan with TOPP-RA then Ruckig, follows it in PyBullet and replans when the
-obstacles' predicted motion invalidates it. Written to ``--out``: an animation (GIF and MP4,
-rendered headless by PyBullet's TinyRenderer, with the tool's path traced, the target ringed and
-the policy's belief about each obstacle drawn), the first plan's trajectory plot against the
-limits, the arm's clearance to each obstacle over time, the trajectory as CSV, and a JSON
-summary.
+planner, times each plan with TOPP-RA then Ruckig, follows it in PyBullet and replans when its
+prediction of the obstacles invalidates the plan (observation-only by default, the oracle with
+``--privileged``). Written to ``--out``: an animation (GIF and MP4, rendered headless by
+PyBullet's TinyRenderer, with the tool's path traced, the target ringed and the policy's belief
+about each obstacle drawn: the set it can reach within ``BELIEF_HORIZON``), the first plan's
+trajectory plot against the limits, the arm's clearance to each obstacle over time, the
+trajectory as CSV, and a JSON summary. Exit code 0 once the files are written, whatever the
+episode's outcome (it is in the summary and the printed verdict); 2 for bad arguments.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ import time
 from pathlib import Path
 
 import redarm_gym
+
+BELIEF_HORIZON = 1.0  # [s] the drawn reachable sets: where each obstacle can be within this
 
 NAME = "demo"
 HELP = ("plan, time-parameterise and execute one scenario; write GIF, MP4, plots and a JSON "
@@ -106,7 +110,8 @@ def run(args: argparse.Namespace) -> int:
             super().__call__(env, info)
             _planned_trajectories(policy, u.sim_time, plans)
 
-    recorder = _PlanWatcher(frame_every=args.frame_every, render=not args.gui)
+    recorder = _PlanWatcher(frame_every=args.frame_every, render=not args.gui,
+                            beliefs=lambda: policy.beliefs(BELIEF_HORIZON))
     t_wall = time.perf_counter()
     result = run_episode(env, policy, args.seed, observe=recorder)
     wall = time.perf_counter() - t_wall
@@ -162,4 +167,4 @@ def run(args: argparse.Namespace) -> int:
           f"{stats.n_replans} plan(s), min clearance {min_clearance:.3f} m, wall {wall:.1f} s")
     for label, path in paths.items():
         print(f"  {label:16s} {path}")
-    return 0 if summary["success"] and not summary["collision"] else 1
+    return 0  # the demo ran and wrote its files; the episode's outcome is in the summary

@@ -68,6 +68,7 @@ class ScriptedPolicy:
                  planner_params: dict | None = None, **options: Any) -> None:
         self.name = name
         self.privileged = bool(privileged)
+        self.last_worlds: list = []  # the WorldState of each env at the last predict
         unknown = sorted(set(options) - set(FollowerConfig.option_names()))
         if unknown:
             raise PlannerParameterError(
@@ -101,7 +102,7 @@ class ScriptedPolicy:
                 "to make_policy and evaluate_policy")
         starts = (np.zeros(n, dtype=bool) if episode_start is None
                   else np.broadcast_to(np.asarray(episode_start, dtype=bool), (n,)))
-        actions = []
+        actions, self.last_worlds = [], []
         for i, follower in enumerate(self.followers):
             if starts[i]:
                 follower.reset()
@@ -109,9 +110,22 @@ class ScriptedPolicy:
                 world = privileged_state(self._live[i])
             else:
                 world = self.observers[i].observe(_row(observation, i, batched), starts[i])
+            self.last_worlds.append(world)
             actions.append(follower.act(world))
         out = np.stack(actions).astype(np.float32)
         return (out if batched else out[0]), state
+
+    def beliefs(self, horizon: float, env_index: int = 0) -> list[tuple[np.ndarray, float]]:
+        """What the policy believed at its last ``predict``: for each observed obstacle, a ball
+        (centre [m], radius [m]) covering where it can be within ``horizon`` [s] (empty when
+        privileged: the oracle knows the future, it predicts nothing)."""
+        if self.privileged or not self.last_worlds:
+            return []
+        sets = self.last_worlds[env_index].obstacles
+        centers, growth = sets.reach(0.0, float(horizon))
+        half = np.where(sets.is_box[:, None], sets.half_extents, 0.0)
+        radii = np.where(sets.is_box, np.linalg.norm(half, axis=1), sets.radii) + growth
+        return [(c, float(r)) for c, r in zip(centers, radii, strict=True)]
 
     @property
     def stats(self) -> list[StepStats]:

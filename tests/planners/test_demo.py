@@ -69,3 +69,27 @@ def test_frames_show_the_tool_path_and_target() -> None:
     path_px = u.project_to_frame(np.asarray(rec.tool_path))
     c, r = np.rint(path_px[-1]).astype(int)
     assert tuple(drawn[r, c]) == PATH_COLOR
+
+
+def test_the_drawn_beliefs_contain_the_obstacles() -> None:
+    """``policy.beliefs(h)``: balls that hold each obstacle's centre over the next h seconds."""
+    import gymnasium as gym
+    import numpy as np
+
+    import planners
+
+    env = gym.make("redarm_gym/AvoidSurprise-v1")
+    obs, _ = env.reset(seed=5)
+    u = env.unwrapped
+    policy = planners.make_policy("hs", env, plan_budget=1e6, max_iterations=5)
+    assert planners.make_policy("hs", env, privileged=True).beliefs(1.0) == []
+    for _ in range(3):
+        action, _ = policy.predict(obs)
+        now = u.sim_time
+        balls = policy.beliefs(1.0)
+        assert len(balls) == len(u.obstacles)
+        for (center, radius), ob in zip(balls, u.obstacles, strict=True):
+            true = ob.position_at(now + np.linspace(0.0, 1.0, 21))
+            assert np.linalg.norm(true - center, axis=1).max() <= radius
+        obs, *_ = env.step(action)
+    env.close()
