@@ -7,9 +7,13 @@ model saved by ``redarm train``; every policy runs on the same seeded episodes.
 from __future__ import annotations
 
 import argparse
+import os
+from pathlib import Path
 
 import redarm_gym
 from planners.cli.arguments import json_dict
+from planners.cli.runs import STOPS, add_run_arguments, backend_from_args, report_stop
+from planners.evaluation.runner import run_items
 
 NAME = "eval"
 HELP = "evaluate scripted and learned policies on the same seeded episodes"
@@ -45,46 +49,85 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env-kwargs", type=json_dict, default={}, help="JSON object")
     parser.add_argument("--policy-params", type=json_dict, default={},
                         help="JSON keyword arguments for scripted policies")
-    parser.add_argument("--json", default="out/eval.json", help="where to write the results")
+    parser.add_argument("--json", default="out/eval.json",
+                        help="where to write the results (the journal of finished episodes "
+                        "goes beside it, with the suffix .jsonl)")
+    add_run_arguments(parser)
+
+
+def _identity(args: argparse.Namespace) -> dict:
+    """What the results depend on: a journal resumes only under the same identity."""
+    return {"env_id": args.env, "env_kwargs": args.env_kwargs, "episodes": args.episodes,
+            "seed": args.seed, "realtime": args.realtime, "privileged": args.privileged,
+            "policies": list(args.policy), "policy_params": args.policy_params}
+
+
+def _check_policies(args: argparse.Namespace) -> None:
+    """Build each scripted policy once here, so that bad parameters fail before any work
+    (``ValueError``); an agent file must exist (it is loaded in the workers)."""
+    from planners.evaluation import make_env
+    from planners.reproduction.dynamic_runs import policy_params
+    from planners.reproduction.policies import make_any_policy
+
+    env = make_env(args.env, args.env_kwargs)
+    try:
+        for name in args.policy:
+            if name.startswith("sb3:"):
+                if not Path(name[4:]).is_file():
+                    raise FileNotFoundError(f"{name}: no such model file")
+                continue
+            make_any_policy(name, env, **policy_params(name, args.privileged,
+                                                      args.policy_params))
+    finally:
+        env.close()
+
+
+def work_items(args: argparse.Namespace) -> list:
+    """One work item per (policy, episode), policy by policy."""
+    from planners.evaluation.runner import WorkItem
+    from planners.reproduction.dynamic_runs import policy_params, run_dynamic_episode
+
+    return [WorkItem(f"{name}/{args.seed + i}", run_dynamic_episode,
+                     (args.env, name, policy_params(name, args.privileged, args.policy_params),
+                      args.seed + i, args.realtime, args.env_kwargs))
+            for name in args.policy for i in range(args.episodes)]
 
 
 def run(args: argparse.Namespace) -> int:
     import json
-    from pathlib import Path
 
-    from planners.evaluation import evaluate, format_table, make_env, summarize
-    from planners.reproduction.policies import make_any_policy
+    from planners.evaluation import EpisodeResult, format_table, summarize
+    from planners.evaluation.records import Journal
 
     if args.episodes < 1:
         print("redarm eval: error: --episodes must be >= 1")
         return 2
+    out = Path(args.json)
+    workers = args.workers or os.cpu_count() or 1
+    try:
+        backend = backend_from_args(args, workers)
+        journal = Journal(out.with_suffix(".jsonl"), _identity(args), resume=args.resume)
+        _check_policies(args)
+    except (ValueError, OSError) as err:  # RLError, planner, env, backend, journal errors
+        print(f"redarm eval: error: {err}")
+        return 2
+    if args.resume:
+        print(f"resuming {journal.path}: {len(journal.done)} episodes already done")
+    items = work_items(args)
+    try:
+        records = run_items(items, journal, backend, desc="eval", progress=not args.no_progress)
+    except STOPS as err:
+        return report_stop("redarm eval", err, journal.path, args)
     report: dict = {"env_id": args.env, "env_kwargs": args.env_kwargs,
                     "episodes": args.episodes, "seed": args.seed, "realtime": args.realtime,
                     "privileged": args.privileged, "policies": []}
     summaries = []
-    for name in args.policy:
-        env = None
-        try:
-            env = make_env(args.env, args.env_kwargs)
-            params = {} if name.startswith("sb3:") else dict(args.policy_params)
-            if args.privileged and not name.startswith("sb3:"):
-                params["privileged"] = True
-            policy = make_any_policy(name, env, **params)
-        except ValueError as err:  # RLError, planner and env errors are ValueErrors
-            print(f"redarm eval: error: {name}: {err}")
-            if env is not None:
-                env.close()
-            return 2
-        try:
-            results = evaluate(env, policy, args.episodes, args.seed, args.realtime)
-        finally:
-            env.close()
-        s = summarize(name, results)
+    for k, name in enumerate(args.policy):
+        mine = records[k * args.episodes:(k + 1) * args.episodes]
+        s = summarize(name, [EpisodeResult.from_record(r) for r in mine])
         summaries.append(s)
-        report["policies"].append({**s.to_dict(),
-                                   "per_episode": [r.to_record() for r in results]})
+        report["policies"].append({**s.to_dict(), "per_episode": mine})
     print(format_table(summaries))
-    out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2, default=repr) + "\n")
     print(f"results written to {out}")

@@ -8,8 +8,13 @@ from planners.evaluation.tables import cell, markdown_table
 
 
 def _policy_label(spec: str) -> str:
-    """``sb3:/long/path/model.zip`` -> ``sb3:model.zip``; planner names unchanged."""
-    return f"sb3:{Path(spec[4:]).name}" if spec.startswith("sb3:") else spec
+    """``sb3:/long/path/model.zip`` -> ``sb3:model.zip``; ``privileged:hs`` -> ``hs
+    (privileged)``; planner names unchanged."""
+    if spec.startswith("sb3:"):
+        return f"sb3:{Path(spec[4:]).name}"
+    if spec.startswith("privileged:"):
+        return f"{spec.removeprefix('privileged:')} (privileged)"
+    return spec
 
 
 def markdown_report(results: dict) -> str:
@@ -56,17 +61,23 @@ def markdown_report(results: dict) -> str:
     parts.append(markdown_table(["planner", "solved"] + [f"N={k}" for k in range(1, 7)]
                         + ["TOPP-RA [s]", "planning [s]"], rows))
 
-    dyn = results["dynamic_episodes"]
-    if dyn:
-        parts.append("\n### Dynamic episodes (moving obstacles, PyBullet ground truth)\n")
+    matrix = results["dynamic_matrix"]
+    if matrix:
+        parts.append(f"\n### Dynamic episodes: tier x policy x mode ({cfg['n_episodes']} "
+                     f"episodes each, env seeds {cfg['episode_seed']}.."
+                     f"{cfg['episode_seed'] + cfg['n_episodes'] - 1}, PyBullet ground truth)\n")
         parts.append(markdown_table(
-            ["policy", "episodes", "success", "collision", "timeout", "motion time [s]",
-             "step ms median", "step ms p99", "step ms max"],
-            [[_policy_label(n), str(r["episodes"]), cell(r["success_rate"], "{:.1%}"),
+            ["tier", "policy", "mode", "episodes", "success", "collision", "timeout",
+             "motion time [s]", "step ms median", "step ms p99", "step ms max"],
+            [[r["env_id"].removeprefix("redarm_gym/"), _policy_label(r["policy"]), r["mode"],
+              str(r["episodes"]), cell(r["success_rate"], "{:.1%}"),
               cell(r["collision_rate"], "{:.1%}"), cell(r["timeout_rate"], "{:.1%}"),
               cell(r["mean_motion_time"], "{:.1f}"), cell(r["step_time_ms"]["median"], "{:.2f}"),
               cell(r["step_time_ms"]["p99"], "{:.1f}"), cell(r["step_time_ms"]["max"], "{:.1f}")]
-             for n, r in dyn.items()]))
+             for r in matrix]))
+        parts.append("\n(paused: the simulation waits for each predict call; realtime: its "
+                     "wall-clock time passes in simulation, the previous command held; "
+                     "privileged: the scripted policy reads the obstacles' true motion)")
     parts.append("\n(sb3 = the shipped SAC + HER agent, observation only; the scripted policies "
                  "read the live env: obstacle motion models, q, time)")
     return "\n".join(parts) + "\n"

@@ -1,99 +1,156 @@
-"""``run_benchmark``: the paper's section 4 on seeded scenarios, in parallel, with peers.
+"""``run_benchmark``: the paper's section 4 on seeded scenarios, with peers, and the dynamic
+matrix (every tier x policy x mode), as journaled work items on a backend.
 
 Static part: every planner on every scenario once at the largest budget (see ``static_runs``),
 from which Fig. 7 (success against budget), Fig. 8 (cost against time) and Table 2 (motion
-times, planning time) are computed. Dynamic part: each policy on seeded episodes of the env with
-moving obstacles (success and collision rates from the env's PyBullet ground truth).
+times, planning time) are computed. Dynamic part: each policy on seeded episodes of each tier,
+paused (the simulation waits for the policy) and in real time (its compute time passes in
+simulation); success, collision and timeout rates from the env's PyBullet ground truth.
+
+Every (scenario, planner) run and every episode is one work item
+(``planners.evaluation.runner``), appended to the journal as it finishes; a resumed run reads
+the finished ones back and the results are assembled in item order, so they do not depend on
+completion order, on interruptions or on the backend.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from planners.evaluation import EpisodeResult, json_safe, summarize
+import redarm_gym
+from planners.evaluation import EpisodeResult, summarize
+from planners.evaluation.records import Journal, json_safe
+from planners.evaluation.runner import Backend, WorkItem, run_items
 from planners.reproduction import figures, paper
-from planners.reproduction.dynamic_runs import run_episodes
+from planners.reproduction.dynamic_runs import policy_params, run_dynamic_episode
 from planners.reproduction.static_runs import run_static
 
 DEFAULT_PLANNERS = ("hs-paper", "hs", "pso", "rrtstar", "ompl-rrtconnect", "ompl-rrtstar")
 DEFAULT_BUDGETS = (0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
+DEFAULT_TIERS: tuple[str, ...] = (redarm_gym.DEFAULT_ENV_ID,)
+DEFAULT_POLICIES: tuple[str, ...] = ("hs", "hs-paper")
+MODES: tuple[str, ...] = ("paused", "realtime")
+PRIVILEGED = "privileged:"  # policy prefix: the scripted policy with the obstacles' true motion
+REPORT_SEED = 1_000_000  # reported figures use seeds from here up; tuning uses 0-9,999
+
+
+class BenchConfigError(ValueError):
+    """A benchmark configuration that cannot run."""
 
 
 @dataclass(frozen=True)
 class BenchConfig:
-    """Every knob of a benchmark run; saved verbatim in the JSON."""
+    """Every knob of a benchmark run; saved verbatim in the JSON and the journal."""
 
     n_scenarios: int = 100
-    seed: int = 0  # scenario s = env seed (seed + s); planner seed = env seed
+    seed: int = REPORT_SEED  # scenario s = env seed (seed + s); planner seed = env seed
     planners: tuple[str, ...] = DEFAULT_PLANNERS
     budgets: tuple[float, ...] = DEFAULT_BUDGETS  # [s]; runs use the largest
     table_budget: float = 1.0  # [s] budget of the planner table
-    policies: tuple[str, ...] = ("hs", "hs-paper")  # add "sb3:PATH" for the learned agent
-    n_episodes: int = 100
-    episode_seed: int = 10_000
+    max_iterations: int | None = None  # iteration limit of each static run (None: budget only)
+    tiers: tuple[str, ...] = DEFAULT_TIERS  # env ids of the dynamic episodes
+    policies: tuple[str, ...] = DEFAULT_POLICIES  # names, "privileged:NAME", "sb3:PATH"
+    modes: tuple[str, ...] = MODES
+    n_episodes: int = 100  # per tier, policy and mode
+    episode_seed: int = REPORT_SEED  # episode i = env seed episode_seed + i
     workers: int = field(default_factory=lambda: os.cpu_count() or 1)
 
     def __post_init__(self) -> None:
         if self.n_scenarios < 1 or self.n_episodes < 0 or self.workers < 1:
-            raise ValueError("n_scenarios and workers must be >= 1, n_episodes >= 0")
+            raise BenchConfigError("n_scenarios and workers must be >= 1, n_episodes >= 0")
         if not self.budgets or min(self.budgets) <= 0:
-            raise ValueError(f"budgets must be positive, got {self.budgets}")
+            raise BenchConfigError(f"budgets must be positive, got {self.budgets}")
+        if self.max_iterations is not None and self.max_iterations < 1:
+            raise BenchConfigError(f"max_iterations must be >= 1, got {self.max_iterations}")
+        bad = sorted(set(self.modes) - set(MODES))
+        if bad or not self.modes:
+            raise BenchConfigError(f"modes must be some of {', '.join(MODES)}, got {self.modes}")
+        unknown = sorted(set(self.tiers) - set(redarm_gym.ENV_IDS))
+        if unknown:
+            raise BenchConfigError(f"unknown env id(s) {', '.join(unknown)}; registered: "
+                                   f"{', '.join(redarm_gym.ENV_IDS)}")
+
+    def identity(self) -> dict:
+        """What the results depend on (all but ``workers``): a journal resumes only under the
+        same identity."""
+        return {k: v for k, v in asdict(self).items() if k != "workers"}
 
 
-QUICK = BenchConfig(n_scenarios=4, budgets=(0.01, 0.1, 0.5), table_budget=0.5, n_episodes=2)
+QUICK = BenchConfig(n_scenarios=4, budgets=(0.01, 0.1, 0.5), table_budget=0.5, n_episodes=1)
 
 
-def _parallel(fn, jobs: list[tuple], workers: int, desc: str, progress: bool) -> list:
-    from tqdm.auto import tqdm
-
-    out = []
-    bar = tqdm(total=len(jobs), desc=desc, disable=not progress, unit="run")
-    if workers == 1:
-        for job in jobs:
-            out.append(fn(*job))
-            bar.update()
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for fut in as_completed([pool.submit(fn, *job) for job in jobs]):
-                out.append(fut.result())
-                bar.update()
-    bar.close()
-    return out
+def split_policy(entry: str) -> tuple[str, bool]:
+    """``"privileged:hs"`` -> ``("hs", True)``; ``"hs"`` -> ``("hs", False)``."""
+    if entry.startswith(PRIVILEGED):
+        return entry[len(PRIVILEGED):], True
+    return entry, False
 
 
-def run_benchmark(config: BenchConfig, progress: bool = True) -> dict:
-    """Run the static and dynamic experiments; returns the JSON-ready results."""
-    t0 = time.perf_counter()
-    seeds = [config.seed + s for s in range(config.n_scenarios)]
+def work_items(config: BenchConfig) -> list[WorkItem]:
+    """The static runs, then the episodes, of ``config``, each under a unique key."""
     budget = max(config.budgets)
-    jobs = [(s, name, budget) for s in seeds for name in config.planners]
-    runs = [r.to_dict() for r in
-            _parallel(run_static, jobs, config.workers, "static planning", progress)]
-    runs.sort(key=lambda r: (r["planner"], r["scenario_seed"]))
-    t_static = time.perf_counter() - t0
+    items = [WorkItem(f"static/{name}/{s}", static_record,
+                      (s, name, budget, None, None, redarm_gym.DEFAULT_ENV_ID,
+                       config.max_iterations))
+             for s in scenario_seeds(config) for name in config.planners]
+    for env_id in config.tiers:
+        for entry in config.policies:
+            spec, privileged = split_policy(entry)
+            params = policy_params(spec, privileged)
+            for mode in config.modes:
+                items += [WorkItem(f"episode/{env_id}/{entry}/{mode}/{seed}",
+                                   run_dynamic_episode,
+                                   (env_id, spec, params, seed, mode == "realtime"))
+                          for seed in episode_seeds(config)]
+    return items
 
-    episodes: list[dict] = []
-    if config.n_episodes:
-        ep_seeds = [config.episode_seed + i for i in range(config.n_episodes)]
-        chunks = [ep_seeds[i::config.workers] for i in range(config.workers)]
-        jobs = [(p, c) for p in config.policies for c in chunks if c]
-        for chunk in _parallel(run_episodes, jobs, config.workers, "dynamic episodes", progress):
-            episodes.extend(chunk)
+
+def static_record(*args: object) -> dict:
+    """``run_static(*args)`` as a JSON-ready dict (the static work item)."""
+    return run_static(*args).to_dict()
+
+
+def scenario_seeds(config: BenchConfig) -> list[int]:
+    return [config.seed + s for s in range(config.n_scenarios)]
+
+
+def episode_seeds(config: BenchConfig) -> list[int]:
+    return [config.episode_seed + i for i in range(config.n_episodes)]
+
+
+def run_benchmark(config: BenchConfig, journal: Journal, backend: Backend,
+                  progress: bool = True) -> dict:
+    """Run (or finish, from ``journal``) the static and dynamic experiments on ``backend``;
+    returns the JSON-ready results (raises ``RunInterrupted`` on SIGINT / SIGTERM)."""
+    t0 = time.perf_counter()
+    items = work_items(config)
+    done = run_items(items, journal, backend, desc="bench", progress=progress)
+    runs, episodes = [], []
+    for item, result in zip(items, done, strict=True):
+        if item.key.startswith("static/"):
+            runs.append(_static_record(result))
+        else:
+            env_id, spec, params, _, realtime = item.args
+            entry = PRIVILEGED + spec if params.get("privileged") else spec
+            episodes.append({"env_id": env_id, "policy": entry,
+                             "mode": "realtime" if realtime else "paused", **result})
+    runs.sort(key=lambda r: (r["planner"], r["scenario_seed"]))
+    budget = max(config.budgets)
     times = np.geomspace(min(config.budgets), budget, 40).tolist()
     return {
         "config": asdict(config),
         "machine": {"platform": platform.platform(), "processor": platform.processor(),
                     "cpu_count": os.cpu_count(), "python": platform.python_version()},
-        "wall_time_s": {"static": t_static, "total": time.perf_counter() - t0},
-        "scenario_seeds": seeds,
+        "wall_time_s": {"total": time.perf_counter() - t0},
+        "scenario_seeds": scenario_seeds(config),
         "fig7_success_vs_budget": {"budgets_s": list(config.budgets),
                                    "success_rate": figures.success_vs_budget(runs,
                                                                              config.budgets)},
@@ -102,7 +159,7 @@ def run_benchmark(config: BenchConfig, progress: bool = True) -> dict:
         "table2_motion_time": figures.motion_time_table(runs),
         "planner_table": {"budget_s": config.table_budget,
                           "rows": figures.planner_table(runs, config.table_budget)},
-        "dynamic_episodes": _summarise_episodes(episodes),
+        "dynamic_matrix": dynamic_matrix(config, episodes),
         "paper": {"success_at_30s": paper.PAPER_SUCCESS_AT_30S, "table2_s": paper.PAPER_TABLE2,
                   "counterparts": paper.PAPER_COUNTERPART},
         "runs": runs,
@@ -110,12 +167,32 @@ def run_benchmark(config: BenchConfig, progress: bool = True) -> dict:
     }
 
 
-def _summarise_episodes(episodes: list[dict]) -> dict[str, dict]:
-    """``summarize`` of each policy's episode records, by policy name."""
-    return {name: summarize(name, [EpisodeResult.from_record(
-                {k: v for k, v in e.items() if k != "policy"})
-                for e in episodes if e["policy"] == name]).to_dict()
-            for name in sorted({e["policy"] for e in episodes})}
+def _static_record(record: dict) -> dict:
+    """A journaled ``StaticRun`` record with its JSON nulls back as numbers: inf for the time
+    and cost of a run without a solution, NaN for the other fields."""
+    out = dict(record)
+    for key, value in record.items():
+        if value is None:
+            out[key] = math.inf if key in ("first_solution_time", "cost") else math.nan
+    out["joint_motion_time"] = [math.nan if v is None else v
+                                for v in record["joint_motion_time"]]
+    return out
+
+
+def dynamic_matrix(config: BenchConfig, episodes: list[dict]) -> list[dict]:
+    """One ``summarize`` row per (tier, policy, mode) of ``config``, in its order."""
+    rows = []
+    for env_id in config.tiers:
+        for entry in config.policies:
+            for mode in config.modes:
+                cell = [EpisodeResult.from_record(
+                    {k: v for k, v in e.items() if k not in ("env_id", "policy", "mode")})
+                        for e in episodes
+                        if (e["env_id"], e["policy"], e["mode"]) == (env_id, entry, mode)]
+                if cell:
+                    rows.append({"env_id": env_id, "mode": mode,
+                                 **summarize(entry, cell).to_dict()})
+    return rows
 
 
 def write_outputs(results: dict, out_dir: Path) -> dict[str, Path]:

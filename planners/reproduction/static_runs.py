@@ -19,8 +19,11 @@ import numpy as np
 import planners
 import redarm_gym
 from planners.evaluation import make_env
+from planners.paths import densify
 from planners.reproduction.motion_time import joint_motion_times
 from trajectory import time_parameterize
+
+CLEARANCE_RESOLUTION = 0.01  # [m] most tool sweep between two clearance samples of a path
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,7 @@ class StaticRun:
     n_collision_checks: int
     joint_motion_time: list[float]  # [s] per joint, time-optimal alone (Eq. (16) made exact)
     trajectory_duration: float  # [s] TOPP-RA time-optimal duration of the whole path, nan if none
+    min_clearance: float  # [m] smallest checker clearance along the path, nan if none
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -50,20 +54,27 @@ def _env(env_id: str, env_kwargs_key: tuple) -> gym.Env:
 
 def run_static(scenario_seed: int, planner_name: str, time_budget: float,
                planner_params: dict | None = None, env_kwargs: dict | None = None,
-               env_id: str = redarm_gym.DEFAULT_ENV_ID) -> StaticRun:
-    """Plan once on scenario ``scenario_seed`` with planner seed = scenario seed."""
+               env_id: str = redarm_gym.DEFAULT_ENV_ID, max_iterations: int | None = None
+               ) -> StaticRun:
+    """Plan once on scenario ``scenario_seed`` with planner seed = scenario seed, stopping at
+    ``time_budget`` [s] or after ``max_iterations`` (if given; then the search, and so every
+    field but the wall-clock times, is the same on every machine and under any load)."""
     env = _env(env_id, tuple(sorted((env_kwargs or {}).items())))
     env.reset(seed=scenario_seed)
     problem = planners.Problem.from_env(env, frozen=True)
     planner = planners.make(planner_name, **(planner_params or {}))
-    result = planner.plan(problem, time_budget=time_budget, seed=scenario_seed)
+    result = planner.plan(problem, time_budget=time_budget, max_iterations=max_iterations,
+                          seed=scenario_seed)
     arm = env.unwrapped.arm
     if result.success:
         motion = joint_motion_times(result.waypoints, arm.max_velocity, arm.max_acceleration)
         duration = time_parameterize(result.waypoints, arm.max_velocity,
                                      arm.max_acceleration).duration
+        static = problem.frozen()
+        clearance = float(np.min(static.checker.clearance(
+            densify(result.waypoints, CLEARANCE_RESOLUTION), static.obstacles)))
     else:
-        motion, duration = np.full(6, np.nan), float("nan")
+        motion, duration, clearance = np.full(6, np.nan), float("nan"), float("nan")
     return StaticRun(
         scenario_seed=scenario_seed, planner=planner_name, success=bool(result.success),
         planning_time=float(result.planning_time),
@@ -71,4 +82,5 @@ def run_static(scenario_seed: int, planner_name: str, time_budget: float,
         cost_history=[(float(t), float(c)) for t, c in result.cost_history],
         n_collision_checks=int(result.n_collision_checks),
         joint_motion_time=[float(x) for x in motion], trajectory_duration=float(duration),
+        min_clearance=clearance,
     )
