@@ -41,20 +41,26 @@ class Journal:
     ``Journal(path, config, resume=False)`` starts a new file (replacing an old one);
     ``resume=True`` reads the finished items of an existing file and appends to it, after
     checking that it was written for the same ``config`` (else :class:`JournalError`).
-    ``config`` is any JSON-ready dict; it is compared after a JSON round trip.
+    ``config`` is any JSON-ready dict; it is compared after a JSON round trip. ``path=None``
+    keeps the results in memory only (a run nobody will resume).
     """
 
-    def __init__(self, path: Path, config: dict[str, Any], resume: bool = False) -> None:
-        self.path = Path(path)
+    def __init__(self, path: Path | None, config: dict[str, Any], resume: bool = False
+                 ) -> None:
+        self.path = None if path is None else Path(path)
         self.config = json.loads(json.dumps(json_safe(config)))
         self.done: dict[str, Any] = {}
-        if resume:
+        if self.path is None:
+            if resume:
+                raise JournalError("nothing to resume without a journal file")
+        elif resume:
             self._read()
         else:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.path.write_text(json.dumps({"journal": 1, "config": self.config}) + "\n")
 
     def _read(self) -> None:
+        assert self.path is not None
         if not self.path.is_file():
             raise JournalError(f"nothing to resume: {self.path} does not exist")
         lines = self.path.read_text().splitlines()
@@ -84,10 +90,11 @@ class Journal:
     def append(self, key: str, result: Any) -> None:
         """Record ``result`` (JSON-ready) of item ``key``: one ``os.write`` of a whole line,
         flushed to the OS, so a signal or a crash cannot leave half of it behind a good line."""
-        line = json.dumps({"key": key, "result": json_safe(result)}) + "\n"
-        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
-        try:
-            os.write(fd, line.encode())
-        finally:
-            os.close(fd)
-        self.done[key] = json.loads(json.dumps(json_safe(result)))
+        line = json.dumps({"key": key, "result": json_safe(result)})
+        if self.path is not None:
+            fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
+            try:
+                os.write(fd, (line + "\n").encode())
+            finally:
+                os.close(fd)
+        self.done[key] = json.loads(line)["result"]

@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import numpy as np
+
 from planners.evaluation import make_env, run_episode
 from planners.reproduction.policies import make_any_policy
 
@@ -31,7 +33,15 @@ def _env_and_policy(env_id: str, env_kwargs: dict, spec: str, params: dict) -> t
             env.close()
             raise
         _cache.update(key=key, env=env, policy=policy)
+        _warm_up(env, policy)
     return _cache["env"], _cache["policy"]
+
+
+def _warm_up(env: Any, policy: Any) -> None:
+    """One reset (tuning seed 0) and one ``predict``, unmeasured: a new process loads its
+    compiled kernels here, not in the first measured step of an episode."""
+    obs, _ = env.reset(seed=0)
+    policy.predict(obs, state=None, episode_start=np.ones((1,), dtype=bool), deterministic=True)
 
 
 def policy_params(spec: str, privileged: bool = False, params: dict | None = None) -> dict:

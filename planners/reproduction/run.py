@@ -28,7 +28,7 @@ import numpy as np
 import redarm_gym
 from planners.evaluation import EpisodeResult, summarize
 from planners.evaluation.records import Journal, json_safe
-from planners.evaluation.runner import Backend, WorkItem, run_items
+from planners.evaluation.runner import Backend, LocalBackend, WorkItem, run_items
 from planners.reproduction import figures, paper
 from planners.reproduction.dynamic_runs import policy_params, run_dynamic_episode
 from planners.reproduction.static_runs import run_static
@@ -126,11 +126,14 @@ def episode_seeds(config: BenchConfig) -> list[int]:
     return [config.episode_seed + i for i in range(config.n_episodes)]
 
 
-def run_benchmark(config: BenchConfig, journal: Journal, backend: Backend,
-                  progress: bool = True) -> dict:
-    """Run (or finish, from ``journal``) the static and dynamic experiments on ``backend``;
-    returns the JSON-ready results (raises ``RunInterrupted`` on SIGINT / SIGTERM)."""
+def run_benchmark(config: BenchConfig, journal: Journal | None = None,
+                  backend: Backend | None = None, progress: bool = True) -> dict:
+    """Run (or finish, from ``journal``) the static and dynamic experiments on ``backend``
+    (default: ``config.workers`` local processes, results kept in memory only); returns the
+    JSON-ready results (raises ``RunInterrupted`` on SIGINT / SIGTERM)."""
     t0 = time.perf_counter()
+    journal = journal if journal is not None else Journal(None, config.identity())
+    backend = backend if backend is not None else LocalBackend(config.workers)
     items = work_items(config)
     done = run_items(items, journal, backend, desc="bench", progress=progress)
     runs, episodes = [], []

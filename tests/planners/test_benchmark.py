@@ -55,15 +55,16 @@ def test_figures_from_runs() -> None:
 def test_bench_quick_writes_every_output(tmp_path, capsys) -> None:
     out = tmp_path / "bench"
     assert main(["bench", "--quick", "--scenarios", "2", "--episodes", "1", "--workers", "2",
-                 "--planners", "hs,ompl-rrtconnect", "--policies", "hs",
+                 "--planners", "hs,ompl-rrtconnect", "--policies", "hs", "--modes", "paused",
                  "--out", str(out), "--no-progress"]) == 0
     results = json.loads((out / "results.json").read_text())
     for key in ("config", "scenario_seeds", "fig7_success_vs_budget", "fig8_cost_vs_time",
-                "table2_motion_time", "planner_table", "dynamic_episodes", "paper", "runs"):
+                "table2_motion_time", "planner_table", "dynamic_matrix", "paper", "runs"):
         assert key in results
     assert set(results["fig7_success_vs_budget"]["success_rate"]) == {"hs", "ompl-rrtconnect"}
-    assert len(results["runs"]) == 4 and results["scenario_seeds"] == [0, 1]
-    assert results["dynamic_episodes"]["hs"]["episodes"] == 1
+    assert len(results["runs"]) == 4 and results["scenario_seeds"] == [1_000_000, 1_000_001]
+    assert [(r["policy"], r["mode"], r["episodes"]) for r in results["dynamic_matrix"]] == [
+        ("hs", "paused", 1)] * len(results["config"]["tiers"])
     for name in ("fig7_success.png", "fig8_cost.png", "results.md"):
         assert (out / name).stat().st_size > 1000
     assert "paper: proposed (HS)" in capsys.readouterr().out
