@@ -11,12 +11,17 @@ is rebuilt and the unfinished items resubmitted, each item at most ``max_retries
 (Ray retries dead workers itself, as often). SIGINT and SIGTERM to the main process (or
 Ctrl-C, SIGINT to the whole process group) raise :class:`RunInterrupted` in the main process
 within ``POLL_S``; the workers ignore SIGINT, so only the main process decides, and it stops
-them (SIGTERM, then SIGKILL) before the exception leaves ``run_items``.
+them (SIGTERM, then SIGKILL; Ray: cancels its tasks) before the exception leaves
+``run_items``. Work items always run in worker processes with one BLAS thread, so their
+floating-point results do not depend on the backend or the number of workers.
 """
 
 from __future__ import annotations
 
 import contextlib
+import multiprocessing
+import multiprocessing.forkserver
+import os
 import signal
 import sys
 from collections import Counter, deque
@@ -65,33 +70,43 @@ class ItemFailedError(RuntimeError):
 
 
 class Backend(Protocol):
-    """Where work items run: ``start()``, ``run(items, on_done)``, ``close()``."""
+    """Where work items run: ``start()``, ``run(items, on_done, stop)``, ``close()``; ``run``
+    calls ``on_done(item, result)`` in the main process as each item finishes and
+    ``stop.poll()`` at least every ``POLL_S``."""
 
     def start(self) -> None: ...
 
-    def run(self, items: Sequence[WorkItem], on_done: Callable[[WorkItem, Any], None]
-            ) -> None: ...
+    def run(self, items: Sequence[WorkItem], on_done: Callable[[WorkItem, Any], None],
+            stop: SignalStop) -> None: ...
 
     def close(self) -> None: ...
 
 
-@contextlib.contextmanager
-def _stop_on_signals() -> Iterator[None]:
-    """SIGINT and SIGTERM raise :class:`RunInterrupted` in the main thread (once: later ones
-    while stopping are ignored); the previous handlers come back on exit."""
-    fired: list[int] = []
+class SignalStop:
+    """While :meth:`installed`, SIGINT and SIGTERM are recorded (the first one) and
+    :meth:`poll` raises :class:`RunInterrupted` after one. The handler itself raises nothing,
+    so no library call of the main process (Ray's ``wait``, say) is cut in half."""
 
-    def handler(signum: int, _frame: object) -> None:
-        if not fired:
-            fired.append(signum)
-            raise RunInterrupted(signum)
+    def __init__(self) -> None:
+        self.signum: int | None = None
 
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
+    def _handler(self, signum: int, _frame: object) -> None:
+        if self.signum is None:
+            self.signum = signum
+
+    def poll(self) -> None:
+        """Raise :class:`RunInterrupted` if a signal came."""
+        if self.signum is not None:
+            raise RunInterrupted(self.signum)
+
+    @contextlib.contextmanager
+    def installed(self) -> Iterator[SignalStop]:
+        previous = {s: signal.signal(s, self._handler) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for s, h in previous.items():
+                signal.signal(s, h)
 
 
 def _worker_init() -> None:
@@ -106,7 +121,9 @@ def _call(fn: Callable[..., Any], args: tuple) -> Any:
 
 
 class LocalBackend:
-    """``workers`` processes on this machine (1: in the main process, no pool)."""
+    """``workers`` processes on this machine, forked from a fork server that imported the
+    items' modules with one BLAS / OpenMP thread (as Ray runs tasks): the same floating-point
+    results as Ray's, and no oversubscribed cores."""
 
     def __init__(self, workers: int, max_retries: int = 2) -> None:
         if workers < 1 or max_retries < 0:
@@ -121,14 +138,11 @@ class LocalBackend:
     def close(self) -> None:
         pass
 
-    def run(self, items: Sequence[WorkItem], on_done: Callable[[WorkItem, Any], None]) -> None:
-        if self.workers == 1:
-            for item in items:
-                on_done(item, _call(item.fn, item.args))
-            return
+    def run(self, items: Sequence[WorkItem], on_done: Callable[[WorkItem, Any], None],
+            stop: SignalStop) -> None:
         todo, attempts = deque(items), Counter[str]()
         while todo:
-            lost = self._run_pool(todo, on_done)
+            lost = self._run_pool(todo, on_done, stop)
             if lost:
                 print(f"a worker died; retrying {len(lost)} work item(s) on a new pool",
                       file=sys.stderr, flush=True)
@@ -139,10 +153,13 @@ class LocalBackend:
                         f"work item {item.key} lost its worker {attempts[item.key]} times")
             todo.extendleft(reversed(lost))
 
-    def _run_pool(self, todo: deque[WorkItem], on_done: Callable[[WorkItem, Any], None]
-                  ) -> list[WorkItem]:
+    def _run_pool(self, todo: deque[WorkItem], on_done: Callable[[WorkItem, Any], None],
+                  stop: SignalStop) -> list[WorkItem]:
         """Run ``todo`` on a fresh pool; returns the items in flight when a worker died."""
-        pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_worker_init)
+        modules = {__name__, *(item.fn.__module__ for item in todo)}
+        with _single_threaded_env():
+            pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_worker_init,
+                                       mp_context=_context(modules))
         running: dict[Any, WorkItem] = {}
         finished = False
         try:
@@ -151,6 +168,7 @@ class LocalBackend:
                     item = todo.popleft()
                     running[pool.submit(_call, item.fn, item.args)] = item
                 done, _ = wait(running, timeout=POLL_S, return_when=FIRST_COMPLETED)
+                stop.poll()
                 for fut in done:
                     item = running.pop(fut)
                     try:
@@ -164,6 +182,36 @@ class LocalBackend:
             return []
         finally:
             _stop_pool(pool, graceful=finished)
+
+
+SINGLE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@contextlib.contextmanager
+def _single_threaded_env() -> Iterator[None]:
+    """``SINGLE_THREAD`` in ``os.environ`` meanwhile (read by a fork server or spawned
+    process when it loads numpy, before any work)."""
+    saved = {k: os.environ.get(k) for k in SINGLE_THREAD}
+    os.environ.update(SINGLE_THREAD)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _context(modules: set[str]) -> multiprocessing.context.BaseContext:
+    """The fork server (started now, with ``modules`` imported), or spawn where there is
+    none; never a plain fork of the main process (its BLAS threads are set up already)."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload(sorted(m for m in modules if m != "__main__"))
+    multiprocessing.forkserver.ensure_running()
+    return ctx
 
 
 def _stop_pool(pool: ProcessPoolExecutor, graceful: bool) -> None:
@@ -204,7 +252,8 @@ class RayBackend:
                                ) from err
         if not ray.is_initialized():
             ray.init(address=self.address, include_dashboard=False, log_to_driver=False,
-                     num_cpus=self.workers if self.address is None else None)
+                     num_cpus=self.workers if self.address is None else None,
+                     runtime_env={"env_vars": SINGLE_THREAD})
             self._started = True
 
     def close(self) -> None:
@@ -214,7 +263,8 @@ class RayBackend:
             ray.shutdown()
             self._started = False
 
-    def run(self, items: Sequence[WorkItem], on_done: Callable[[WorkItem, Any], None]) -> None:
+    def run(self, items: Sequence[WorkItem], on_done: Callable[[WorkItem, Any], None],
+            stop: SignalStop) -> None:
         import ray
 
         remote = ray.remote(_call).options(max_retries=self.max_retries, retry_exceptions=False)
@@ -226,6 +276,7 @@ class RayBackend:
                     item = todo.popleft()
                     running[remote.remote(item.fn, item.args)] = item
                 ready, _ = ray.wait(list(running), num_returns=1, timeout=POLL_S)
+                stop.poll()
                 for ref in ready:
                     item = running.pop(ref)
                     try:
@@ -281,12 +332,12 @@ def run_items(items: Sequence[WorkItem], journal: Journal, backend: Backend,
 
     try:
         if todo:
-            with _stop_on_signals():
-                backend.start()
-                try:
-                    backend.run(todo, on_done)
-                finally:
-                    backend.close()
+            backend.start()  # first: ray.init installs signal handlers of its own
+            try:
+                with SignalStop().installed() as stop:
+                    backend.run(todo, on_done, stop)
+            finally:
+                backend.close()
     except RunInterrupted as stop:
         stop.saved = sum(k in journal.done for k in keys)
         stop.total = len(items)

@@ -109,9 +109,9 @@ class _Recording:
 
     def close(self) -> None: ...
 
-    def run(self, items, on_done) -> None:
+    def run(self, items, on_done, stop) -> None:
         self.ran += [i.key for i in items]
-        self.inner.run(items, on_done)
+        self.inner.run(items, on_done, stop)
 
 
 def test_run_items_keeps_item_order_and_skips_journaled_items(tmp_path) -> None:
@@ -135,6 +135,25 @@ def _children(pid: int) -> list[int]:
         return []
 
 
+def _descendants(pid: int) -> list[int]:
+    return [d for c in _children(pid) for d in (c, *_descendants(c))]
+
+
+def _running(pid: int) -> bool:
+    """``pid`` exists and is no zombie (an exited orphan waiting for init to reap it)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def _workers(pid: int) -> list[int]:
+    """The pool's workers: the children of the run's fork server."""
+    servers = [c for c in _children(pid)
+               if b"forkserver" in Path(f"/proc/{c}/cmdline").read_bytes()]
+    return [w for s in servers for w in _children(s)]
+
+
 def _interrupt(out: Path, resume: bool, action: str) -> tuple[subprocess.Popen, str]:
     """Start ``BENCH`` into ``out``, wait for one more finished item, then ``action``."""
     journal = out / "journal.jsonl"
@@ -143,7 +162,7 @@ def _interrupt(out: Path, resume: bool, action: str) -> tuple[subprocess.Popen, 
     while _items(journal) < before + 1 and proc.poll() is None:
         time.sleep(0.05)
     assert proc.poll() is None, "the run ended before it could be interrupted"
-    workers = _children(proc.pid)
+    workers, processes = _workers(proc.pid), _descendants(proc.pid)
     assert len(workers) == 2
     if action == "sigint-group":
         os.killpg(proc.pid, signal.SIGINT)
@@ -157,8 +176,10 @@ def _interrupt(out: Path, resume: bool, action: str) -> tuple[subprocess.Popen, 
     stdout, _ = proc.communicate(timeout=600)
     if action != "sigkill-worker":
         assert time.monotonic() - t0 < STOP_S, stdout
-        time.sleep(0.5)
-        assert not [w for w in workers if Path(f"/proc/{w}").exists()], "workers left behind"
+        deadline = time.monotonic() + 5.0  # the fork server exits when it sees the main gone
+        while [p for p in processes if _running(p)] and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not [p for p in processes if _running(p)], "processes left behind"
     return proc, stdout
 
 
