@@ -63,8 +63,8 @@ def _identity(args: argparse.Namespace) -> dict:
 
 
 def _check_policies(args: argparse.Namespace) -> None:
-    """Build each scripted policy once here, so that bad parameters fail before any work
-    (``ValueError``); an agent file must exist (it is loaded in the workers)."""
+    """Build each policy once here, so that bad parameters, a missing model or one trained for
+    other env settings fail before any work, with the loader's message (``ValueError``)."""
     from planners.evaluation import make_env
     from planners.reproduction.dynamic_runs import policy_params
     from planners.reproduction.policies import make_any_policy
@@ -72,10 +72,6 @@ def _check_policies(args: argparse.Namespace) -> None:
     env = make_env(args.env, args.env_kwargs)
     try:
         for name in args.policy:
-            if name.startswith("sb3:"):
-                if not Path(name[4:]).is_file():
-                    raise FileNotFoundError(f"{name}: no such model file")
-                continue
             make_any_policy(name, env, **policy_params(name, args.privileged,
                                                       args.policy_params))
     finally:
