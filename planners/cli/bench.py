@@ -93,6 +93,9 @@ def run(args: argparse.Namespace) -> int:
         results = run_benchmark(config, journal, backend, progress=not args.no_progress)
     except STOPS as err:
         return report_stop("redarm bench", err, journal.path, args)
+    except ValueError as err:  # a policy that cannot be built (checked before any work)
+        print(f"redarm bench: error: {err}")
+        return 2
     paths = write_outputs(results, out)
     if args.ompl_log is not None:
         for i, path in enumerate(write_ompl_logs(results, args.ompl_log)):

@@ -75,6 +75,10 @@ def markdown_report(results: dict) -> str:
               cell(r["mean_motion_time"], "{:.1f}"), cell(r["step_time_ms"]["median"], "{:.2f}"),
               cell(r["step_time_ms"]["p99"], "{:.1f}"), cell(r["step_time_ms"]["max"], "{:.1f}")]
              for r in matrix]))
+        for skip in results.get("dynamic_skipped", []):
+            why = skip["reason"].split(";")[0]
+            parts.append(f"\n{_policy_label(skip['policy'])} not run on "
+                         f"{skip['env_id'].removeprefix('redarm_gym/')}: {why}")
         parts.append("\n(paused: the simulation waits for each predict call; realtime: its "
                      "wall-clock time passes in simulation, the previous command held; "
                      "privileged: the scripted policy reads the obstacles' true motion)")

@@ -26,11 +26,12 @@ from pathlib import Path
 import numpy as np
 
 import redarm_gym
-from planners.evaluation import EpisodeResult, summarize
+from planners.evaluation import EpisodeResult, make_env, summarize
 from planners.evaluation.records import Journal, json_safe
 from planners.evaluation.runner import Backend, LocalBackend, WorkItem, run_items
 from planners.reproduction import figures, paper
 from planners.reproduction.dynamic_runs import policy_params, run_dynamic_episode
+from planners.reproduction.policies import make_any_policy
 from planners.reproduction.static_runs import run_static
 
 DEFAULT_PLANNERS = ("hs-paper", "hs", "pso", "rrtstar", "ompl-rrtconnect", "ompl-rrtstar")
@@ -94,8 +95,36 @@ def split_policy(entry: str) -> tuple[str, bool]:
     return entry, False
 
 
-def work_items(config: BenchConfig) -> list[WorkItem]:
-    """The static runs, then the episodes, of ``config``, each under a unique key."""
+def check_policies(config: BenchConfig) -> dict[str, str]:
+    """Build every (tier, policy) of ``config`` once, in this process, before any work: bad
+    names or parameters raise (``ValueError``). A learned agent trained for other env
+    settings than a tier's is not run there: returns ``{"tier|policy": reason}`` for those."""
+    from planners.rl.errors import EnvMismatchError
+    from planners.rl.metadata import ModelMetadata
+
+    skipped = {}
+    for env_id in config.tiers if config.n_episodes else ():
+        env = make_env(env_id)
+        try:
+            for entry in config.policies:
+                spec, privileged = split_policy(entry)
+                if not spec.startswith("sb3:"):
+                    make_any_policy(spec, env, **policy_params(spec, privileged))
+                    continue
+                if not Path(spec[4:]).is_file():
+                    raise BenchConfigError(f"{spec}: model file does not exist")
+                try:
+                    ModelMetadata.load(Path(spec[4:])).check_env(env)
+                except EnvMismatchError as err:
+                    skipped[f"{env_id}|{entry}"] = str(err)
+        finally:
+            env.close()
+    return skipped
+
+
+def work_items(config: BenchConfig, skipped: dict[str, str] | None = None) -> list[WorkItem]:
+    """The static runs, then the episodes, of ``config``, each under a unique key; none for
+    the ``skipped`` (tier, policy) pairs (see :func:`check_policies`)."""
     budget = max(config.budgets)
     items = [WorkItem(f"static/{name}/{s}", static_record,
                       (s, name, budget, None, None, redarm_gym.DEFAULT_ENV_ID,
@@ -103,6 +132,8 @@ def work_items(config: BenchConfig) -> list[WorkItem]:
              for s in scenario_seeds(config) for name in config.planners]
     for env_id in config.tiers:
         for entry in config.policies:
+            if f"{env_id}|{entry}" in (skipped or {}):
+                continue
             spec, privileged = split_policy(entry)
             params = policy_params(spec, privileged)
             for mode in config.modes:
@@ -134,7 +165,8 @@ def run_benchmark(config: BenchConfig, journal: Journal | None = None,
     t0 = time.perf_counter()
     journal = journal if journal is not None else Journal(None, config.identity())
     backend = backend if backend is not None else LocalBackend(config.workers)
-    items = work_items(config)
+    skipped = check_policies(config)
+    items = work_items(config, skipped)
     done = run_items(items, journal, backend, desc="bench", progress=progress)
     runs, episodes = [], []
     for item, result in zip(items, done, strict=True):
@@ -163,6 +195,8 @@ def run_benchmark(config: BenchConfig, journal: Journal | None = None,
         "planner_table": {"budget_s": config.table_budget,
                           "rows": figures.planner_table(runs, config.table_budget)},
         "dynamic_matrix": dynamic_matrix(config, episodes),
+        "dynamic_skipped": [{"env_id": k.split("|")[0], "policy": k.split("|", 1)[1],
+                             "reason": why} for k, why in skipped.items()],
         "paper": {"success_at_30s": paper.PAPER_SUCCESS_AT_30S, "table2_s": paper.PAPER_TABLE2,
                   "counterparts": paper.PAPER_COUNTERPART},
         "runs": runs,

@@ -70,6 +70,23 @@ def test_bench_quick_writes_every_output(tmp_path, capsys) -> None:
     assert "paper: proposed (HS)" in capsys.readouterr().out
 
 
+def test_bench_skips_an_agent_on_tiers_it_was_not_trained_for(tmp_path) -> None:
+    from planners.rl.shipped import SHIPPED_MODEL
+
+    out = tmp_path / "bench"
+    agent = f"sb3:{SHIPPED_MODEL}"  # trained on Avoid-v0
+    assert main(["bench", "--scenarios", "1", "--planners", "pso", "--max-iterations", "20",
+                 "--tiers", "redarm_gym/Reach-v0", "--policies", f"hs,{agent}", "--modes",
+                 "paused", "--episodes", "1", "--workers", "1", "--out", str(out),
+                 "--no-progress"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert [r["policy"] for r in results["dynamic_matrix"]] == ["hs"]
+    (skip,) = results["dynamic_skipped"]
+    assert (skip["env_id"], skip["policy"]) == ("redarm_gym/Reach-v0", agent)
+    assert "trained on 'redarm_gym/Avoid-v0'" in skip["reason"]
+    assert "sb3:avoid_sac_her.zip not run on Reach-v0" in (out / "results.md").read_text()
+
+
 @pytest.mark.parametrize("name", ["hs", "hs-paper", "pso", "rrtstar"])
 def test_search_does_not_depend_on_the_budget(name: str) -> None:
     """Fig. 7 reads success at budget b from one run at the largest budget: valid only if the
