@@ -82,6 +82,5 @@ def markdown_report(results: dict) -> str:
         parts.append("\n(paused: the simulation waits for each predict call; realtime: its "
                      "wall-clock time passes in simulation, the previous command held; "
                      "privileged: the scripted policy reads the obstacles' true motion)")
-    parts.append("\n(sb3 = the shipped SAC + HER agent, observation only; the scripted policies "
-                 "read the live env: obstacle motion models, q, time)")
+    parts.append("\n(sb3 = the shipped SAC + HER agent, observation only)")
     return "\n".join(parts) + "\n"

@@ -36,8 +36,10 @@ from planners.reproduction.static_runs import run_static
 
 DEFAULT_PLANNERS = ("hs-paper", "hs", "pso", "rrtstar", "ompl-rrtconnect", "ompl-rrtstar")
 DEFAULT_BUDGETS = (0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
-DEFAULT_TIERS: tuple[str, ...] = (redarm_gym.DEFAULT_ENV_ID,)
-DEFAULT_POLICIES: tuple[str, ...] = ("hs", "hs-paper")
+# Every v1 tier with obstacles (Reach-v1 has none); the CLI adds the shipped agent.
+DEFAULT_TIERS: tuple[str, ...] = tuple(
+    env_id for env_id, tier in redarm_gym.V1_TIERS.items() if tier != "reach")
+DEFAULT_POLICIES: tuple[str, ...] = ("hs", "ompl-rrtconnect")
 MODES: tuple[str, ...] = ("paused", "realtime")
 PRIVILEGED = "privileged:"  # policy prefix: the scripted policy with the obstacles' true motion
 REPORT_SEED = 1_000_000  # reported figures use seeds from here up; tuning uses 0-9,999
