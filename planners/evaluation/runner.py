@@ -157,9 +157,13 @@ class LocalBackend:
                   stop: SignalStop) -> list[WorkItem]:
         """Run ``todo`` on a fresh pool; returns the items in flight when a worker died."""
         modules = {__name__, *(item.fn.__module__ for item in todo)}
-        with _single_threaded_env():
-            pool = ProcessPoolExecutor(max_workers=self.workers, initializer=_worker_init,
-                                       mp_context=_context(modules))
+        with _single_threaded_env():  # spawned workers start as late as the first submit
+            return self._run_on(ProcessPoolExecutor(
+                max_workers=self.workers, initializer=_worker_init,
+                mp_context=_context(modules)), todo, on_done, stop)
+
+    def _run_on(self, pool: ProcessPoolExecutor, todo: deque[WorkItem],
+                on_done: Callable[[WorkItem, Any], None], stop: SignalStop) -> list[WorkItem]:
         running: dict[Any, WorkItem] = {}
         finished = False
         try:
