@@ -11,6 +11,7 @@ stopping (``tests/planners/test_benchmark.py`` checks this for the non-OMPL plan
 from __future__ import annotations
 
 import functools
+import warnings
 from dataclasses import asdict, dataclass
 
 import gymnasium as gym
@@ -48,8 +49,11 @@ class StaticRun:
 
 @functools.lru_cache(maxsize=2)
 def _env(env_id: str, env_kwargs_key: tuple) -> gym.Env:
-    """One env per worker process, reused across scenarios (reset only resets state)."""
-    return make_env(env_id, dict(env_kwargs_key))
+    """One env per worker process, reused across scenarios (reset only resets state). The
+    paper's scenes are v0 on purpose: gymnasium's "out of date" warning is not shown."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*is out of date", category=DeprecationWarning)
+        return make_env(env_id, dict(env_kwargs_key))
 
 
 def run_static(scenario_seed: int, planner_name: str, time_budget: float,
