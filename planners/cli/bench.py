@@ -31,7 +31,7 @@ def _names(text: str) -> tuple[str, ...]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true",
                         help="a small run CI can afford (4 scenarios, budgets <= 0.5 s, one "
-                        "episode per tier, policy and mode)")
+                        "episode per policy and mode on the first tier)")
     parser.add_argument("--scenarios", type=int, help="number of seeded scenarios (default 100)")
     parser.add_argument("--seed", type=int, help="first scenario seed (default 1000000)")
     parser.add_argument("--planners", type=_names, help="comma-separated planner names")

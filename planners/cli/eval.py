@@ -21,8 +21,9 @@ HELP = "evaluate scripted and learned policies on the same seeded episodes"
 
 def _scripted() -> tuple[str, ...]:
     from planners.registry import planner_names
+    from planners.reproduction.policies import STRAIGHT_LINE
 
-    return planner_names()
+    return (*planner_names(), STRAIGHT_LINE)
 
 
 def _policy_name(text: str) -> str:
@@ -35,7 +36,8 @@ def _policy_name(text: str) -> str:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", type=_policy_name, action="append", required=True,
-                        help="a planner name (hs, hs-paper, pso, rrtstar, ompl-...) or sb3:PATH "
+                        help="a planner name (hs, hs-paper, pso, rrtstar, ompl-...), "
+                        "straight-line (the naive baseline) or sb3:PATH "
                         "(repeatable). SB3 model files are pickles: loading one runs code in it, "
                         "so load only models you trust")
     parser.add_argument("--env", default=redarm_gym.DEFAULT_ENV_ID, help="a registered env id")

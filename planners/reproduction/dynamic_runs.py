@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from planners.evaluation import make_env, run_episode
-from planners.reproduction.policies import make_any_policy
+from planners.reproduction.policies import STRAIGHT_LINE, make_any_policy
 
 _cache: dict[str, Any] = {}  # this process's last (key, env, policy)
 
@@ -46,8 +46,9 @@ def _warm_up(env: Any, policy: Any) -> None:
 
 def policy_params(spec: str, privileged: bool = False, params: dict | None = None) -> dict:
     """The keyword arguments ``make_any_policy`` gets: ``params`` for scripted policies plus
-    ``privileged=True`` if asked; none for ``sb3:`` agents (they read the observation only)."""
-    if spec.startswith("sb3:"):
+    ``privileged=True`` if asked; none for ``sb3:`` agents (they read the observation only) and
+    the straight line (it ignores the obstacles)."""
+    if spec.startswith("sb3:") or spec == STRAIGHT_LINE:
         return {}
     return {**(params or {}), **({"privileged": True} if privileged else {})}
 

@@ -1,4 +1,5 @@
-"""Policies by name: a scripted planner name or ``"sb3:PATH"`` for a saved SB3 model."""
+"""Policies by name: a scripted planner name, ``"straight-line"`` (the naive baseline) or
+``"sb3:PATH"`` for a saved SB3 model."""
 
 from __future__ import annotations
 
@@ -7,12 +8,22 @@ from typing import Any
 import gymnasium as gym
 
 import planners
+from planners.control import StraightLinePolicy
+from planners.errors import PlannerParameterError
 from planners.evaluation import Policy
+
+STRAIGHT_LINE = "straight-line"  # the straight joint-space line to the goal at full speed
 
 
 def make_any_policy(spec: str, env: gym.Env, **params: Any) -> Policy:
-    """A scripted policy by planner name (``planners.make_policy(spec, env, **params)``) or a
-    learned one as ``"sb3:PATH"`` (``planners.rl.load_sb3_policy``; ``params`` must be empty)."""
+    """A scripted policy by planner name (``planners.make_policy(spec, env, **params)``),
+    ``"straight-line"`` (``planners.control.StraightLinePolicy(env, **params)``) or a learned
+    one as ``"sb3:PATH"`` (``planners.rl.load_sb3_policy``; ``params`` must be empty)."""
+    if spec == STRAIGHT_LINE:
+        try:
+            return StraightLinePolicy(env, **params)
+        except TypeError as err:
+            raise PlannerParameterError(f"bad parameters for {spec}: {err}") from err
     if spec.startswith("sb3:"):
         if params:
             raise ValueError(f"sb3 policies take no parameters, got {sorted(params)}")

@@ -39,7 +39,7 @@ DEFAULT_BUDGETS = (0.003, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0, 10.0, 30.0)
 # Every v1 tier with obstacles (Reach-v1 has none); the CLI adds the shipped agent.
 DEFAULT_TIERS: tuple[str, ...] = tuple(
     env_id for env_id, tier in redarm_gym.V1_TIERS.items() if tier != "reach")
-DEFAULT_POLICIES: tuple[str, ...] = ("hs", "ompl-rrtconnect")
+DEFAULT_POLICIES: tuple[str, ...] = ("hs", "privileged:hs", "ompl-rrtconnect", "straight-line")
 MODES: tuple[str, ...] = ("paused", "realtime")
 PRIVILEGED = "privileged:"  # policy prefix: the scripted policy with the obstacles' true motion
 REPORT_SEED = 1_000_000  # reported figures use seeds from here up; tuning uses 0-9,999
@@ -87,7 +87,9 @@ class BenchConfig:
         return {k: v for k, v in asdict(self).items() if k != "workers"}
 
 
-QUICK = BenchConfig(n_scenarios=4, budgets=(0.01, 0.1, 0.5), table_budget=0.5, n_episodes=1)
+# A small run CI can afford: the whole matrix of policies and modes, on the first tier only.
+QUICK = BenchConfig(n_scenarios=4, budgets=(0.01, 0.1, 0.5), table_budget=0.5,
+                    tiers=DEFAULT_TIERS[:1], n_episodes=1)
 
 
 def split_policy(entry: str) -> tuple[str, bool]:
