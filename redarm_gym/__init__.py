@@ -21,7 +21,7 @@ V1_TIERS: dict[str, str] = {
 
 ENV_IDS: list[str] = ["redarm_gym/Avoid-v0", "redarm_gym/Reach-v0", *V1_TIERS]
 
-DEFAULT_ENV_ID = "redarm_gym/Avoid-v0"  # what the CLI, the benchmarks and training use by default
+DEFAULT_ENV_ID = "redarm_gym/Avoid-v1"  # what the CLI, the benchmarks and training use by default
 
 _KWARGS: dict[str, dict[str, object]] = {
     "redarm_gym/Avoid-v0": {},

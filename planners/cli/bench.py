@@ -7,6 +7,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+import redarm_gym
 from planners.cli.runs import STOPS, add_run_arguments, backend_from_args, report_stop
 
 NAME = "bench"
@@ -45,6 +46,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policies", type=_names,
                         help="comma-separated policies for the dynamic episodes: planner "
                         "names, privileged:NAME (the oracle), sb3:PATH")
+    parser.add_argument("--static-env", help="env id of the static scenarios, frozen at reset "
+                        f"(default {redarm_gym.DEFAULT_ENV_ID})")
     parser.add_argument("--modes", type=_names, help="paused,realtime (default both)")
     parser.add_argument("--episodes", type=int,
                         help="dynamic episodes per tier, policy and mode (default 100)")
@@ -65,6 +68,7 @@ def config_from_args(args: argparse.Namespace):
         "n_scenarios": args.scenarios, "seed": args.seed, "planners": args.planners,
         "budgets": args.budgets, "table_budget": args.table_budget,
         "max_iterations": args.max_iterations, "tiers": args.tiers,
+        "static_env": args.static_env,
         "policies": args.policies, "modes": args.modes, "n_episodes": args.episodes,
         "episode_seed": args.episode_seed, "workers": args.workers}.items() if v is not None}
     if args.policies is None:

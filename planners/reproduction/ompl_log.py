@@ -120,10 +120,10 @@ def write_ompl_logs(results: dict, out_dir: Path) -> list[Path]:
         by_planner.setdefault(r["planner"], []).append(r)
     paths = [out_dir / "static.log"]
     paths[0].write_text(_log(
-        "redarm_static", f"{redarm_gym.DEFAULT_ENV_ID}, obstacles frozen at reset; "
+        "redarm_static", f"{cfg['static_env']}, obstacles frozen at reset; "
         f"scenario seeds {cfg['seed']}..{cfg['seed'] + cfg['n_scenarios'] - 1}, one run "
         "per scenario at the largest budget; length = joint-space path cost; motion time = "
-        "TOPP-RA duration [s]", {"env_id": redarm_gym.DEFAULT_ENV_ID}, cfg["seed"],
+        "TOPP-RA duration [s]", {"env_id": cfg["static_env"]}, cfg["seed"],
         float(max(cfg["budgets"])), float(sum(_num(r["planning_time"]) for r in results["runs"])),
         by_planner, STATIC_PROPERTIES,
         progress=lambda r: [(float(t), float(c)) for t, c in r["cost_history"]]))

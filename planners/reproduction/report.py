@@ -20,7 +20,8 @@ def _policy_label(spec: str) -> str:
 def markdown_report(results: dict) -> str:
     """The whole report: planner table, Fig. 7 table, Table 2, dynamic episodes."""
     cfg = results["config"]
-    parts = [f"Scenarios: {cfg['n_scenarios']} (env seeds {cfg['seed']}.."
+    parts = [f"Static scenarios: {cfg['n_scenarios']} of {cfg.get('static_env', 'n/a')} "
+             f"(env seeds {cfg['seed']}.."
              f"{cfg['seed'] + cfg['n_scenarios'] - 1}), largest budget {max(cfg['budgets'])} s, "
              f"{cfg['workers']} worker(s); wall time {results['wall_time_s']['total']:.0f} s."]
 

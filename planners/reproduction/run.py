@@ -59,6 +59,7 @@ class BenchConfig:
     budgets: tuple[float, ...] = DEFAULT_BUDGETS  # [s]; runs use the largest
     table_budget: float = 1.0  # [s] budget of the planner table
     max_iterations: int | None = None  # iteration limit of each static run (None: budget only)
+    static_env: str = redarm_gym.DEFAULT_ENV_ID  # env id of the static scenarios (frozen at reset)
     tiers: tuple[str, ...] = DEFAULT_TIERS  # env ids of the dynamic episodes
     policies: tuple[str, ...] = DEFAULT_POLICIES  # names, "privileged:NAME", "sb3:PATH"
     modes: tuple[str, ...] = MODES
@@ -76,7 +77,7 @@ class BenchConfig:
         bad = sorted(set(self.modes) - set(MODES))
         if bad or not self.modes:
             raise BenchConfigError(f"modes must be some of {', '.join(MODES)}, got {self.modes}")
-        unknown = sorted(set(self.tiers) - set(redarm_gym.ENV_IDS))
+        unknown = sorted({*self.tiers, self.static_env} - set(redarm_gym.ENV_IDS))
         if unknown:
             raise BenchConfigError(f"unknown env id(s) {', '.join(unknown)}; registered: "
                                    f"{', '.join(redarm_gym.ENV_IDS)}")
@@ -131,7 +132,7 @@ def work_items(config: BenchConfig, skipped: dict[str, str] | None = None) -> li
     the ``skipped`` (tier, policy) pairs (see :func:`check_policies`)."""
     budget = max(config.budgets)
     items = [WorkItem(f"static/{name}/{s}", static_record,
-                      (s, name, budget, None, None, redarm_gym.DEFAULT_ENV_ID,
+                      (s, name, budget, None, None, config.static_env,
                        config.max_iterations))
              for s in scenario_seeds(config) for name in config.planners]
     for env_id in config.tiers:

@@ -77,10 +77,11 @@ def test_eval_scripted_policies_table(tmp_path: Path, capsys) -> None:
 def test_shipped_model_evaluates_out_of_the_box(tmp_path: Path, capsys) -> None:
     model = SHIPPED_MODEL
     assert model.is_file(), "the trained model is part of the repository"
+    meta = json.loads(model.with_suffix(".json").read_text())
+    assert meta["env_id"] == "redarm_gym/Avoid-v0" and meta["num_timesteps"] > 0
     out = tmp_path / "eval.json"
-    rc = main(["eval", "--policy", f"sb3:{model}", "--episodes", "2", "--json", str(out)])
+    rc = main(["eval", "--policy", f"sb3:{model}", "--env", meta["env_id"], "--episodes", "2",
+               "--json", str(out)])
     assert rc == 0
     (row,) = json.loads(out.read_text())["policies"]
     assert row["episodes"] == 2 and row["mean_length"] > 0
-    meta = json.loads(model.with_suffix(".json").read_text())
-    assert meta["env_id"] == "redarm_gym/Avoid-v0" and meta["num_timesteps"] > 0
