@@ -4,4 +4,5 @@ import sys
 
 from planners.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":  # worker processes (forkserver) re-import this module
+    sys.exit(main())

@@ -1,0 +1,219 @@
+"""``run_dagger(config)``: behaviour cloning from the scripted expert, then DAgger rounds.
+
+Round 0: the expert drives ``demo_episodes`` episodes (on the ``curriculum`` envs first, then
+on the target env); the SB3 actor is cloned on them (``bc.clone``). Round r >= 1: episodes are
+driven by the student, each step by the expert with probability ``beta * beta_decay**(r-1)``;
+every visited state is labelled with the expert's action, added to the aggregate, and the
+actor is trained further on the whole aggregate. After each round the student is evaluated on
+``eval_episodes`` seeded episodes of the target env (``eval.csv``: success against the env steps
+collected so far); ``best_model.zip`` is the best round (success, then fewer collisions, then
+return), ``model.zip`` the last.
+
+Seeds: collection episodes use ``seed, seed + 1, ...`` (one seed per episode, never reused) and
+must stay below ``eval_seed``; evaluation uses ``eval_seed, eval_seed + 1, ...``. Defaults keep
+both in the tuning range (0-9,999); report figures on seeds >= 1,000,000 with ``redarm eval``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import multiprocessing
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+import redarm_gym
+from planners.evaluation import EpisodeResult, evaluate, make_env, summarize
+from planners.rl.algorithms import Algorithm, build_model
+from planners.rl.bc import bc_loss, clone
+from planners.rl.checkpoints import save_model
+from planners.rl.demonstrations import DemonstrationError, Demonstrations, collect_parallel
+from planners.rl.metadata import ModelMetadata, command_line, jsonable
+
+DAGGER_FIELDS = ("round", "timesteps", "success_rate", "collision_rate", "mean_return",
+                 "mean_length", "beta", "dataset", "train_loss", "expert_success_rate",
+                 "wall_time_s")
+
+
+@dataclass(frozen=True)
+class DaggerConfig:
+    """An imitation run (see module docstring); sizes in episodes, rates in [0, 1]."""
+
+    out_dir: Path
+    env_id: str = redarm_gym.DEFAULT_ENV_ID
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    curriculum: tuple[str, ...] = ()  # env ids whose expert episodes come before the target's
+    curriculum_episodes: int = 0  # expert episodes per curriculum env
+    algo: Algorithm = Algorithm.SAC
+    seed: int = 0
+    net_arch: tuple[int, ...] = (256, 256)
+    demo_episodes: int = 100
+    rounds: int = 4
+    episodes_per_round: int = 50
+    beta: float = 0.5
+    beta_decay: float = 0.5
+    epochs: int = 20
+    batch_size: int = 256
+    learning_rate: float = 1e-3
+    eval_episodes: int = 50
+    eval_seed: int = 9_000
+    n_workers: int = 2
+    torch_threads: int = 1
+
+    def validate(self) -> None:
+        if self.algo not in (Algorithm.SAC, Algorithm.TD3):
+            raise DemonstrationError(f"imitation needs sac or td3, not {self.algo.value}")
+        for name in ("demo_episodes", "epochs", "batch_size", "n_workers", "eval_episodes"):
+            if getattr(self, name) < 1:
+                raise DemonstrationError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.rounds < 0 or self.episodes_per_round < 0 or self.curriculum_episodes < 0:
+            raise DemonstrationError("rounds, episodes_per_round and curriculum_episodes "
+                                     "must be >= 0")
+        for name in ("beta", "beta_decay"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise DemonstrationError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+        last = self.seed + self.total_collection_episodes
+        if self.seed < 0 or last > self.eval_seed:
+            raise DemonstrationError(
+                f"collection seeds {self.seed}..{last - 1} must be >= 0 and below the "
+                f"evaluation seeds (eval_seed={self.eval_seed})")
+
+    @property
+    def total_collection_episodes(self) -> int:
+        return (len(self.curriculum) * self.curriculum_episodes + self.demo_episodes
+                + self.rounds * self.episodes_per_round)
+
+
+@dataclass(frozen=True)
+class DaggerResult:
+    model_path: Path  # best round's model
+    history: list[dict[str, float]]
+    wall_time: float  # [s]
+    model: BaseAlgorithm  # last round's model, in memory
+
+
+def _eval_worker(args: tuple) -> list[EpisodeResult]:
+    env_id, env_kwargs, policy, seeds = args
+    torch.set_num_threads(1)
+    env = make_env(env_id, env_kwargs)
+    try:
+        return [r for s in seeds for r in evaluate(env, policy, 1, int(s))]
+    finally:
+        env.close()
+
+
+def evaluate_parallel(env_id: str, env_kwargs: dict[str, Any], policy: Any, episodes: int,
+                      seed: int, n_workers: int) -> list[EpisodeResult]:
+    """``evaluate`` on seeds ``seed .. seed + episodes - 1`` split over ``n_workers``."""
+    seeds = np.arange(seed, seed + episodes)
+    if n_workers == 1:
+        return _eval_worker((env_id, env_kwargs, policy, seeds))
+    jobs = [(env_id, env_kwargs, policy, c) for c in np.array_split(seeds, n_workers) if len(c)]
+    with ProcessPoolExecutor(len(jobs), mp_context=multiprocessing.get_context("forkserver")) \
+            as pool:
+        return [r for part in pool.map(_eval_worker, jobs) for r in part]
+
+
+def _rank(row: dict[str, float]) -> tuple[float, float, float]:
+    return (row["success_rate"], -row["collision_rate"], row["mean_return"])
+
+
+def _append_csv(path: Path, row: dict[str, float]) -> None:
+    new = not path.is_file()
+    with path.open("a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=DAGGER_FIELDS)
+        if new:
+            w.writeheader()
+        w.writerow(row)
+
+
+def build_student(config: DaggerConfig) -> BaseAlgorithm:
+    """A fresh SB3 model on the target env whose actor will be trained by imitation."""
+    vec = DummyVecEnv([lambda: make_env(config.env_id, config.env_kwargs)])
+    vec.seed(config.seed)
+    return build_model(config.algo, vec, her=False, seed=config.seed, net_arch=config.net_arch,
+                       hyperparams={"buffer_size": 1_000})
+
+
+def run_dagger(config: DaggerConfig) -> DaggerResult:
+    """Run the imitation pipeline of the module docstring; writes into ``config.out_dir``."""
+    config.validate()
+    out = Path(config.out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path = out / "eval.csv"
+    if csv_path.exists():
+        csv_path.unlink()
+    torch.set_num_threads(config.torch_threads)
+    probe = make_env(config.env_id, config.env_kwargs)
+    template = ModelMetadata.from_env(
+        probe, algo=config.algo.value, her=False, num_timesteps=0, seed=config.seed,
+        command_line=command_line(), extra={"method": "bc+dagger",
+                                            "dagger": jsonable(asdict(config))})
+    probe.close()
+    model = build_student(config)
+    t0 = time.perf_counter()
+    next_seed = config.seed
+    demos = Demonstrations.empty()
+
+    def seeds(n: int) -> range:
+        nonlocal next_seed
+        out_seeds = range(next_seed, next_seed + n)
+        next_seed += n
+        return out_seeds
+
+    history: list[dict[str, float]] = []
+    best: tuple[float, float, float] | None = None
+    for r in range(config.rounds + 1):
+        if r == 0:
+            new = Demonstrations.empty()
+            for env_id in config.curriculum:
+                new = new + collect_parallel(env_id, {}, seeds(config.curriculum_episodes),
+                                             rng_seed=config.seed, n_workers=config.n_workers)
+            new = new + collect_parallel(config.env_id, config.env_kwargs,
+                                         seeds(config.demo_episodes), rng_seed=config.seed,
+                                         n_workers=config.n_workers)
+            beta = 1.0
+        else:
+            beta = config.beta * config.beta_decay ** (r - 1)
+            new = collect_parallel(config.env_id, config.env_kwargs,
+                                   seeds(config.episodes_per_round), student=model.policy,
+                                   beta=beta, rng_seed=config.seed + 1000 * r,
+                                   n_workers=config.n_workers)
+        demos = demos + new
+        losses = clone(model, demos, config.epochs, config.batch_size, config.learning_rate,
+                       seed=config.seed + r)
+        model.num_timesteps = demos.env_steps
+        s = summarize("student", evaluate_parallel(
+            config.env_id, config.env_kwargs, model.policy, config.eval_episodes,
+            config.eval_seed, config.n_workers))
+        row = {
+            "round": float(r), "timesteps": float(demos.env_steps),
+            "success_rate": s.success_rate, "collision_rate": s.collision_rate,
+            "mean_return": s.mean_return, "mean_length": s.mean_length, "beta": beta,
+            "dataset": float(len(demos)), "train_loss": losses[-1],
+            "expert_success_rate": float(np.mean([e["success"] for e in new.episodes]))
+            if new.episodes else float("nan"),
+            "wall_time_s": time.perf_counter() - t0,
+        }
+        history.append(row)
+        _append_csv(csv_path, row)
+        save_model(model, out / "model.zip", template)
+        if best is None or _rank(row) > best:
+            best = _rank(row)
+            save_model(model, out / "best_model.zip", template)
+    demos.save(out / "demonstrations.npz")
+    wall = time.perf_counter() - t0
+    (out / "run.json").write_text(json.dumps(jsonable({
+        "config": asdict(config), "command_line": template.command_line,
+        "wall_time_s": wall, "final_bc_loss": bc_loss(model, demos),
+        "versions": template.versions, "git_commit": template.git_commit,
+    }), indent=2, sort_keys=True) + "\n")
+    return DaggerResult(out / "best_model.zip", history, wall, model)
