@@ -56,6 +56,7 @@ class DaggerConfig:
     seed: int = 0
     net_arch: tuple[int, ...] = (256, 256)
     demo_episodes: int = 100
+    demo_noise: float = 0.0  # DART perturbation of the expert's executed actions (all rounds)
     rounds: int = 4
     episodes_per_round: int = 50
     beta: float = 0.5
@@ -77,6 +78,8 @@ class DaggerConfig:
         if self.rounds < 0 or self.episodes_per_round < 0 or self.curriculum_episodes < 0:
             raise DemonstrationError("rounds, episodes_per_round and curriculum_episodes "
                                      "must be >= 0")
+        if not 0.0 <= self.demo_noise < np.inf:
+            raise DemonstrationError(f"demo_noise must be >= 0, got {self.demo_noise}")
         for name in ("beta", "beta_decay"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise DemonstrationError(f"{name} must be in [0, 1], got {getattr(self, name)}")
@@ -176,17 +179,18 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
             new = Demonstrations.empty()
             for env_id in config.curriculum:
                 new = new + collect_parallel(env_id, {}, seeds(config.curriculum_episodes),
-                                             rng_seed=config.seed, n_workers=config.n_workers)
+                                             rng_seed=config.seed, n_workers=config.n_workers,
+                                             noise=config.demo_noise)
             new = new + collect_parallel(config.env_id, config.env_kwargs,
                                          seeds(config.demo_episodes), rng_seed=config.seed,
-                                         n_workers=config.n_workers)
+                                         n_workers=config.n_workers, noise=config.demo_noise)
             beta = 1.0
         else:
             beta = config.beta * config.beta_decay ** (r - 1)
             new = collect_parallel(config.env_id, config.env_kwargs,
                                    seeds(config.episodes_per_round), student=model.policy,
                                    beta=beta, rng_seed=config.seed + 1000 * r,
-                                   n_workers=config.n_workers)
+                                   n_workers=config.n_workers, noise=config.demo_noise)
         demos = demos + new
         losses = clone(model, demos, config.epochs, config.batch_size, config.learning_rate,
                        seed=config.seed + r)

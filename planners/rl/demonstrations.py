@@ -3,8 +3,11 @@
 ``collect`` runs episodes in which, every step, the expert (``make_expert``: the ``hs``
 scripted policy, privileged: it reads the live env) is asked for its action on the current
 state, and the action actually executed is the expert's with probability ``beta`` and the
-student's otherwise (the DAgger mixture; ``student=None`` is pure expert driving). Every visited
-state is stored with the expert's label, whoever drove. The student is an SB3 policy and sees
+student's otherwise (the DAgger mixture; ``student=None`` is pure expert driving). With
+``noise`` > 0 the executed expert action is perturbed by Gaussian noise of that standard
+deviation (in the normalised action box, then clipped; DART, Laskey et al. 2017): the expert
+then shows how it corrects small deviations from its own plan. Every visited state is stored
+with the expert's clean label, whoever drove. The student is an SB3 policy and sees
 only the observation dict; the expert's privileged reads never enter the dataset.
 
 ``collect_parallel`` spreads the episodes over worker processes (one per core).
@@ -109,14 +112,18 @@ def collect(
     student: Any = None,
     beta: float = 1.0,
     rng_seed: int = 0,
+    noise: float = 0.0,
 ) -> Demonstrations:
     """One episode per seed; every step labelled with the expert's action (module docstring).
 
     ``student``: anything with SB3's ``predict`` (deterministic actions are used), or None.
-    ``beta`` in [0, 1]: probability that the expert's action is executed at a step.
+    ``beta`` in [0, 1]: probability that the expert's action is executed at a step; ``noise``
+    >= 0: standard deviation of the perturbation of executed expert actions.
     """
     if not 0.0 <= beta <= 1.0:
         raise DemonstrationError(f"beta must be in [0, 1], got {beta!r}")
+    if not 0.0 <= noise < np.inf:
+        raise DemonstrationError(f"noise must be a finite number >= 0, got {noise!r}")
     if student is None and beta < 1.0:
         raise DemonstrationError("beta < 1 needs a student policy to drive the other steps")
     rng = np.random.default_rng(rng_seed)
@@ -135,6 +142,8 @@ def collect(
                 action = label
                 if student is not None and rng.random() >= beta:
                     action, _ = student.predict(obs, deterministic=True)
+                elif noise > 0.0:
+                    action = np.clip(label + rng.normal(0.0, noise, np.shape(label)), -1.0, 1.0)
                 rows.append({k: np.asarray(v, dtype=np.float32) for k, v in obs.items()})
                 labels.append(np.asarray(label, dtype=np.float32))
                 obs, _, terminated, truncated, info = env.step(action)
@@ -166,6 +175,7 @@ def collect_parallel(
     beta: float = 1.0,
     rng_seed: int = 0,
     n_workers: int = 2,
+    noise: float = 0.0,
 ) -> Demonstrations:
     """:func:`collect` with the seeds split into ``n_workers`` contiguous chunks, one process
     each (``n_workers=1``: in this process). Worker ``i`` mixes with rng seed ``rng_seed + i``;
@@ -174,9 +184,10 @@ def collect_parallel(
         raise DemonstrationError(f"n_workers must be >= 1, got {n_workers}")
     seeds = list(seeds)
     if n_workers == 1 or len(seeds) < 2:
-        return collect(env_id, env_kwargs, seeds, student, beta, rng_seed)
+        return collect(env_id, env_kwargs, seeds, student, beta, rng_seed, noise)
     chunks = [list(c) for c in np.array_split(np.asarray(seeds), n_workers) if len(c)]
-    jobs = [(env_id, env_kwargs, c, student, beta, rng_seed + i) for i, c in enumerate(chunks)]
+    jobs = [(env_id, env_kwargs, c, student, beta, rng_seed + i, noise)
+            for i, c in enumerate(chunks)]
     ctx = multiprocessing.get_context("forkserver")
     with ProcessPoolExecutor(max_workers=len(jobs), mp_context=ctx) as pool:
         parts = list(pool.map(_collect_worker, jobs))
