@@ -59,6 +59,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                            help="train the actor (sac/td3) on the expert's labels instead of RL")
     imitation.add_argument("--demo-episodes", type=int, default=100,
                            help="episodes driven by the expert for behaviour cloning")
+    imitation.add_argument("--ik-features", action="store_true",
+                           help="network features include the IK joint offset to the target "
+                           "(planners.rl.features.IKGoalFeatures; computed from the observation)")
     imitation.add_argument("--demo-noise", type=float, default=0.0,
                            help="std of Gaussian noise on the expert's executed actions "
                            "(DART; normalised action units)")
@@ -94,7 +97,7 @@ def _run_imitation(args: argparse.Namespace) -> int:
             curriculum=tuple(e for e in args.curriculum.split(",") if e),
             curriculum_episodes=args.curriculum_episodes, algo=Algorithm.parse(args.algo),
             seed=args.seed, net_arch=args.net_arch, demo_episodes=args.demo_episodes,
-            demo_noise=args.demo_noise,
+            demo_noise=args.demo_noise, ik_features=args.ik_features,
             rounds=args.dagger_rounds, episodes_per_round=args.dagger_episodes,
             beta=args.dagger_beta, beta_decay=args.dagger_beta_decay, epochs=args.bc_epochs,
             batch_size=args.bc_batch_size, learning_rate=args.bc_lr,

@@ -36,6 +36,7 @@ from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.bc import bc_loss, clone
 from planners.rl.checkpoints import save_model
 from planners.rl.demonstrations import DemonstrationError, Demonstrations, collect_parallel
+from planners.rl.features import IKGoalFeatures
 from planners.rl.metadata import ModelMetadata, command_line, jsonable
 
 DAGGER_FIELDS = ("round", "timesteps", "success_rate", "collision_rate", "mean_return",
@@ -55,6 +56,7 @@ class DaggerConfig:
     algo: Algorithm = Algorithm.SAC
     seed: int = 0
     net_arch: tuple[int, ...] = (256, 256)
+    ik_features: bool = False  # features.IKGoalFeatures instead of GoalFeatures
     demo_episodes: int = 100
     demo_noise: float = 0.0  # DART perturbation of the expert's executed actions (all rounds)
     rounds: int = 4
@@ -142,8 +144,11 @@ def build_student(config: DaggerConfig) -> BaseAlgorithm:
     """A fresh SB3 model on the target env whose actor will be trained by imitation."""
     vec = DummyVecEnv([lambda: make_env(config.env_id, config.env_kwargs)])
     vec.seed(config.seed)
+    hyperparams: dict[str, Any] = {"buffer_size": 1_000}
+    if config.ik_features:
+        hyperparams["policy_kwargs"] = {"features_extractor_class": IKGoalFeatures}
     return build_model(config.algo, vec, her=False, seed=config.seed, net_arch=config.net_arch,
-                       hyperparams={"buffer_size": 1_000})
+                       hyperparams=hyperparams)
 
 
 def run_dagger(config: DaggerConfig) -> DaggerResult:

@@ -9,6 +9,7 @@ is used (no privileged information); the derived terms only ease learning.
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 from gymnasium import spaces
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
@@ -59,3 +60,36 @@ class GoalFeatures(BaseFeaturesExtractor):
             ],
             dim=1,
         )
+
+
+class IKGoalFeatures(GoalFeatures):
+    """:class:`GoalFeatures` plus the IK joint offset to the target (see module docstring)."""
+
+    N_JOINTS = 6
+
+    def __init__(self, observation_space: spaces.Dict, **kwargs: float) -> None:
+        super().__init__(observation_space, **kwargs)
+        self._features_dim += self.N_JOINTS + 1
+        from redarm_gym.robot import RedArm
+
+        self.arm = RedArm()
+
+    def ik_offset(self, observation: torch.Tensor, desired: torch.Tensor) -> torch.Tensor:
+        """(B, 7): normalised IK configuration minus normalised joints, and a reachable flag."""
+        arm = self.arm
+        span = arm.upper - arm.lower
+        q_norm = observation[:, : self.N_JOINTS].detach().cpu().numpy().astype(np.float64)
+        q = arm.lower + (np.clip(q_norm, -1.0, 1.0) + 1.0) * 0.5 * span
+        target = desired.detach().cpu().numpy().astype(np.float64)
+        q_ik = arm.ik(target, q_prev=q, errors="nan")
+        ok = np.all(np.isfinite(q_ik), axis=1)
+        offset = np.where(ok[:, None], 2.0 * (np.nan_to_num(q_ik) - arm.lower) / span - 1.0
+                          - q_norm, 0.0)
+        out = np.concatenate([offset, ok[:, None].astype(np.float64)], axis=1)
+        return torch.as_tensor(out, dtype=observation.dtype, device=observation.device)
+
+    def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
+        base = super().forward(observations)
+        obs = observations["observation"].flatten(1)
+        return torch.cat([base, self.ik_offset(obs, observations["desired_goal"].flatten(1))],
+                         dim=1)
