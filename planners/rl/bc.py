@@ -75,7 +75,7 @@ def clone(
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
-            total += float(loss) * len(idx)
+            total += loss.item() * len(idx)
         losses.append(total / len(order))
     actor.set_training_mode(False)
     if isinstance(model, TD3):
