@@ -1,14 +1,35 @@
-"""The shipped SB3 agent for ``redarm_gym/Avoid-v0`` (trained by ``redarm train``)."""
+"""The shipped SB3 agents (trained by ``redarm train``; commands in ``models/README.md``).
+
+- ``SHIPPED_MODEL``: pure RL (SAC + HER, no demonstrations) on ``redarm_gym/Avoid-v0``, the
+  agent ``redarm bench`` adds to its policies.
+- ``IMITATION_MODEL``: behaviour cloning + DAgger from the scripted expert on
+  ``redarm_gym/Avoid-v1`` (``redarm train --imitate``).
+
+Each file's SHA-256 is recorded beside it (``<name>.zip.sha256``) and checked whenever it is
+loaded; its training curve is ``<name>_curve.csv`` (``timesteps``, ``success_rate``, ...).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 MODELS_DIR = Path(__file__).resolve().parent / "models"
-SHIPPED_MODEL = MODELS_DIR / "avoid_sac_her.zip"  # its training command: models/README.md
+SHIPPED_MODEL = MODELS_DIR / "avoid_sac_her.zip"
+IMITATION_MODEL = MODELS_DIR / "avoid_dagger.zip"
+
+
+def curve_path(model: Path) -> Path:
+    """``models/x.zip`` -> ``models/x_curve.csv`` (the training curve shipped with it)."""
+    return model.with_name(model.stem + "_curve.csv")
+
+
+def shipped_agents() -> dict[str, Path]:
+    """The shipped models present in this checkout, by a short name."""
+    named = {"sac_her": SHIPPED_MODEL, "dagger": IMITATION_MODEL}
+    return {name: path for name, path in named.items() if path.is_file()}
 
 
 def shipped_agent_policy() -> str | None:
-    """``"sb3:<path>"`` of the shipped model, or None if the checkout has none. Its SHA-256 is
-    recorded beside it (``avoid_sac_her.zip.sha256``) and checked whenever it is loaded."""
+    """``"sb3:<path>"`` of the pure-RL model (``SHIPPED_MODEL``), or None if the checkout has
+    none."""
     return f"sb3:{SHIPPED_MODEL}" if SHIPPED_MODEL.is_file() else None
