@@ -62,6 +62,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     imitation.add_argument("--ik-features", action="store_true",
                            help="network features include the IK joint offset to the target "
                            "(planners.rl.features.IKGoalFeatures; computed from the observation)")
+    imitation.add_argument("--observation-only-expert", action="store_true",
+                           help="label with the observation-only scripted policy instead of "
+                           "the privileged oracle")
     imitation.add_argument("--demo-noise", type=float, default=0.0,
                            help="std of Gaussian noise on the expert's executed actions "
                            "(DART; normalised action units)")
@@ -98,6 +101,7 @@ def _run_imitation(args: argparse.Namespace) -> int:
             curriculum_episodes=args.curriculum_episodes, algo=Algorithm.parse(args.algo),
             seed=args.seed, net_arch=args.net_arch, demo_episodes=args.demo_episodes,
             demo_noise=args.demo_noise, ik_features=args.ik_features,
+            privileged_expert=not args.observation_only_expert,
             rounds=args.dagger_rounds, episodes_per_round=args.dagger_episodes,
             beta=args.dagger_beta, beta_decay=args.dagger_beta_decay, epochs=args.bc_epochs,
             batch_size=args.bc_batch_size, learning_rate=args.bc_lr,

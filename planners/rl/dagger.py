@@ -58,6 +58,7 @@ class DaggerConfig:
     net_arch: tuple[int, ...] = (256, 256)
     ik_features: bool = False  # features.IKGoalFeatures instead of GoalFeatures
     demo_episodes: int = 100
+    privileged_expert: bool = True  # False: the observation-only scripted policy labels
     demo_noise: float = 0.0  # DART perturbation of the expert's executed actions (all rounds)
     rounds: int = 4
     episodes_per_round: int = 50
@@ -185,17 +186,20 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
             for env_id in config.curriculum:
                 new = new + collect_parallel(env_id, {}, seeds(config.curriculum_episodes),
                                              rng_seed=config.seed, n_workers=config.n_workers,
-                                             noise=config.demo_noise)
+                                             noise=config.demo_noise,
+                                   privileged=config.privileged_expert)
             new = new + collect_parallel(config.env_id, config.env_kwargs,
                                          seeds(config.demo_episodes), rng_seed=config.seed,
-                                         n_workers=config.n_workers, noise=config.demo_noise)
+                                         n_workers=config.n_workers, noise=config.demo_noise,
+                                   privileged=config.privileged_expert)
             beta = 1.0
         else:
             beta = config.beta * config.beta_decay ** (r - 1)
             new = collect_parallel(config.env_id, config.env_kwargs,
                                    seeds(config.episodes_per_round), student=model.policy,
                                    beta=beta, rng_seed=config.seed + 1000 * r,
-                                   n_workers=config.n_workers, noise=config.demo_noise)
+                                   n_workers=config.n_workers, noise=config.demo_noise,
+                                   privileged=config.privileged_expert)
         demos = demos + new
         losses = clone(model, demos, config.epochs, config.batch_size, config.learning_rate,
                        seed=config.seed + r)

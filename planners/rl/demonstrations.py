@@ -1,9 +1,9 @@
 """Demonstrations: observations paired with the scripted expert's action, from any driver.
 
 ``collect`` runs episodes in which, every step, the expert (``make_expert``: the ``hs``
-scripted policy, privileged: it reads the live env) is asked for its action on the current
-state, and the action actually executed is the expert's with probability ``beta`` and the
-student's otherwise (the DAgger mixture; ``student=None`` is pure expert driving). With
+scripted policy; by default the privileged oracle, which reads the live env) is asked for its
+action on the current state, and the action actually executed is the expert's with probability
+``beta`` and the student's otherwise (the DAgger mixture; ``student=None``: the expert drives). With
 ``noise`` > 0 the executed expert action is perturbed by Gaussian noise of that standard
 deviation (in the normalised action box, then clipped; DART, Laskey et al. 2017): the expert
 then shows how it corrects small deviations from its own plan. Every visited state is stored
@@ -87,18 +87,12 @@ class Demonstrations:
             return cls(obs, data["actions"])
 
 
-def make_expert(env: Any, seed: int = 0) -> Any:
-    """The privileged scripted expert on ``env`` (``planners.make_policy``).
+def make_expert(env: Any, seed: int = 0, privileged: bool = True) -> Any:
+    """The scripted expert on ``env`` (``planners.make_policy``): the oracle that reads the
+    obstacles' true motion (``privileged=True``) or the observation-only one."""
+    from planners import make_policy
 
-    Asks for the oracle (``privileged=True``) where ``make_policy`` distinguishes it; where it
-    does not, the scripted policy is privileged anyway.
-    """
-    from planners import PlannerParameterError, make_policy
-
-    try:
-        return make_policy(EXPERT, env, seed=seed, privileged=True)
-    except (PlannerParameterError, TypeError):
-        return make_policy(EXPERT, env, seed=seed)
+    return make_policy(EXPERT, env, seed=seed, privileged=privileged)
 
 
 def _stack(rows: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
@@ -113,6 +107,7 @@ def collect(
     beta: float = 1.0,
     rng_seed: int = 0,
     noise: float = 0.0,
+    privileged: bool = True,
 ) -> Demonstrations:
     """One episode per seed; every step labelled with the expert's action (module docstring).
 
@@ -128,7 +123,7 @@ def collect(
         raise DemonstrationError("beta < 1 needs a student policy to drive the other steps")
     rng = np.random.default_rng(rng_seed)
     env = make_env(env_id, env_kwargs)
-    expert = make_expert(env, seed=rng_seed)
+    expert = make_expert(env, seed=rng_seed, privileged=privileged)
     rows: list[dict[str, np.ndarray]] = []
     labels: list[np.ndarray] = []
     episodes: list[dict[str, float]] = []
@@ -176,6 +171,7 @@ def collect_parallel(
     rng_seed: int = 0,
     n_workers: int = 2,
     noise: float = 0.0,
+    privileged: bool = True,
 ) -> Demonstrations:
     """:func:`collect` with the seeds split into ``n_workers`` contiguous chunks, one process
     each (``n_workers=1``: in this process). Worker ``i`` mixes with rng seed ``rng_seed + i``;
@@ -184,9 +180,9 @@ def collect_parallel(
         raise DemonstrationError(f"n_workers must be >= 1, got {n_workers}")
     seeds = list(seeds)
     if n_workers == 1 or len(seeds) < 2:
-        return collect(env_id, env_kwargs, seeds, student, beta, rng_seed, noise)
+        return collect(env_id, env_kwargs, seeds, student, beta, rng_seed, noise, privileged)
     chunks = [list(c) for c in np.array_split(np.asarray(seeds), n_workers) if len(c)]
-    jobs = [(env_id, env_kwargs, c, student, beta, rng_seed + i, noise)
+    jobs = [(env_id, env_kwargs, c, student, beta, rng_seed + i, noise, privileged)
             for i, c in enumerate(chunks)]
     ctx = multiprocessing.get_context("forkserver")
     with ProcessPoolExecutor(max_workers=len(jobs), mp_context=ctx) as pool:

@@ -29,8 +29,8 @@ from planners.rl.demonstrations import (
 from planners.rl.features import IKGoalFeatures
 from planners.rl.policy import load_sb3_policy
 
-REACH = "redarm_gym/Reach-v0"
-AVOID = "redarm_gym/Avoid-v0"
+REACH = "redarm_gym/Reach-v1"
+AVOID = "redarm_gym/Avoid-v1"
 
 
 def _tiny_model(env_id: str = REACH, seed: int = 0) -> SAC:

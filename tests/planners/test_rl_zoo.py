@@ -22,8 +22,7 @@ pytest.importorskip("sb3_contrib")
 
 ROOT = Path(__file__).resolve().parents[2]
 CONF = ROOT / "planners" / "rl" / "zoo" / "hyperparams.yml"
-ENV_ID = "redarm_gym/Avoid-v1" if "redarm_gym/Avoid-v1" in redarm_gym.ENV_IDS \
-    else "redarm_gym/Avoid-v0"
+ENV_ID = "redarm_gym/Avoid-v1"
 
 
 def test_hyperparams_cover_every_registered_env() -> None:
