@@ -19,6 +19,16 @@ from planners.rl.metadata import ModelMetadata
 EVAL_FIELDS = ("timesteps", "success_rate", "collision_rate", "mean_return", "mean_length")
 
 
+def append_csv_row(path: Path, fields: tuple[str, ...], row: dict[str, float]) -> None:
+    """Append ``row`` to the CSV file ``path`` (header ``fields`` first if the file is new)."""
+    new = not path.is_file()
+    with path.open("a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        if new:
+            w.writeheader()
+        w.writerow(row)
+
+
 def _rank(row: dict[str, float]) -> tuple[float, float, float]:
     """Order of evaluations: success rate, then fewer collisions, then return."""
     return (row["success_rate"], -row["collision_rate"], row["mean_return"])
@@ -95,13 +105,7 @@ class SuccessEval(BaseCallback):
         for key in EVAL_FIELDS[1:]:
             self.logger.record(f"eval/{key}", row[key])
         self.logger.dump(self.num_timesteps)
-        csv_path = self.out_dir / "eval.csv"
-        new = not csv_path.is_file()
-        with csv_path.open("a", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=EVAL_FIELDS)
-            if new:
-                w.writeheader()
-            w.writerow(row)
+        append_csv_row(self.out_dir / "eval.csv", EVAL_FIELDS, row)
         self.history.append(row)
         if self.best is None or _rank(row) > self.best:
             self.best = _rank(row)

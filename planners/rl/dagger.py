@@ -16,7 +16,6 @@ both in the tuning range (0-9,999); report figures on seeds >= 1,000,000 with ``
 
 from __future__ import annotations
 
-import csv
 import json
 import multiprocessing
 import time
@@ -34,6 +33,7 @@ import redarm_gym
 from planners.evaluation import EpisodeResult, evaluate, make_env, summarize
 from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.bc import bc_loss, clone
+from planners.rl.callbacks import append_csv_row
 from planners.rl.checkpoints import save_model
 from planners.rl.demonstrations import DemonstrationError, Demonstrations, collect_parallel
 from planners.rl.features import IKGoalFeatures
@@ -132,15 +132,6 @@ def _rank(row: dict[str, float]) -> tuple[float, float, float]:
     return (row["success_rate"], -row["collision_rate"], row["mean_return"])
 
 
-def _append_csv(path: Path, row: dict[str, float]) -> None:
-    new = not path.is_file()
-    with path.open("a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=DAGGER_FIELDS)
-        if new:
-            w.writeheader()
-        w.writerow(row)
-
-
 def build_student(config: DaggerConfig) -> BaseAlgorithm:
     """A fresh SB3 model on the target env whose actor will be trained by imitation."""
     vec = DummyVecEnv([lambda: make_env(config.env_id, config.env_kwargs)])
@@ -217,7 +208,7 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
             "wall_time_s": time.perf_counter() - t0,
         }
         history.append(row)
-        _append_csv(csv_path, row)
+        append_csv_row(csv_path, DAGGER_FIELDS, row)
         save_model(model, out / "model.zip", template)
         if best is None or _rank(row) > best:
             best = _rank(row)
