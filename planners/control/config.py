@@ -60,8 +60,10 @@ class ReplanningConfig:
       arm).
 
     The observation-only policy's defaults differ where ``OBSERVATION_DEFAULTS`` says: its
-    predicted obstacles grow with the horizon, so holding before a plan starts never helps
-    and plans are re-checked against every new observation.
+    predicted obstacles grow with the horizon, so holding before a plan starts never helps,
+    plans are re-checked against every new observation, and a plan counts as complete when
+    it is free over a short ``check_horizon`` (a receding horizon: re-checked each step, it is
+    dropped and re-planned once a new observation predicts a collision within it).
     """
 
     plan_budget: float = 0.1
@@ -176,8 +178,13 @@ class PredictionConfig:
 
 
 # The observation-only policy's defaults where they differ from the fields' (privileged) ones.
-OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "slowdowns": (1.0,), "min_horizon": 1.0,
-                                        "retry_steps": 2, "keep_valid_partial": True}
+# Receding horizon: a plan is checked (and kept checked, against each new observation's
+# reachable sets) only ``check_horizon`` ahead, since the sets grow by up to v_max per second
+# and a plan free over the whole way is rare; the safety filter, sound one period ahead,
+# guards each step.
+OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "slowdowns": (1.0,), "min_horizon": 0.5,
+                                        "check_horizon": 2.0, "retry_steps": 2,
+                                        "keep_valid_partial": True}
 
 GROUPS: dict[str, type] = {"replanning": ReplanningConfig, "safety": SafetyConfig,
                            "evasion": EvasionConfig, "prediction": PredictionConfig}

@@ -127,7 +127,8 @@ def test_same_seed_same_actions_on_another_env_instance(options):
     np.testing.assert_array_equal(runs[0], runs[1])
 
 
-@pytest.mark.parametrize(("env_id", "seed"), [("redarm_gym/Reach-v1", 1)])
+@pytest.mark.parametrize(("env_id", "seed"), [("redarm_gym/Reach-v1", 1),
+                                             ("redarm_gym/Avoid-v1", 17)])
 def test_observation_only_policy_drives_another_env_instance(env_id, seed,
                                                              contact_free_episode):
     """Built on one env instance (closed before use), the policy drives a second one, on a
