@@ -108,6 +108,9 @@ class SafetyConfig:
     - ``escape_steps``: control periods an evasive candidate is held in its longer rollout.
     - ``n_candidates``: random evasive candidates (besides the scripted ones).
     - ``comfortable_clearance`` [m]: holding still wins when it keeps this much clearance.
+    - ``held_periods``: control periods over which a plan's action is checked held (the env
+      holds the last command while the policy computes: with ``held_periods`` k the check
+      still holds when the next action comes up to k - 1 periods late).
     """
 
     min_clearance: float = 0.03
@@ -115,12 +118,14 @@ class SafetyConfig:
     escape_steps: int = 20
     n_candidates: int = 24
     comfortable_clearance: float = 0.3
+    held_periods: int = 1
 
     def __post_init__(self) -> None:
         for name in ("min_clearance", "comfortable_clearance"):
             _set(self, name, check_non_negative(name, getattr(self, name)))
         for name in ("safety_steps", "escape_steps", "n_candidates"):
             _set(self, name, int(check_non_negative(name, getattr(self, name), integer=True)))
+        _set(self, "held_periods", int(check_positive("held_periods", self.held_periods, True)))
 
 
 @dataclass(frozen=True)

@@ -82,9 +82,10 @@ class SafetyFilter:
         return clear.min(axis=1)
 
     def is_safe(self, state: WorldState, action: np.ndarray) -> bool:
-        """Whether the servo's motion for ``action`` (6,) over the next period keeps
-        ``min_clearance`` (no braking periods: a plan's next step)."""
-        worst = self.worst_clearance(state, action[None], n_brake=0)[0]
+        """Whether the servo's motion for ``action`` (6,) held over the next ``held_periods``
+        periods keeps ``min_clearance`` (no braking periods: a plan's next step)."""
+        worst = self.worst_clearance(state, action[None], n_first=self.config.held_periods,
+                                     n_brake=0)[0]
         return not worst < self.config.min_clearance
 
     def fallback(self, state: WorldState, last_action: np.ndarray,

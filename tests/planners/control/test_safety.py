@@ -124,3 +124,34 @@ def test_policy_whose_plans_the_filter_overrides_never_collides(seed, contact_fr
     contact_free_episode(env, policy, seed)
     assert policy.stats[0].n_safety_overrides >= 5
     env.close()
+
+
+def test_held_periods_checks_the_action_held_while_the_policy_computes():
+    """An arm holding still before an incoming sphere: the check over 6 held periods rejects
+    holding a few steps before the one-period check does (it never accepts what that one
+    rejects), and once the one-period check rejects, holding on collides (PyBullet)."""
+    env = gym.make(ENV_ID, n_obstacles=1, max_episode_steps=100)
+    env.reset(seed=0)
+    env.reset(options={"scenario": _incoming(env, 0.5, 2.0, 1)})
+    setup = ControlSetup.from_env(env)
+    one, six = (SafetyFilter(setup, SafetyConfig(held_periods=k)) for k in (1, 6))
+    hold = np.zeros(6)
+    first_one = first_six = None
+    for step in range(100):
+        state = privileged_state(env)
+        safe_one, safe_six = one.is_safe(state, hold), six.is_safe(state, hold)
+        assert safe_one or not safe_six
+        if first_six is None and not safe_six:
+            first_six = step
+        if first_one is None and not safe_one:
+            first_one = step
+            break
+        env.step(hold.astype(np.float32))
+    assert first_six is not None and first_one is not None
+    assert first_six < first_one
+    collided = False
+    for _ in range(20):
+        _, _, _, _, info = env.step(hold.astype(np.float32))
+        collided |= bool(info["collision"])
+    assert collided
+    env.close()
