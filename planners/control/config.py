@@ -60,8 +60,10 @@ class ReplanningConfig:
       arm).
 
     The observation-only policy's defaults differ where ``OBSERVATION_DEFAULTS`` says: its
-    predicted obstacles grow with the horizon, so holding before a plan starts never helps
-    and plans are re-checked against every new observation.
+    predicted obstacles grow with the horizon, so holding before a plan starts never helps,
+    plans are re-checked against every new observation, and a plan counts as complete when
+    it is free over a short ``check_horizon`` (a receding horizon: re-checked each step, it is
+    dropped and re-planned once a new observation predicts a collision within it).
     """
 
     plan_budget: float = 0.1
@@ -106,6 +108,9 @@ class SafetyConfig:
     - ``escape_steps``: control periods an evasive candidate is held in its longer rollout.
     - ``n_candidates``: random evasive candidates (besides the scripted ones).
     - ``comfortable_clearance`` [m]: holding still wins when it keeps this much clearance.
+    - ``held_periods``: control periods over which a plan's action is checked held (the env
+      holds the last command while the policy computes: with ``held_periods`` k the check
+      still holds when the next action comes up to k - 1 periods late).
     """
 
     min_clearance: float = 0.03
@@ -113,12 +118,14 @@ class SafetyConfig:
     escape_steps: int = 20
     n_candidates: int = 24
     comfortable_clearance: float = 0.3
+    held_periods: int = 1
 
     def __post_init__(self) -> None:
         for name in ("min_clearance", "comfortable_clearance"):
             _set(self, name, check_non_negative(name, getattr(self, name)))
         for name in ("safety_steps", "escape_steps", "n_candidates"):
             _set(self, name, int(check_non_negative(name, getattr(self, name), integer=True)))
+        _set(self, "held_periods", int(check_positive("held_periods", self.held_periods, True)))
 
 
 @dataclass(frozen=True)
@@ -176,8 +183,13 @@ class PredictionConfig:
 
 
 # The observation-only policy's defaults where they differ from the fields' (privileged) ones.
-OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "slowdowns": (1.0,), "min_horizon": 1.0,
-                                        "retry_steps": 2, "keep_valid_partial": True}
+# Receding horizon: a plan is checked (and kept checked, against each new observation's
+# reachable sets) only ``check_horizon`` ahead, since the sets grow by up to v_max per second
+# and a plan free over the whole way is rare; the safety filter, sound one period ahead,
+# guards each step.
+OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "slowdowns": (1.0,), "min_horizon": 0.5,
+                                        "check_horizon": 2.0, "retry_steps": 2,
+                                        "keep_valid_partial": True}
 
 GROUPS: dict[str, type] = {"replanning": ReplanningConfig, "safety": SafetyConfig,
                            "evasion": EvasionConfig, "prediction": PredictionConfig}
