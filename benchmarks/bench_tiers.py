@@ -1,16 +1,16 @@
 """Outcome shares of reference policies on each tier; prints one JSON document.
 
 Per env id and policy, over seeds ``--seed .. --seed + --episodes - 1``: the success, collision
-and timeout shares (PyBullet ground truth, the env's own success rule) and the mean reset time.
+and timeout shares (PyBullet ground truth, the env's own success rule), through the one episode
+loop of ``planners.evaluation``.
 Policies:
 
 - ``hold``: the zero action in the default ``position_increment`` mode (the arm holds its start
   posture): the adversarial tier must collide in at least half of the episodes.
 - ``straight``: ``StraightLinePolicy`` (the naive full-speed joint-space line the obstacles
   are timed to cross): it should succeed in at most 10 % of the avoidance tiers.
-- ``hs``: ``planners.make_policy("hs", env, **--hs-params)``: with ``privileged=True`` it reads
-  the obstacles' motion models (the upper bound); ``--privileged`` passes that flag (older
-  ``planners`` without it are privileged already).
+- ``hs``: ``planners.make_policy("hs", env)``, observation-only; ``--privileged`` makes it the
+  oracle that reads the obstacles' motion models (the upper bound).
 
 ``--predictability``: per env id (Avoid-v0 is the peer), how wrong a constant-velocity
 extrapolation p(t) + v(t) tau of each obstacle is at tau = 1 s and 2 s (t every 0.5 s of the
@@ -28,71 +28,47 @@ import argparse
 import json
 import os
 import platform
-import time
-from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
+import planners
 import redarm_gym
 from planners.control import StraightLinePolicy
+from planners.evaluation import Policy, evaluate, summarize
 
 
-def _hold(env: gym.Env) -> Callable[[Any], np.ndarray]:
-    zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
-    return lambda obs: zero
+class HoldStill:
+    """The zero action in ``position_increment`` mode: the arm holds its start posture."""
+
+    def __init__(self, env: gym.Env) -> None:
+        self.zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
+
+    def predict(self, observation: Any, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        return self.zero, state
 
 
-def _straight(env: gym.Env) -> Callable[[Any], np.ndarray]:
-    policy = StraightLinePolicy(env)
-    return lambda obs: policy.predict(obs)[0]
+def make_reference(name: str, env: gym.Env, privileged: bool) -> Policy:
+    """``hold``, ``straight`` or ``hs`` (``privileged`` selects the oracle)."""
+    if name == "hold":
+        return HoldStill(env)
+    if name == "straight":
+        return StraightLinePolicy(env)
+    return planners.make_policy("hs", env, privileged=privileged)
 
 
-def _hs(privileged: bool) -> Callable[[gym.Env], Callable[[Any], np.ndarray]]:
-    def make(env: gym.Env) -> Callable[[Any], np.ndarray]:
-        import planners  # only this policy needs the planners package
-        from planners.errors import PlannerParameterError
-
-        try:
-            policy = (planners.make_policy("hs", env, privileged=True) if privileged
-                      else planners.make_policy("hs", env))
-        except PlannerParameterError:  # a planners without the flag: privileged already
-            policy = planners.make_policy("hs", env)
-        state = {"start": True}
-
-        def act(obs: Any) -> np.ndarray:
-            action, _ = policy.predict(obs, episode_start=np.array([state["start"]]))
-            state["start"] = False
-            return action
-        act.reset = lambda: state.update(start=True)  # type: ignore[attr-defined]
-        return act
-    return make
-
-
-def run(env_id: str, make_policy: Callable, episodes: int, seed: int) -> dict:
+def run(env_id: str, name: str, privileged: bool, episodes: int, seed: int) -> dict:
+    """Outcome shares of one reference policy over seeded episodes (the one episode loop)."""
     env = gym.make(env_id)
-    act = make_policy(env)
-    outcomes, resets, records = {"success": 0, "collision": 0, "timeout": 0}, [], []
-    for s in range(seed, seed + episodes):
-        t0 = time.perf_counter()
-        obs, info = env.reset(seed=s)
-        resets.append(time.perf_counter() - t0)
-        if hasattr(act, "reset"):
-            act.reset()
-        steps, done = 0, False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(act(obs))
-            steps += 1
-            done = terminated or truncated
-        kind = ("collision" if info["collision"] else "success" if info["is_success"]
-                else "timeout")
-        outcomes[kind] += 1
-        records.append({"seed": s, "outcome": kind, "steps": steps,
-                        "sim_time": env.unwrapped.sim_time})
+    results = evaluate(env, make_reference(name, env, privileged), episodes, seed)
     env.close()
-    return {**{f"{k}_rate": v / episodes for k, v in outcomes.items()},
-            "median_reset_s": float(np.median(resets)), "episodes": records}
+    summary = summarize(name, results).to_dict()
+    return {**{k: summary[k] for k in ("success_rate", "collision_rate", "timeout_rate",
+                                       "step_time_ms")},
+            "episodes": [{"seed": r.seed, "success": r.success, "collision": r.collision,
+                          "steps": r.length, "sim_time": r.sim_time} for r in results]}
 
 
 def predictability(env_id: str, episodes: int, seed: int) -> dict:
@@ -125,7 +101,6 @@ def main() -> None:
     parser.add_argument("--privileged", action="store_true")
     parser.add_argument("--predictability", action="store_true")
     args = parser.parse_args()
-    makers = {"hold": _hold, "straight": _straight, "hs": _hs(args.privileged)}
     out: dict[str, Any] = {"command": vars(args), "machine": platform.node(),
                            "cpus": os.cpu_count(), "load_avg": os.getloadavg(), "results": {}}
     if args.predictability:
@@ -133,7 +108,7 @@ def main() -> None:
             out["results"][env_id] = predictability(env_id, args.episodes, args.seed)
         args.policies = []
     for env_id in args.ids if args.policies else []:
-        out["results"][env_id] = {p: run(env_id, makers[p], args.episodes, args.seed)
+        out["results"][env_id] = {p: run(env_id, p, args.privileged, args.episodes, args.seed)
                                   for p in args.policies}
     out["load_avg_end"] = os.getloadavg()
     print(json.dumps(out, indent=2))
