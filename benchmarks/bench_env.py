@@ -32,6 +32,7 @@ import numpy as np
 
 import redarm_gym
 from planners.control import PathFollowerPolicy, StraightLinePolicy
+from planners.evaluation import run_episode
 
 ENV_ID = redarm_gym.DEFAULT_ENV_ID
 
@@ -119,26 +120,29 @@ def pybullet_dynamics_peer(n_steps: int, seed: int) -> dict:
     return {"control_steps": n_steps, "wall_s": wall, "steps_per_s": n_steps / wall}
 
 
+def _contact_kinds(env: gym.Env, info: dict) -> None:
+    """Observer of the episode loop: remembers the contacts of the step that collided."""
+    if info.get("collision"):
+        env.unwrapped.hit_kinds = sorted({c.kind for c in env.unwrapped.last_contacts})
+
+
 def naive_rate(n_seeds: int) -> dict:
     env = gym.make(ENV_ID)
     u = env.unwrapped
     policy = StraightLinePolicy(env)
     env_hits, checker_hits, kinds, durations = 0, 0, {}, []
     for s in range(n_seeds):
-        obs, _ = env.reset(seed=s)
+        u.hit_kinds = []
+        result = run_episode(env, policy, s, observe=_contact_kinds)
         motion = u.scenario.naive_motion
         durations.append(motion.duration)
         t = np.arange(0.0, motion.duration + 1e-9, 0.01)
         checker_hits += bool(u.checker.in_collision(motion.position(t), u.obstacles,
                                                     times=t).any())
-        while True:
-            obs, _, term, trunc, info = env.step(policy.predict(obs)[0])
-            if term or trunc:
-                break
-        if info["collision"]:
+        if result.collision:
             env_hits += 1
-            for c in u.last_contacts:
-                kinds[c.kind] = kinds.get(c.kind, 0) + 1
+            for kind in u.hit_kinds:
+                kinds[kind] = kinds.get(kind, 0) + 1
     env.close()
     return {"seeds": [0, n_seeds - 1], "env_collision_rate": env_hits / n_seeds,
             "checker_collision_rate_ideal_timing": checker_hits / n_seeds,
@@ -158,7 +162,7 @@ def solvable_share(n_seeds: int, budget: float, episode_s: float) -> dict:
     found = executed = 0
     plan_times, failures = [], []
     for s in range(n_seeds):
-        obs, _ = env.reset(seed=s)
+        env.reset(seed=s)
         shapes = swept_shapes(u.obstacles, horizon=episode_s)
         problem = planners.Problem.create(checker, u.q, u.q_goal, obstacles=shapes)
         result = planner.plan(problem, time_budget=budget, seed=s)
@@ -167,17 +171,14 @@ def solvable_share(n_seeds: int, budget: float, episode_s: float) -> dict:
         found += 1
         plan_times.append(result.planning_time)
         policy = PathFollowerPolicy(env, result.waypoints)
-        while True:
-            obs, _, term, trunc, info = env.step(policy.predict(obs)[0])
-            if term or trunc:
-                break
-        ok = bool(info["is_success"] and not info["collision"])
-        executed += ok
-        if not ok:
-            failures.append({"seed": s, "collision": info["collision"],
-                             "contacts": sorted({c.kind for c in u.last_contacts}),
-                             "sim_time_s": u.sim_time, "path_duration_s": policy.motion.duration,
-                             "ee_error_m": info["ee_error"]})
+        u.hit_kinds = []
+        episode = run_episode(env, policy, s, observe=_contact_kinds)  # same seed, same scene
+        executed += episode.success
+        if not episode.success:
+            failures.append({"seed": s, "collision": episode.collision,
+                             "contacts": u.hit_kinds, "sim_time_s": episode.sim_time,
+                             "path_duration_s": policy.motion.duration,
+                             "ee_error_m": episode.final_ee_error})
     env.close()
     return {"seeds": [0, n_seeds - 1], "budget_s": budget, "episode_s": episode_s,
             "found_share": found / n_seeds,
