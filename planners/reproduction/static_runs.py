@@ -56,6 +56,19 @@ def _env(env_id: str, env_kwargs_key: tuple) -> gym.Env:
         return make_env(env_id, dict(env_kwargs_key))
 
 
+@functools.lru_cache(maxsize=2)
+def _warm(env_id: str, env_kwargs_key: tuple) -> None:
+    """Compile the checker's and the trajectory's kernels once per worker process, unmeasured,
+    so that no timed run spends its budget in the compiler (a cold numba cache takes minutes)."""
+    env = _env(env_id, env_kwargs_key)
+    env.reset(seed=0)
+    problem = planners.Problem.from_env(env, frozen=True)
+    result = planners.make("hs").plan(problem, time_budget=600.0, max_iterations=5, seed=0)
+    if result.success:
+        arm = env.unwrapped.arm
+        time_parameterize(result.waypoints, arm.max_velocity, arm.max_acceleration)
+
+
 def run_static(scenario_seed: int, planner_name: str, time_budget: float,
                planner_params: dict | None = None, env_kwargs: dict | None = None,
                env_id: str = redarm_gym.DEFAULT_ENV_ID, max_iterations: int | None = None
@@ -63,7 +76,9 @@ def run_static(scenario_seed: int, planner_name: str, time_budget: float,
     """Plan once on scenario ``scenario_seed`` with planner seed = scenario seed, stopping at
     ``time_budget`` [s] or after ``max_iterations`` (if given; then the search, and so every
     field but the wall-clock times, is the same on every machine and under any load)."""
-    env = _env(env_id, tuple(sorted((env_kwargs or {}).items())))
+    key = tuple(sorted((env_kwargs or {}).items()))
+    _warm(env_id, key)
+    env = _env(env_id, key)
     env.reset(seed=scenario_seed)
     problem = planners.Problem.from_env(env, frozen=True)
     planner = planners.make(planner_name, **(planner_params or {}))
