@@ -182,6 +182,35 @@ class PredictionConfig:
             _set(self, name, check_positive(name, getattr(self, name)))
 
 
+@dataclass(frozen=True)
+class PathSpeedConfig:
+    """The speed follower (``planners.control.speed_follower``): one path, its speed checked.
+
+    - ``rates``: path rates tried in order each step (1: full speed forwards, 0: hold the place
+      on the path, < 0: back along it); the first whose rollout stays clear is taken.
+    - ``rest_time`` [s]: a rollout brakes to rest and must stay clear this long after.
+    - ``lead_max`` [s]: the path point leads the arm by at most this much full-speed motion.
+    - ``stall_time`` [s]: the path is re-planned after this long without progress along it.
+    - ``off_path`` [s]: the path is re-planned when the arm is farther from it than this much
+      full-speed motion (after an evasive action).
+    """
+
+    rates: tuple[float, ...] = (1.0, 0.6, 0.3, 0.0, -0.3, -0.6)
+    rest_time: float = 0.25
+    lead_max: float = 0.1
+    stall_time: float = 1.0
+    off_path: float = 0.3
+
+    def __post_init__(self) -> None:
+        rates = _times("rates", [abs(r) for r in self.rates])  # finite, non-empty
+        if max(rates) > 1.0:
+            raise PlannerParameterError(f"rates must lie in [-1, 1], got {self.rates!r}")
+        _set(self, "rates", tuple(float(r) for r in self.rates))
+        _set(self, "rest_time", check_non_negative("rest_time", self.rest_time))
+        for name in ("lead_max", "stall_time", "off_path"):
+            _set(self, name, check_positive(name, getattr(self, name)))
+
+
 # The observation-only policy's defaults where they differ from the fields' (privileged) ones.
 # Receding horizon: a plan is checked (and kept checked, against each new observation's
 # reachable sets) only ``check_horizon`` ahead, since the sets grow by up to v_max per second
@@ -192,7 +221,8 @@ OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "slowdowns": (1.0,), "
                                         "keep_valid_partial": True}
 
 GROUPS: dict[str, type] = {"replanning": ReplanningConfig, "safety": SafetyConfig,
-                           "evasion": EvasionConfig, "prediction": PredictionConfig}
+                           "evasion": EvasionConfig, "prediction": PredictionConfig,
+                   "path_speed": PathSpeedConfig}
 
 
 @dataclass(frozen=True)
@@ -203,6 +233,7 @@ class FollowerConfig:
     safety: SafetyConfig = field(default_factory=SafetyConfig)
     evasion: EvasionConfig = field(default_factory=EvasionConfig)
     prediction: PredictionConfig = field(default_factory=PredictionConfig)
+    path_speed: PathSpeedConfig = field(default_factory=PathSpeedConfig)
 
     @staticmethod
     def option_names() -> tuple[str, ...]:

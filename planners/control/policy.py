@@ -27,7 +27,8 @@ check fails and the arm takes the fallback.
 qd, sim_time, q_goal and the obstacles' motion models: their true future) instead of the
 observation; its figures are the upper bound of the observation-only policy's.
 
-See ``planners.control.follower`` for what the policy does each step.
+What the policy does each step: ``planners.control.speed_follower`` (observation-only
+default) or ``planners.control.follower`` (privileged default); ``follower=`` picks either.
 """
 
 from __future__ import annotations
@@ -39,11 +40,13 @@ import numpy as np
 from planners.control.config import OBSERVATION_DEFAULTS, FollowerConfig
 from planners.control.follower import PlanFollower, StepStats
 from planners.control.observer import Observer, boxes_axis_aligned, tier_bounds
+from planners.control.speed_follower import SpeedFollower
 from planners.control.world import ControlSetup, privileged_state
 from planners.errors import PlannerParameterError
 from planners.registry import make
 
-POLICY_OPTIONS: tuple[str, ...] = ("privileged", "seed", "planner_params")  # make_policy's own
+POLICY_OPTIONS: tuple[str, ...] = ("privileged", "seed", "planner_params", "follower")
+FOLLOWERS = {"speed": SpeedFollower, "plan": PlanFollower}
 
 
 def _envs(env: Any) -> list[Any]:
@@ -65,9 +68,15 @@ class ScriptedPolicy:
     """SB3-style policy: ``predict(observation, state, episode_start, deterministic)``."""
 
     def __init__(self, name: str, env: Any, privileged: bool = False, seed: int = 0,
-                 planner_params: dict | None = None, **options: Any) -> None:
+                 planner_params: dict | None = None, follower: str | None = None,
+                 **options: Any) -> None:
         self.name = name
         self.privileged = bool(privileged)
+        kind = ("plan" if self.privileged else "speed") if follower is None else follower
+        if kind not in FOLLOWERS:
+            raise PlannerParameterError(
+                f"follower must be one of {sorted(FOLLOWERS)} (or None), got {follower!r}")
+        self.follower_kind = kind
         self.last_worlds: list = []  # the WorldState of each env at the last predict
         unknown = sorted(set(options) - set(FollowerConfig.option_names()))
         if unknown:
@@ -79,8 +88,8 @@ class ScriptedPolicy:
         envs = _envs(env)
         planner = make(name, **(planner_params or {}))
         setups = [ControlSetup.from_env(e) for e in envs]
-        self.followers = [PlanFollower(planner, s, self.config, seed=seed + i,
-                                       between_substeps=not self.privileged)
+        self.followers = [FOLLOWERS[kind](planner, s, self.config, seed=seed + i,
+                                          between_substeps=not self.privileged)
                           for i, s in enumerate(setups)]
         # privileged: the live envs, read every step; else observers built from them once
         self._live = envs if self.privileged else []
@@ -141,7 +150,10 @@ def make_policy(name: str, env: Any, **options: Any) -> ScriptedPolicy:
     (of the follower's random choices; env i of a VecEnv gets seed + i), ``planner_params``
     (dict of keywords for ``planners.make``), and any field of the policy's configs,
     documented in ``planners.control.config`` (``ReplanningConfig``: ``plan_budget``,
-    ``max_iterations``, ...; ``SafetyConfig``; ``EvasionConfig``; ``PredictionConfig``). Any
-    other option raises ``PlannerParameterError`` listing the valid ones.
+    ``max_iterations``, ...; ``SafetyConfig``; ``EvasionConfig``; ``PredictionConfig``;
+    ``PathSpeedConfig``), and ``follower``: ``"speed"`` (``SpeedFollower``: one path, its
+    speed checked every step; the observation-only default) or ``"plan"``
+    (``PlanFollower``: timed plans checked in space-time; the privileged default). Any other
+    option raises ``PlannerParameterError`` listing the valid ones.
     """
     return ScriptedPolicy(name, env, **options)

@@ -44,6 +44,32 @@ def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first:
     return servo_rollout(q, qd, v_cmd, dt / n_sub, arm.lower, arm.upper, arm.max_acceleration)
 
 
+def rollout_clearance(setup: ControlSetup, state: WorldState, qs: np.ndarray, qds: np.ndarray,
+                      between_substeps: bool, samples: np.ndarray | None = None) -> np.ndarray:
+    """Worst predicted clearance [m] of each servo rollout from ``state``: positions and
+    velocities (n, m, 6) after each of m substeps (``hold_then_brake``), checked against
+    ``state.obstacles`` at the substep instants; ``samples`` (n,), optional: only the first
+    ``samples[i]`` substeps of rollout i count (at least one).
+
+    ``between_substeps``: each sample's clearance is reduced by how far any point of the arm
+    can travel within the substep before it (``checker.edge_bound`` times the larger servo
+    speed at the substep's two ends), so the bound holds at every instant, not only at the
+    samples.
+    """
+    n, m = qs.shape[:2]
+    dt_sub = setup.control_dt / setup.physics_substeps
+    times = state.time + dt_sub * np.arange(1, m + 1)
+    clear = state.obstacles.clearance(setup.checker, qs.reshape(-1, 6), np.tile(times, n))
+    clear = clear.reshape(n, m)
+    if between_substeps:
+        before = np.concatenate([np.broadcast_to(state.qd, (n, 1, 6)), qds[:, :-1]], axis=1)
+        speed = np.maximum(np.abs(before), np.abs(qds))  # servo speeds are linear in a substep
+        clear = clear - dt_sub * (speed @ setup.checker.edge_bound.weights)
+    if samples is not None:
+        clear = np.where(np.arange(m) < np.maximum(samples, 1)[:, None], clear, np.inf)
+    return clear.min(axis=1)
+
+
 class SafetyFilter:
     """Predicted-clearance check of actions and the evasive fallback (see module docstring).
 
@@ -70,16 +96,7 @@ class SafetyFilter:
         v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
                                  arm.upper, arm.max_velocity)
         qs, qds = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
-        n, m = qs.shape[:2]
-        dt_sub = s.control_dt / s.physics_substeps
-        times = state.time + dt_sub * np.arange(1, m + 1)
-        clear = state.obstacles.clearance(s.checker, qs.reshape(-1, 6), np.tile(times, n))
-        clear = clear.reshape(n, m)
-        if self.between_substeps:
-            before = np.concatenate([np.broadcast_to(state.qd, (n, 1, 6)), qds[:, :-1]], axis=1)
-            speed = np.maximum(np.abs(before), np.abs(qds))  # servo speeds are linear in a substep
-            clear = clear - dt_sub * (speed @ s.checker.edge_bound.weights)
-        return clear.min(axis=1)
+        return rollout_clearance(s, state, qs, qds, self.between_substeps)
 
     def is_safe(self, state: WorldState, action: np.ndarray) -> bool:
         """Whether the servo's motion for ``action`` (6,) held over the next ``held_periods``

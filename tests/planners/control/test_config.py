@@ -10,12 +10,13 @@ import planners
 from planners.control.config import (
     EvasionConfig,
     FollowerConfig,
+    PathSpeedConfig,
     PredictionConfig,
     ReplanningConfig,
     SafetyConfig,
 )
 
-GROUPS = (ReplanningConfig, SafetyConfig, EvasionConfig, PredictionConfig)
+GROUPS = (ReplanningConfig, SafetyConfig, EvasionConfig, PredictionConfig, PathSpeedConfig)
 
 
 def test_every_option_is_documented_in_its_config_class():

@@ -1,0 +1,201 @@
+"""``SpeedFollower``: one path, its speed chosen each step so that braking stays safe.
+
+Path-velocity decomposition. The planner gives a geometric path from the current
+configuration to the goal, planned against the obstacles where they are now (inflated by
+``safety_margin``); the follower then chooses, every control period, how fast to move along it
+(``PathSpeedConfig.rates``: forwards at full speed, slower, holding its place on the path,
+backing along it). For each rate the env's servo is rolled out tracking the path at that rate
+for one period and then braking to rest and resting (``path_track.track_rollouts``); the first
+rate in order whose rollout keeps ``min_clearance`` from the predicted obstacles at every
+instant is taken. When none does, the safety filter's evasive fallback acts instead.
+
+What this guarantees, with the observation-only predictions (``ReachableSets``) and under the
+policy's stated assumptions (obstacles within the tier's bounds, the env's servo): an accepted
+action keeps ``min_clearance`` over the next period, and after it the arm can still brake to
+rest and stay clear until ``rest_time`` after it stops; the next step's reachable sets lie
+inside this step's, so braking stays available at every later step until the arm rests. It is
+passive safety: a resting arm can be reached by an obstacle within the bounds, and then only
+the fallback acts (without a guarantee when no candidate is predicted safe).
+
+The path is re-planned from the current configuration when the arm has made no progress along
+it for ``stall_time``, when an evasive action took the arm off it, or when it is blocked: an
+obstacle where it is now sits on the part of the path ahead.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+
+from planners.base import Planner
+from planners.control.config import FollowerConfig
+from planners.control.follower import StepStats
+from planners.control.path_track import PathTrack, track_rollouts
+from planners.control.safety import SafetyFilter, rollout_clearance
+from planners.control.world import ControlSetup, WorldState
+from planners.problem import Problem
+from redarm_gym.collision import CollisionChecker
+from redarm_gym.envs.servo import action_for_target
+
+AHEAD_SAMPLES = 24  # path samples checked ahead for a blocking obstacle
+
+
+class SpeedFollower:
+    """Follows planned paths of ``planner`` at checked speeds in one env (module docstring)."""
+
+    def __init__(self, planner: Planner, setup: ControlSetup,
+                 config: FollowerConfig | None = None, seed: int = 0,
+                 between_substeps: bool = True) -> None:
+        self.planner = planner
+        self.setup = setup
+        self.config = FollowerConfig() if config is None else config
+        self.seed = int(seed)
+        self.between_substeps = bool(between_substeps)
+        self.safety = SafetyFilter(setup, self.config.safety, between_substeps)
+        rep = self.config.replanning
+        self.checkers = (CollisionChecker(setup.arm, margin=rep.safety_margin),
+                         CollisionChecker(setup.arm, margin=rep.tight_margin), setup.checker)
+        arm = setup.arm
+        ratios = arm.max_acceleration / arm.max_velocity
+        self.stop_rate = 0.9 * float(np.min(ratios))  # [1/s] path-rate deceleration within limits
+        sp = self.config.path_speed
+        brake = float(np.max(arm.max_velocity / arm.max_acceleration))
+        self.n_brake = math.ceil((brake + sp.rest_time) / setup.control_dt) + 1
+        self.rates = np.asarray(sp.rates, dtype=np.float64)
+        self.stats = StepStats()
+        self.rng = np.random.default_rng(seed)
+        self.reset()
+        self._warm()
+
+    def _warm(self) -> None:
+        """Compile (or load) the rollout kernels now, not within the first timed step."""
+        arm, s = self.setup.arm, self.setup
+        track = PathTrack(np.stack([arm.lower, arm.upper]), arm.max_velocity)
+        track_rollouts(track, arm.lower, np.zeros(6), 0.0, self.rates, 1, 1, arm,
+                       s.control_dt, s.physics_substeps, 0.1, self.stop_rate)
+
+    def reset(self) -> None:
+        """Forget the path (new episode)."""
+        self.track: PathTrack | None = None
+        self.sigma = 0.0
+        self.goal: np.ndarray | None = None
+        self.last_time = -np.inf
+        self.last_action = np.zeros(6)
+        self.progress_time = -np.inf  # last time sigma advanced
+        self.next_replan_time = -np.inf
+
+    @property
+    def trajectory(self) -> Any:
+        """None: this follower times no trajectory (its path is ``track``)."""
+        return None
+
+    def _new_episode(self, state: WorldState) -> None:
+        self.reset()
+        self.goal = state.q_goal.copy()
+        self.rng = np.random.default_rng(
+            [self.seed, *np.frombuffer(self.goal.tobytes(), dtype=np.uint32).tolist()])
+
+    # -- one control step ------------------------------------------------------------------
+    def act(self, state: WorldState) -> np.ndarray:
+        """The action (6,) in [-1, 1] for ``state``."""
+        t_start = time.perf_counter()
+        t = state.time
+        if t < self.last_time or self.goal is None or not np.allclose(self.goal, state.q_goal):
+            self._new_episode(state)
+        self.last_time = t
+        if self._needs_path(state) and t >= self.next_replan_time:
+            self._replan(state)
+        action = None
+        if self.track is not None:
+            action = self._path_action(state)
+        if action is None:
+            self.stats.n_safety_overrides += 1
+            action = self.safety.fallback(state, self.last_action, self.rng)
+        self.last_action = action
+        self.stats.step_times.append(time.perf_counter() - t_start)
+        return action
+
+    def _lead(self, q: np.ndarray) -> float:
+        """[s] of full-speed motion between the path point and ``q``."""
+        return float(np.max(np.abs(self.track.at(self.sigma) - q) / self.setup.arm.max_velocity))
+
+    def _needs_path(self, state: WorldState) -> bool:
+        sp = self.config.path_speed
+        if self.track is None:
+            return True
+        if state.time - self.progress_time >= sp.stall_time:
+            return True
+        if self._lead(state.q) > sp.off_path:
+            return True
+        return self._blocked(state)
+
+    def _blocked(self, state: WorldState) -> bool:
+        """Whether an obstacle, where it is now, sits on the path ahead."""
+        ahead = np.linspace(self.sigma, self.track.length, AHEAD_SAMPLES)
+        if self.track.length - self.sigma <= 0.0:
+            return False
+        q = np.stack([self.track.at(s) for s in ahead])
+        return bool(np.any(state.obstacles.in_collision(self.setup.checker, q, state.time)))
+
+    def _path_action(self, state: WorldState) -> np.ndarray | None:
+        """The action of the first rate whose rollout stays clear, or None."""
+        s, sp = self.setup, self.config.path_speed
+        qs, qds, sigmas, targets = track_rollouts(
+            self.track, state.q, state.qd, self.sigma, self.rates, 1, self.n_brake, s.arm,
+            s.control_dt, s.physics_substeps, sp.lead_max, self.stop_rate)
+        worst = rollout_clearance(s, state, qs, qds, self.between_substeps,
+                                  self._until_rested(qds))
+        safe = np.flatnonzero(worst >= self.config.safety.min_clearance)
+        if len(safe) == 0:
+            return None
+        c = int(safe[0])
+        target = targets[c]
+        if sigmas[c] > self.sigma + 1e-12 or self.track.length - self.sigma <= 1e-9:
+            self.progress_time = state.time
+        self.sigma = float(sigmas[c])
+        return action_for_target(target, state.q, s.control_dt, s.arm.max_velocity)
+
+    def _until_rested(self, qds: np.ndarray) -> np.ndarray:
+        """Substeps (n,) of each rollout that count: until ``rest_time`` after the arm rests
+        (after the first period; the rest of the rollout is the arm resting longer)."""
+        s = self.setup
+        n_sub = s.physics_substeps
+        moving = np.any(qds[:, n_sub:] != 0.0, axis=2)  # the servo brakes to exactly zero
+        last = moving.shape[1] - np.argmax(moving[:, ::-1], axis=1)  # past the last moving
+        last = np.where(np.any(moving, axis=1), last, 0)
+        rest = math.ceil(self.config.path_speed.rest_time / s.control_dt * n_sub)
+        return n_sub + last + rest
+
+    # -- planning --------------------------------------------------------------------------
+    def _replan(self, state: WorldState) -> None:
+        """A new path from the current configuration to the goal (kept: the old one, or a
+        straight line, when every planning call fails)."""
+        t_start = time.perf_counter()
+        self.stats.n_replans += 1
+        rep, arm, t = self.config.replanning, self.setup.arm, state.time
+        start = np.clip(state.q, arm.lower, arm.upper)
+        obstacles = state.obstacles.snapshots(t, (0.0,))
+        waypoints = None
+        for checker in self.checkers:
+            problem = Problem(arm.lower, arm.upper, start, state.q_goal, checker, obstacles, t)
+            result = self.planner.plan(problem, time_budget=rep.plan_budget,
+                                       max_iterations=rep.max_iterations,
+                                       seed=int(self.rng.integers(2**31)))
+            if result.success:
+                waypoints = np.asarray(result.waypoints, dtype=np.float64)
+                break
+        if waypoints is None:
+            self.stats.n_failed_replans += 1
+            self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
+            if self.track is not None:
+                self.stats.replan_times.append(time.perf_counter() - t_start)
+                return
+            waypoints = np.stack([start, state.q_goal])
+        self.track = PathTrack(waypoints, arm.max_velocity)
+        self.sigma = 0.0
+        self.progress_time = t
+        self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
+        self.stats.replan_times.append(time.perf_counter() - t_start)

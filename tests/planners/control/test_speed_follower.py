@@ -1,0 +1,99 @@
+"""The speed follower: its path parameterisation, its rollouts (the env's servo under its own
+law) and its episodes, judged by PyBullet's contacts (``info["collision"]``)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import redarm_gym  # noqa: F401 - registers the env ids
+from planners import PlannerParameterError, make_policy
+from planners.control import ControlSetup
+from planners.control.path_track import PathTrack, track_rollouts
+from planners.control.safety import hold_then_brake
+from planners.control.speed_follower import SpeedFollower
+from planners.evaluation import evaluate
+from redarm_gym.envs.servo import action_for_target, command_velocity
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return ControlSetup.from_env(gym.make("redarm_gym/Avoid-v1"))
+
+
+def test_path_parameter_is_full_speed_time(setup):
+    """sigma [s] is the full-speed time of each segment, so rate 1 keeps every joint at or
+    below its velocity limit, and ``at`` interpolates the waypoints."""
+    arm = setup.arm
+    a = 0.5 * (arm.lower + arm.upper)
+    b = a + np.array([0.2, 0.0, 0.1, 0.0, 0.0, 0.0])
+    c = b + np.array([0.0, 0.05, 0.0, 0.0, 0.3, 0.0])
+    track = PathTrack(np.stack([a, b, c]), arm.max_velocity)
+    t_ab = max(0.2 / arm.max_velocity[0], 0.1 / arm.max_velocity[2])
+    t_bc = max(0.05 / arm.max_velocity[1], 0.3 / arm.max_velocity[4])
+    assert track.length == pytest.approx(t_ab + t_bc)
+    np.testing.assert_allclose(track.at(0.0), a)
+    corner = np.abs(track.at(t_ab) - b)  # the dense grid cuts a corner by at most a sample
+    assert np.all(corner <= track.h * arm.max_velocity + 1e-12)
+    np.testing.assert_allclose(track.at(t_ab / 2), (a + b) / 2, atol=1e-9)
+    np.testing.assert_allclose(track.at(10.0), c)  # clamped at the end
+    steps = np.abs(np.diff(track.grid, axis=0)) / track.h
+    assert np.all(steps <= arm.max_velocity * (1 + 1e-9))
+
+
+def test_rollout_first_period_is_the_action_the_follower_sends(setup):
+    """Each rollout's first period is exactly the env's servo driven by the action built from
+    that rollout's target; then the arm brakes to rest (exactly zero velocity)."""
+    arm, rng = setup.arm, np.random.default_rng(3)
+    q0 = 0.5 * (arm.lower + arm.upper)
+    waypoints = q0 + np.cumsum(rng.uniform(-0.1, 0.1, (4, 6)), axis=0)
+    track = PathTrack(np.vstack([q0, waypoints]), arm.max_velocity)
+    qd0 = rng.uniform(-0.5, 0.5, 6) * arm.max_velocity
+    rates = np.array([1.0, 0.5, 0.0, -0.5])
+    n_sub, n_brake = setup.physics_substeps, 16
+    qs, qds, sigmas, targets = track_rollouts(track, q0, qd0, 0.0, rates, 1, n_brake, arm,
+                                              setup.control_dt, n_sub, 0.1, 1.0)
+    assert qs.shape == (4, n_sub * (1 + n_brake), 6)
+    for c in range(len(rates)):
+        action = action_for_target(targets[c], q0, setup.control_dt, arm.max_velocity)
+        v = command_velocity(action, q0, setup.velocity_mode, setup.control_dt, arm.lower,
+                             arm.upper, arm.max_velocity)
+        ref_q, ref_qd = hold_then_brake(setup, q0, qd0, v[None], 1, n_brake)
+        np.testing.assert_allclose(qs[c], ref_q[0], atol=1e-12)
+        np.testing.assert_allclose(qds[c], ref_qd[0], atol=1e-12)
+        assert np.all(qds[c, -1] == 0.0)
+    assert sigmas[0] > sigmas[1] > sigmas[2] == sigmas[3] == 0.0  # faster rates advance further
+
+
+def test_bad_follower_name_and_rates_are_clear_errors():
+    env = gym.make("redarm_gym/Avoid-v1")
+    with pytest.raises(PlannerParameterError, match="follower"):
+        make_policy("hs", env, follower="teleport")
+    with pytest.raises(PlannerParameterError, match="rates"):
+        make_policy("hs", env, rates=(1.5,))
+
+
+def test_observation_only_default_is_the_speed_follower():
+    env = gym.make("redarm_gym/Avoid-v1")
+    assert isinstance(make_policy("hs", env).followers[0], SpeedFollower)
+    assert not isinstance(make_policy("hs", env, privileged=True).followers[0], SpeedFollower)
+
+
+def test_reach_arrives_and_stops():
+    """No obstacles: the follower arrives within tolerance and slower than success_speed."""
+    env = gym.make("redarm_gym/Reach-v1")
+    results = evaluate(env, make_policy("hs", env, max_iterations=200, plan_budget=60.0), 3,
+                       seed=11)
+    assert all(r.success for r in results)
+
+
+@pytest.mark.parametrize("env_id", ["redarm_gym/Avoid-v1", "redarm_gym/AvoidSurprise-v1"])
+def test_no_contact_on_tuning_seeds(env_id):
+    """Observation-only, iteration budgets (deterministic): no PyBullet contact, and most
+    episodes arrive."""
+    env = gym.make(env_id)
+    policy = make_policy("hs", env, max_iterations=200, plan_budget=60.0)
+    results = evaluate(env, policy, 4, seed=0)
+    assert not any(r.collision for r in results)
+    assert sum(r.success for r in results) >= 3
