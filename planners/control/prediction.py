@@ -10,15 +10,18 @@ obstacle sets for the planners (``snapshots``, ``dense_sweep``).
 - ``ReachableSets``: obstacles observed at time t_o at position p [m] with velocity v [m/s],
   covered by a sphere of radius r [m] (a sphere's radius; a box's half-diagonal when the tier
   does not say boxes are axis-aligned, since the observation carries no orientation; else the
-  box itself, grown by the same amount on each axis) plus ``tolerance``, moving with speed at most
+  box itself) plus ``tolerance``, moving with speed at most
   ``v_max`` and acceleration at most ``a_max`` (``ObstacleBounds``). At tau = t - t_o >= 0 such
   an obstacle lies inside both balls B(p + v tau, r + a_max tau^2 / 2) and B(p, r + v_max tau);
   over an interval [tau_a, tau_b] inside both B(p + v (tau_a + tau_b) / 2, r + a_max tau_b^2 / 2
   + |v| (tau_b - tau_a) / 2) and B(p, r + v_max tau_b). ``ReachableSets`` covers each slice of
   time [e_j - ``substep``, e_(j+1)] (edges e_j from the observation time, ``slice_edges``) by the
-  smaller of the two for each obstacle, and answers a query at tau from the static spheres of
-  tau's slice. So every query is conservative for every obstacle motion within the bounds, at
-  the queried instant and over the ``substep`` before it.
+  smaller of the two for each obstacle: its observed shape moved to the ball's centre and grown by
+  the ball's radius (their Minkowski sum: clearance = the shape's clearance minus the growth,
+  ``redarm_gym.collision.grown``), and answers a query at tau from the covers of tau's slice. So
+  every query is conservative for every obstacle motion within the bounds, at the queried
+  instant and over the ``substep`` before it. The static sets handed to the planners
+  (``snapshots``, ``dense_sweep``) are spheres and boxes that contain those covers.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ import numpy as np
 
 from planners.errors import PlannerParameterError
 from redarm_gym.collision import Box, CollisionChecker, Sphere
+from redarm_gym.collision.grown import GrownObstacles, grown_clearance
 
 SWEEP_SLICE = 0.5  # [s] slices of a predicted dense sweep
 
@@ -120,8 +124,9 @@ class ReachableSets:
     ``centers`` (M, 3) [m] and ``velocities`` (M, 3) [m/s] observed at ``observed_at`` [s];
     ``radii`` (M,) [m]: of spheres covering each obstacle (observation tolerance included).
     ``half_extents`` (M, 3) [m], optional: rows that are finite describe axis-aligned boxes
-    (tolerance included) whose covers are boxes grown by the same amount on every axis (which
-    contain the box grown by a ball); the other obstacles are covered by spheres.
+    (tolerance included) whose covers are the box grown by a ball (for the planners' static
+    sets: grown by the same amount on every axis, which contains it); the other obstacles are
+    covered by spheres.
     """
 
     def __init__(self, centers: np.ndarray, velocities: np.ndarray, radii: np.ndarray,
@@ -139,7 +144,8 @@ class ReachableSets:
         self.bounds = bounds
         self.edges = np.asarray(edges, dtype=np.float64)
         self.substep = float(substep)
-        self._covers: dict[int, tuple | None] = {}
+        self._geometry = GrownObstacles.of(self.radii, self.half_extents, self.is_box)
+        self._table: tuple[np.ndarray, np.ndarray] | None = None
 
     # -- reachable sets ----------------------------------------------------------------------
     def reach(self, tau_a: float, tau_b: float) -> tuple[np.ndarray, np.ndarray]:
@@ -165,12 +171,6 @@ class ReachableSets:
                      for c, g, r, h, box in zip(centers, growth, self.radii, self.half_extents,
                                                 self.is_box, strict=True))
 
-    def _slice_cover(self, j: int) -> tuple | None:
-        if j not in self._covers:
-            lo = max(0.0, float(self.edges[j]) - self.substep)
-            self._covers[j] = self._cover(lo, float(self.edges[j + 1]))
-        return self._covers[j]
-
     def _slices(self, times: Any, n: int) -> np.ndarray:
         tau = np.broadcast_to(np.asarray(times, dtype=np.float64) - self.observed_at, (n,))
         while tau.max(initial=0.0) >= self.edges[-1]:
@@ -179,46 +179,52 @@ class ReachableSets:
         return np.maximum(np.searchsorted(self.edges, tau, side="right") - 1, 0)
 
     # -- space-time queries ------------------------------------------------------------------
-    def _query(self, checker: CollisionChecker, Q: np.ndarray, times: Any, clearance: bool
-               ) -> np.ndarray:
+    def _slice_table(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (S, M, 3) [m] and growths (S, M) [m] of the covers of every slice."""
+        s = len(self.edges) - 1
+        if self._table is None or len(self._table[1]) != s:
+            lo = np.maximum(self.edges[:-1] - self.substep, 0.0)[:, None]
+            hi = self.edges[1:, None]
+            a, v_max = self.bounds.max_acceleration, self.bounds.max_speed
+            drift = a * hi * hi / 2.0 + self.speeds[None] * (hi - lo) / 2.0
+            still = v_max * hi
+            use_drift = drift <= still
+            centers = np.where(use_drift[..., None],
+                               self.centers[None] + self.velocities[None] * (0.5 * (lo + hi))[
+                                   ..., None], self.centers[None])
+            self._table = (centers, np.where(use_drift, drift, still))
+        return self._table
+
+    def slice_cover(self, j: int) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (M, 3) [m] and growths (M,) [m] of slice j's cover: each observed shape
+        (``observed``) at its centre, grown by a ball of its growth."""
+        self._slices(self.edges[j + 1], 1)  # extends the edges when j lies beyond them
+        centers, growth = self._slice_table()
+        return centers[j], growth[j]
+
+    def observed(self) -> tuple:
+        """The observed shapes (tolerance included) at their observed centres."""
+        return self._cover(0.0, 0.0) or ()
+
+    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
+        """A lower bound [m] of each configuration's clearance at its time [s]: against the
+        cover of its time's slice, each observed shape grown by a ball (``grown_clearance``)."""
         q = np.asarray(Q, dtype=np.float64)
         flat = q.reshape(-1, 6)
         slices = self._slices(times, len(flat))
-        out = np.empty(len(flat), dtype=np.float64 if clearance else bool)
-        for j in np.unique(slices):
-            rows = slices == j
-            shapes = self._slice_cover(int(j))
-            if shapes is None:
-                out[rows] = -np.inf if clearance else True
-            elif clearance:
-                out[rows] = checker.clearance(flat[rows], shapes)
-            else:
-                out[rows] = checker.in_collision(flat[rows], shapes)
+        centers, growth = self._slice_table()
+        out = grown_clearance(checker, flat, self._geometry, centers, growth, slices)
         return out.reshape(q.shape[:-1])
 
     def in_collision(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
         """Whether each configuration may collide at its time [s] (conservative)."""
-        return self._query(checker, Q, times, clearance=False)
-
-    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
-        """A lower bound [m] of each configuration's clearance at its time [s]."""
-        return self._query(checker, Q, times, clearance=True)
+        return self.clearance(checker, Q, times) < 0.0
 
     def first_collision(self, checker: CollisionChecker, Q: np.ndarray, times: np.ndarray
                         ) -> int | None:
-        """Index of the first row of ``Q`` (times ascending) that may collide, or None; checks
-        slice by slice and stops at the first hit."""
-        flat = np.asarray(Q, dtype=np.float64).reshape(-1, 6)
-        slices = self._slices(times, len(flat))
-        for j in np.unique(slices):
-            rows = np.flatnonzero(slices == j)
-            shapes = self._slice_cover(int(j))
-            if shapes is None:
-                return int(rows[0])
-            hit = checker.in_collision(flat[rows], shapes)
-            if np.any(hit):
-                return int(rows[np.argmax(hit)])
-        return None
+        """Index of the first row of ``Q`` (times ascending) that may collide, or None."""
+        hit = self.in_collision(checker, np.asarray(Q, dtype=np.float64).reshape(-1, 6), times)
+        return int(np.argmax(hit)) if np.any(hit) else None
 
     # -- static sets for the planners --------------------------------------------------------
     def snapshots(self, now: float, offsets: Sequence[float]) -> tuple:

@@ -31,6 +31,18 @@ def _inside(shape, cover) -> bool:
     return bool(np.all(offset + shape.half_extents <= cover.half_extents + 1e-9))
 
 
+def _inside_grown(shape, observed, center, growth) -> bool:
+    """Whether ``shape`` lies inside the ``observed`` shape moved to ``center`` and grown by a
+    ball of radius ``growth`` (their Minkowski sum, what the queries check against)."""
+    offset = np.abs(shape.center - center)
+    reach = (np.full(3, shape.radius) if isinstance(shape, Sphere) else shape.half_extents)
+    if isinstance(observed, Sphere):
+        norm = shape.radius if isinstance(shape, Sphere) else float(np.linalg.norm(reach))
+        return float(np.linalg.norm(offset)) + norm <= observed.radius + growth + 1e-9
+    excess = np.maximum(offset + reach - observed.half_extents, 0.0)  # beyond the box, per axis
+    return float(np.linalg.norm(excess)) <= growth + 1e-9
+
+
 @pytest.mark.parametrize("env_id", [e for e in redarm_gym.ENV_IDS if "Reach" not in e])
 def test_reachable_sets_contain_the_true_obstacles(env_id):
     """Property over seeds, on every tier with obstacles: observed at a random instant, every
@@ -59,9 +71,10 @@ def test_reachable_sets_contain_the_true_obstacles(env_id):
             if pred.edges[j] > 6.0:
                 break
             lo, hi = max(0.0, pred.edges[j] - pred.substep), pred.edges[j + 1]
+            centers, growth = pred.slice_cover(j)
             for tau in np.linspace(lo, hi, 4):
-                for ob, cover in zip(u.obstacles, pred._slice_cover(j), strict=True):
-                    assert _inside(ob.state_at(t_obs + tau), cover)
+                for i, (ob, shape) in enumerate(zip(u.obstacles, pred.observed(), strict=True)):
+                    assert _inside_grown(ob.state_at(t_obs + tau), shape, centers[i], growth[i])
     assert n_checked > 500
     env.close()
 
@@ -109,7 +122,8 @@ def test_sliced_queries_agree_with_static_covers(arm, checker):
     got = sets.clearance(checker, q, times)
     for i, t in enumerate(times):
         j = int(np.searchsorted(sets.edges, t, side="right") - 1)
-        want = checker.clearance(q[i], sets._slice_cover(j))
+        center, growth = sets.slice_cover(j)
+        want = checker.clearance(q[i], [Sphere(center=center[0], radius=0.4 + growth[0])])
         assert got[i] == pytest.approx(float(want))
     hit = sets.in_collision(checker, q, times)
     np.testing.assert_array_equal(hit, got <= 0.0)

@@ -1,0 +1,108 @@
+"""Clearance against obstacles grown by a ball, with centres and growths chosen per configuration.
+
+A set of M obstacles (spheres and axis-aligned or rotated boxes) is given once
+(``GrownObstacles``); each configuration k of a batch reads the obstacles' centres and growths
+from one row ``slot[k]`` of ``centers`` (S, M, 3) [m] and ``growth`` (S, M) [m]. The clearance of
+a capsule and an obstacle grown by g (the Minkowski sum of the obstacle and a ball of radius g)
+is exactly the capsule's signed distance to the obstacle minus g; an infinite growth covers
+everything (clearance -inf). This is the query of a reachable-set predictor: slot s is a slice
+of time, each obstacle's set over it its observed shape grown by how far it can have moved.
+
+The floor, the walls and self-collision are the checker's own (``CollisionChecker.clearance``
+without obstacles); the answer is the minimum of both, minus the checker's margin for the
+obstacles as in ``clearance``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from redarm_gym.collision import kernel
+from redarm_gym.collision.checker import CollisionChecker
+from redarm_gym.collision.errors import CollisionQueryError
+from redarm_gym.collision.kernel import SPHERE, _capsule_obstacle, place_capsules
+from redarm_gym.robot.numba_cache import cache_dir, cached_njit
+
+_njit = cached_njit(cache_dir(Path(__file__).parent, (*kernel._CACHED_SOURCES, "grown.py"),
+                              tag="grown"))
+
+
+class GrownObstacles(NamedTuple):
+    """The fixed geometry of M obstacles: ``kind`` (M,) ``kernel.SPHERE`` or ``kernel.BOX``,
+    ``rot`` (M, 3, 3) box rotations, ``half`` (M, 3) [m] box half extents (a sphere's radius in
+    [m, 0])."""
+
+    kind: np.ndarray
+    rot: np.ndarray
+    half: np.ndarray
+
+    @classmethod
+    def of(cls, radii: np.ndarray, half_extents: np.ndarray, is_box: np.ndarray
+           ) -> GrownObstacles:
+        """Spheres of ``radii`` (M,) [m] and, where ``is_box``, axis-aligned boxes of
+        ``half_extents`` (M, 3) [m]."""
+        is_box = np.asarray(is_box, dtype=bool)
+        m = len(is_box)
+        half = np.zeros((m, 3))
+        half[:, 0] = radii
+        half[is_box] = np.asarray(half_extents, dtype=np.float64)[is_box]
+        kind = np.where(is_box, kernel.BOX, SPHERE).astype(np.int64)
+        rot = np.ascontiguousarray(np.broadcast_to(np.eye(3), (m, 3, 3)))
+        return cls(kind, rot, np.ascontiguousarray(half))
+
+
+@_njit()
+def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: np.ndarray,
+                  dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
+                  cap_r: np.ndarray, kind: np.ndarray, rot: np.ndarray, half: np.ndarray,
+                  out: np.ndarray) -> None:
+    n_caps = cap_link.shape[0]
+    world = np.empty((n_caps, 6))
+    frame = np.empty((3, 4))
+    loc = np.empty((3, 3))
+    for k in range(q.shape[0]):
+        place_capsules(q[k], dh, cap_link, cap_local, world, frame, loc)
+        s = slot[k]
+        best = np.inf
+        for m in range(kind.shape[0]):
+            g = growth[s, m]
+            if not math.isfinite(g):
+                best = -np.inf
+                break
+            for c in range(n_caps):
+                d = _capsule_obstacle(world, c, cap_r[c], kind[m], centers[s, m], rot[m],
+                                      half[m], -np.inf, best + g) - g
+                if d < best:
+                    best = d
+        out[k] = best
+
+
+def grown_clearance(checker: CollisionChecker, Q: np.ndarray, obstacles: GrownObstacles,
+                    centers: np.ndarray, growth: np.ndarray, slot: np.ndarray) -> np.ndarray:
+    """Signed clearance [m] (N,) of configurations ``Q`` (N, 6): configuration k against the
+    obstacles at ``centers[slot[k]]`` grown by ``growth[slot[k]]`` (module docstring)."""
+    q = np.ascontiguousarray(Q, dtype=np.float64).reshape(-1, 6)
+    if not np.all(np.isfinite(q)):
+        raise CollisionQueryError("Q contains NaN or inf values")
+    slot = np.ascontiguousarray(slot, dtype=np.int64).reshape(-1)
+    centers = np.ascontiguousarray(centers, dtype=np.float64)
+    growth = np.ascontiguousarray(growth, dtype=np.float64)
+    m = len(obstacles.kind)
+    if slot.shape != (len(q),) or centers.shape[1:] != (m, 3) or growth.shape != centers.shape[:2]:
+        raise CollisionQueryError(
+            f"slot must be ({len(q)},), centers (S, {m}, 3) and growth (S, {m}); got "
+            f"{slot.shape}, {centers.shape}, {growth.shape}")
+    if len(slot) and (slot.min() < 0 or slot.max() >= len(centers)):
+        raise CollisionQueryError(f"slot indices must lie in [0, {len(centers)})")
+    static = checker.clearance(q, ())
+    if m == 0:
+        return static
+    out = np.empty(len(q))
+    a = checker.arm_arrays
+    _grown_kernel(q, slot, centers, growth, a.dh, a.cap_link, a.cap_local, a.cap_r,
+                  obstacles.kind, obstacles.rot, obstacles.half, out)
+    return np.minimum(static, out - checker.margin)

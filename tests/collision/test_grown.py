@@ -1,0 +1,87 @@
+"""Clearance against obstacles grown by a ball, per-configuration slots: the checker's own
+answer for the same shapes, minus the growth."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from redarm_gym.collision import Box, CollisionChecker, CollisionQueryError, Sphere
+from redarm_gym.collision.grown import GrownObstacles, grown_clearance
+from redarm_gym.robot import RedArm
+
+
+@pytest.fixture(scope="module")
+def checker():
+    return CollisionChecker(RedArm(), margin=0.02)
+
+
+def _scene(rng, n_slots):
+    """Two spheres and an axis-aligned box near the arm, moved and grown per slot."""
+    radii = np.array([0.4, 0.6, 0.0])
+    half = np.array([[np.nan] * 3, [np.nan] * 3, [0.3, 0.5, 0.4]])
+    is_box = np.array([False, False, True])
+    base = np.array([[6.0, 0.0, 4.0], [3.0, 2.0, 3.0], [8.0, -1.0, 2.0]])
+    centers = base[None] + rng.uniform(-2.0, 2.0, (n_slots, 3, 3))
+    growth = rng.uniform(0.0, 1.5, (n_slots, 3))
+    return GrownObstacles.of(radii, half, is_box), radii, half, centers, growth
+
+
+def test_grown_spheres_are_the_checkers_larger_spheres(checker):
+    """A sphere grown by a ball is the sphere of radius r + g: the checker's own answer for
+    it (floor and self included), configuration by configuration in its slot."""
+    rng = np.random.default_rng(0)
+    arm = checker.arm
+    geometry, radii, _, centers, growth = _scene(rng, 5)
+    spheres = GrownObstacles(geometry.kind[:2], geometry.rot[:2], geometry.half[:2])
+    q = rng.uniform(arm.lower, arm.upper, (300, 6))
+    slot = rng.integers(0, 5, 300)
+    got = grown_clearance(checker, q, spheres, centers[:, :2], growth[:, :2], slot)
+    for k in range(len(q)):
+        c, g = centers[slot[k]], growth[slot[k]]
+        want = checker.clearance(q[k], [Sphere(center=c[i], radius=radii[i] + g[i])
+                                        for i in range(2)])
+        assert got[k] == pytest.approx(float(want), abs=1e-9)
+    assert np.any(got < 0.0) and np.any(got > 0.0)  # both verdicts occur
+
+
+def test_grown_box_lies_between_the_boxes_around_and_inside_it(checker):
+    """A box grown by a ball g lies inside the box grown by g on each axis and contains the
+    box grown by g / sqrt(3): its clearance lies between the checker's for those two."""
+    rng = np.random.default_rng(1)
+    arm = checker.arm
+    geometry, _, half, centers, growth = _scene(rng, 4)
+    box = GrownObstacles(geometry.kind[2:], geometry.rot[2:], geometry.half[2:])
+    q = rng.uniform(arm.lower, arm.upper, (300, 6))
+    slot = rng.integers(0, 4, 300)
+    got = grown_clearance(checker, q, box, centers[:, 2:], growth[:, 2:], slot)
+    strict = 0
+    for k in range(len(q)):
+        c, g = centers[slot[k], 2], growth[slot[k], 2]
+        outer = float(checker.clearance(q[k], [Box(center=c, half_extents=half[2] + g)]))
+        inner = float(checker.clearance(q[k], [Box(center=c, half_extents=half[2] + g / 3**0.5)]))
+        assert outer - 1e-9 <= got[k] <= inner + 1e-9
+        strict += outer + 1e-6 < got[k]
+    assert strict > 0  # tighter than the grown box somewhere
+
+
+def test_infinite_growth_covers_everything(checker):
+    rng = np.random.default_rng(1)
+    geometry, _, _, centers, growth = _scene(rng, 2)
+    growth[1, 0] = np.inf
+    q = np.stack([checker.arm.q_home] * 2)
+    got = grown_clearance(checker, q, geometry, centers, growth, np.array([0, 1]))
+    assert np.isfinite(got[0]) and got[1] == -np.inf
+
+
+def test_bad_shapes_and_slots_are_clear_errors(checker):
+    rng = np.random.default_rng(2)
+    geometry, _, _, centers, growth = _scene(rng, 2)
+    q = np.stack([checker.arm.q_home] * 3)
+    with pytest.raises(CollisionQueryError, match="slot"):
+        grown_clearance(checker, q, geometry, centers, growth, np.array([0, 1]))
+    with pytest.raises(CollisionQueryError, match="slot indices"):
+        grown_clearance(checker, q, geometry, centers, growth, np.array([0, 1, 2]))
+    with pytest.raises(CollisionQueryError, match="NaN"):
+        grown_clearance(checker, np.full((3, 6), np.nan), geometry, centers, growth,
+                        np.zeros(3, dtype=int))
