@@ -193,6 +193,12 @@ class PathSpeedConfig:
     - ``stall_time`` [s]: the path is re-planned after this long without progress along it.
     - ``off_path`` [s]: the path is re-planned when the arm is farther from it than this much
       full-speed motion (after an evasive action).
+    - ``plan_sweep`` [s]: paths are planned around where the obstacles can be within this long
+      (0: where they are now).
+    - ``nominal_sweep`` [s]: paths are also planned around where the obstacles would be within
+      this long if they kept their observed velocities (a guess, not a bound; 0: not).
+    - ``detour`` [s]: a path re-planned because an obstacle blocks the current one replaces it
+      only if it is at most this much longer (full-speed time) than what remains of it.
     """
 
     rates: tuple[float, ...] = (1.0, 0.6, 0.3, 0.0, -0.3, -0.6)
@@ -200,8 +206,17 @@ class PathSpeedConfig:
     lead_max: float = 0.1
     stall_time: float = 1.0
     off_path: float = 0.3
+    plan_sweep: float = 0.0
+    nominal_sweep: float = 0.0
+    detour: float = math.inf
 
     def __post_init__(self) -> None:
+        for name in ("plan_sweep", "nominal_sweep"):
+            _set(self, name, check_non_negative(name, getattr(self, name)))
+        detour = float(self.detour)
+        if math.isnan(detour) or detour < 0.0:
+            raise PlannerParameterError(f"detour must be >= 0 [s] (inf: any), got {self.detour!r}")
+        _set(self, "detour", detour)
         rates = _times("rates", [abs(r) for r in self.rates])  # finite, non-empty
         if max(rates) > 1.0:
             raise PlannerParameterError(f"rates must lie in [-1, 1], got {self.rates!r}")

@@ -1,4 +1,4 @@
-"""``make_policy``: a planner as an SB3-style policy (``predict``), one ``PlanFollower`` per env.
+"""``make_policy``: a planner as an SB3-style policy (``predict``), one follower per env.
 
 Observation-only (the default): each ``predict(observation)`` uses the observation and what
 was read once at construction: the arm model, the control period and servo substeps, the
@@ -7,21 +7,26 @@ action mode (``ControlSetup``) and the obstacle bounds of the env's tier
 [m/s^2]). ``Observer`` decodes the observation; the obstacles' future is the reachable set of
 each observed obstacle under those bounds (``planners.control.prediction.ReachableSets``).
 
-What the safety filter then guarantees: when it accepts the plan's action (``is_safe``), then
-at every instant of the next control period, every point of the arm keeps at least
-``min_clearance`` from every obstacle whose motion since the observation kept its speed
-<= ``obstacle_max_speed`` and its acceleration <= ``obstacle_max_acceleration``, starting from
-the observed position and velocity (within ``observation_tolerance``), as long as the env's
-servo moves the arm as ``redarm_gym.envs.servo`` says from the observed joint state (exact up
-to the observation's float32 precision) and the obstacles' observed entries are inside the
-observation's bounds; the arm also keeps that clearance from the floor at every instant and
-from itself at the servo's substep instants. An evasive action (``fallback``) has the same
-guarantee when one of its candidates is predicted safe over the next period and braking; when
-none is, the candidate with the largest predicted clearance is taken and nothing is guaranteed
-(an obstacle within the bounds can reach the arm whatever it does). Nothing is guaranteed
-beyond the next period either: the filter looks one period ahead, so a later step may find
-no safe action. With both bounds infinite nothing is predicted beyond the observation: every
-check fails and the arm takes the fallback.
+What is guaranteed, under these assumptions: every obstacle's motion since the observation
+kept its speed <= ``obstacle_max_speed`` and its acceleration <= ``obstacle_max_acceleration``,
+starting from the observed position and velocity (within ``observation_tolerance``); the
+env's servo moves the arm as ``redarm_gym.envs.servo`` says from the observed joint state
+(exact up to the observation's float32 precision); the obstacles' observed entries are inside
+the observation's bounds. Clearance means: every point of the arm keeps at least
+``min_clearance`` from every such obstacle and from the floor at every instant, and from
+itself at the servo's substep instants.
+
+- The speed follower (default): an action on the path is accepted only when the servo's motion
+  for it over the next period, then braking to rest and resting ``rest_time``, keeps
+  clearance; so while the arm moves along its path it can always still brake to rest clear
+  (passive safety: a resting arm can be reached by an obstacle within the bounds).
+- The plan follower: an accepted plan action keeps clearance over the next period only (a
+  later step may find no safe action).
+- Either one's evasive action (``fallback``) keeps clearance over the next period and a few
+  braking periods when one of its candidates is predicted to; when none is, the candidate with
+  the largest predicted clearance is taken and nothing is guaranteed (an obstacle within the
+  bounds can reach the arm whatever it does). With both bounds infinite nothing is predicted
+  beyond the observation: every check fails and the arm takes the fallback.
 
 ``privileged=True``: the oracle. Each step reads the live env(s) through ``env.unwrapped`` (q,
 qd, sim_time, q_goal and the obstacles' motion models: their true future) instead of the

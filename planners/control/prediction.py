@@ -102,6 +102,11 @@ class KnownMotion:
                 shapes.extend(o.state_at(now + float(s)) for s in offsets)
         return tuple(shapes)
 
+    def nominal(self, now: float, offsets: Sequence[float]) -> tuple:
+        """Where each moving obstacle will be ``offsets`` [s] after ``now`` (its true future)."""
+        return tuple(o.state_at(now + float(s)) for o in self.obstacles
+                     if float(getattr(o, "max_speed", 0.0)) > 0.0 for s in offsets)
+
     def dense_sweep(self, now: float, duration: float) -> tuple:
         """Static copies of each obstacle over ``duration`` [s] from ``now``, consecutive copies
         overlapping."""
@@ -234,6 +239,19 @@ class ReachableSets:
         tau = now - self.observed_at
         for s in offsets:
             shapes.extend(self._cover(tau + float(s), tau + float(s)) or ())
+        return tuple(shapes)
+
+    def nominal(self, now: float, offsets: Sequence[float]) -> tuple:
+        """The observed shapes where the obstacles would be ``offsets`` [s] after ``now`` if
+        they kept their observed velocities (a guess, not a bound; still ones left out)."""
+        tau = now - self.observed_at
+        moving = self.speeds > 0.0
+        shapes = []
+        for s in offsets:
+            at = self.centers + self.velocities * (tau + float(s))
+            for i in np.flatnonzero(moving):
+                shapes.append(Box(center=at[i], half_extents=self.half_extents[i])
+                              if self.is_box[i] else Sphere(center=at[i], radius=self.radii[i]))
         return tuple(shapes)
 
     def dense_sweep(self, now: float, duration: float) -> tuple:

@@ -44,12 +44,11 @@ def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first:
     return servo_rollout(q, qd, v_cmd, dt / n_sub, arm.lower, arm.upper, arm.max_acceleration)
 
 
-def rollout_clearance(setup: ControlSetup, state: WorldState, qs: np.ndarray, qds: np.ndarray,
-                      between_substeps: bool, samples: np.ndarray | None = None) -> np.ndarray:
-    """Worst predicted clearance [m] of each servo rollout from ``state``: positions and
-    velocities (n, m, 6) after each of m substeps (``hold_then_brake``), checked against
-    ``state.obstacles`` at the substep instants; ``samples`` (n,), optional: only the first
-    ``samples[i]`` substeps of rollout i count (at least one).
+def rollout_clearances(setup: ControlSetup, state: WorldState, qs: np.ndarray, qds: np.ndarray,
+                       between_substeps: bool) -> np.ndarray:
+    """Predicted clearance [m] (n, m) of each servo rollout from ``state`` after each of its m
+    substeps: positions and velocities (n, m, 6) (``hold_then_brake``) checked against
+    ``state.obstacles`` at the substep instants.
 
     ``between_substeps``: each sample's clearance is reduced by how far any point of the arm
     can travel within the substep before it (``checker.edge_bound`` times the larger servo
@@ -65,7 +64,17 @@ def rollout_clearance(setup: ControlSetup, state: WorldState, qs: np.ndarray, qd
         before = np.concatenate([np.broadcast_to(state.qd, (n, 1, 6)), qds[:, :-1]], axis=1)
         speed = np.maximum(np.abs(before), np.abs(qds))  # servo speeds are linear in a substep
         clear = clear - dt_sub * (speed @ setup.checker.edge_bound.weights)
+    return clear
+
+
+def rollout_clearance(setup: ControlSetup, state: WorldState, qs: np.ndarray, qds: np.ndarray,
+                      between_substeps: bool, samples: np.ndarray | None = None) -> np.ndarray:
+    """Worst predicted clearance [m] (n,) of each rollout (``rollout_clearances``);
+    ``samples`` (n,), optional: only the first ``samples[i]`` substeps of rollout i count (at
+    least one)."""
+    clear = rollout_clearances(setup, state, qs, qds, between_substeps)
     if samples is not None:
+        m = clear.shape[1]
         clear = np.where(np.arange(m) < np.maximum(samples, 1)[:, None], clear, np.inf)
     return clear.min(axis=1)
 
@@ -105,17 +114,12 @@ class SafetyFilter:
                                      n_brake=0)[0]
         return not worst < self.config.min_clearance
 
-    def fallback(self, state: WorldState, last_action: np.ndarray,
-                 rng: np.random.Generator) -> np.ndarray:
-        """An evasive action (6,): the candidate whose longer rollout keeps the most clearance.
-
-        Candidates: hold, reversal of ``last_action``, unit moves of each joint, the direction
-        of steepest clearance increase (finite differences) and ``n_candidates`` random
-        actions (from ``rng``), at full and half amplitude. Each is rolled out held for
-        ``escape_steps`` periods and then braking; among those that are safe over the next
-        period and braking, the largest worst-case clearance wins.
-        """
-        s, c, arm, q = self.setup, self.config, self.setup.arm, state.q
+    def evasive_candidates(self, state: WorldState, last_action: np.ndarray,
+                           rng: np.random.Generator) -> np.ndarray:
+        """Evasive actions (n, 6), holding still first: the reversal of ``last_action``, unit
+        moves of each joint, the direction of steepest clearance increase (finite differences)
+        and ``n_candidates`` random actions (from ``rng``), at full and half amplitude."""
+        s, arm, q = self.setup, self.setup.arm, state.q
         h = 1e-3 * arm.max_velocity
         probe = np.clip(q + np.vstack([np.diag(h), -np.diag(h)]), arm.lower, arm.upper)
         clear = state.obstacles.clearance(s.checker, probe, state.time + s.control_dt)
@@ -123,8 +127,19 @@ class SafetyFilter:
         norm = np.max(np.abs(grad))
         ascent = grad / norm if norm > 0 else np.zeros(6)
         base = np.vstack([-last_action, np.eye(6), -np.eye(6), ascent,
-                          rng.uniform(-1.0, 1.0, (c.n_candidates, 6))])
-        candidates = np.vstack([np.zeros(6), base, 0.5 * base])
+                          rng.uniform(-1.0, 1.0, (self.config.n_candidates, 6))])
+        return np.vstack([np.zeros(6), base, 0.5 * base])
+
+    def fallback(self, state: WorldState, last_action: np.ndarray,
+                 rng: np.random.Generator) -> np.ndarray:
+        """An evasive action (6,): the candidate whose longer rollout keeps the most clearance.
+
+        Candidates: ``evasive_candidates``. Each is rolled out held for
+        ``escape_steps`` periods and then braking; among those that are safe over the next
+        period and braking, the largest worst-case clearance wins.
+        """
+        c = self.config
+        candidates = self.evasive_candidates(state, last_action, rng)
         short = self.worst_clearance(state, candidates)
         long = self.worst_clearance(state, candidates, n_first=c.escape_steps)
         score = np.where(short >= c.min_clearance, np.minimum(short, long), -np.inf)

@@ -7,7 +7,8 @@ configuration to the goal, planned against the obstacles where they are now (inf
 backing along it). For each rate the env's servo is rolled out tracking the path at that rate
 for one period and then braking to rest and resting (``path_track.track_rollouts``); the first
 rate in order whose rollout keeps ``min_clearance`` from the predicted obstacles at every
-instant is taken. When none does, the safety filter's evasive fallback acts instead.
+instant is taken. When none does, the safety filter's evasive fallback acts instead
+(``SafetyFilter.fallback``).
 
 What this guarantees, with the observation-only predictions (``ReachableSets``) and under the
 policy's stated assumptions (obstacles within the tier's bounds, the env's servo): an accepted
@@ -19,7 +20,9 @@ the fallback acts (without a guarantee when no candidate is predicted safe).
 
 The path is re-planned from the current configuration when the arm has made no progress along
 it for ``stall_time``, when an evasive action took the arm off it, or when it is blocked: an
-obstacle where it is now sits on the part of the path ahead.
+obstacle where it is now sits on the part of the path ahead (then the new path replaces the
+old one only if it is not longer than what remains of the old one by more than ``detour``;
+else the arm keeps its path and waits for the obstacle to pass).
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ from redarm_gym.collision import CollisionChecker
 from redarm_gym.envs.servo import action_for_target
 
 AHEAD_SAMPLES = 24  # path samples checked ahead for a blocking obstacle
+NOMINAL_STEP = 0.25  # [s] between the obstacles' nominal future positions planned around
 
 
 class SpeedFollower:
@@ -106,8 +110,10 @@ class SpeedFollower:
         if t < self.last_time or self.goal is None or not np.allclose(self.goal, state.q_goal):
             self._new_episode(state)
         self.last_time = t
-        if self._needs_path(state) and t >= self.next_replan_time:
-            self._replan(state)
+        if t >= self.next_replan_time:
+            reason = self._replan_reason(state)
+            if reason is not None:
+                self._replan(state, keep_shorter=reason == "blocked")
         action = None
         if self.track is not None:
             action = self._path_action(state)
@@ -122,15 +128,17 @@ class SpeedFollower:
         """[s] of full-speed motion between the path point and ``q``."""
         return float(np.max(np.abs(self.track.at(self.sigma) - q) / self.setup.arm.max_velocity))
 
-    def _needs_path(self, state: WorldState) -> bool:
+    def _replan_reason(self, state: WorldState) -> str | None:
+        """Why the path must be re-planned now ("none", "stalled", "off path", "blocked"), or
+        None."""
         sp = self.config.path_speed
         if self.track is None:
-            return True
+            return "none"
         if state.time - self.progress_time >= sp.stall_time:
-            return True
+            return "stalled"
         if self._lead(state.q) > sp.off_path:
-            return True
-        return self._blocked(state)
+            return "off path"
+        return "blocked" if self._blocked(state) else None
 
     def _blocked(self, state: WorldState) -> bool:
         """Whether an obstacle, where it is now, sits on the path ahead."""
@@ -170,14 +178,21 @@ class SpeedFollower:
         return n_sub + last + rest
 
     # -- planning --------------------------------------------------------------------------
-    def _replan(self, state: WorldState) -> None:
+    def _replan(self, state: WorldState, keep_shorter: bool = False) -> None:
         """A new path from the current configuration to the goal (kept: the old one, or a
-        straight line, when every planning call fails)."""
+        straight line, when every planning call fails; with ``keep_shorter``, the old one
+        when the new one is longer than what remains of it by more than ``detour``)."""
         t_start = time.perf_counter()
         self.stats.n_replans += 1
         rep, arm, t = self.config.replanning, self.setup.arm, state.time
         start = np.clip(state.q, arm.lower, arm.upper)
+        sp = self.config.path_speed
         obstacles = state.obstacles.snapshots(t, (0.0,))
+        if sp.plan_sweep > 0.0:
+            obstacles = state.obstacles.dense_sweep(t, sp.plan_sweep)
+        if sp.nominal_sweep > 0.0:
+            offsets = np.arange(1, math.ceil(sp.nominal_sweep / NOMINAL_STEP) + 1) * NOMINAL_STEP
+            obstacles = obstacles + state.obstacles.nominal(t, offsets)
         waypoints = None
         for checker in self.checkers:
             problem = Problem(arm.lower, arm.upper, start, state.q_goal, checker, obstacles, t)
@@ -194,7 +209,13 @@ class SpeedFollower:
                 self.stats.replan_times.append(time.perf_counter() - t_start)
                 return
             waypoints = np.stack([start, state.q_goal])
-        self.track = PathTrack(waypoints, arm.max_velocity)
+        track = PathTrack(waypoints, arm.max_velocity)
+        if (keep_shorter and self.track is not None
+                and track.length > self.track.length - self.sigma + sp.detour):
+            self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
+            self.stats.replan_times.append(time.perf_counter() - t_start)
+            return
+        self.track = track
         self.sigma = 0.0
         self.progress_time = t
         self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9

@@ -61,21 +61,43 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
                   cap_r: np.ndarray, kind: np.ndarray, rot: np.ndarray, half: np.ndarray,
                   out: np.ndarray) -> None:
     n_caps = cap_link.shape[0]
+    n_obs = kind.shape[0]
     world = np.empty((n_caps, 6))
     frame = np.empty((3, 4))
     loc = np.empty((3, 3))
+    mid = np.empty((n_caps, 3))
+    reach = np.empty(n_caps)
+    bound = np.empty(n_obs)  # radius of a ball around each obstacle
+    for m in range(n_obs):
+        bound[m] = half[m, 0] if kind[m] == SPHERE else math.sqrt(
+            half[m, 0] ** 2 + half[m, 1] ** 2 + half[m, 2] ** 2)
     for k in range(q.shape[0]):
         place_capsules(q[k], dh, cap_link, cap_local, world, frame, loc)
+        for c in range(n_caps):  # a bounding ball of each capsule
+            hx = 0.5 * (world[c, 3] - world[c, 0])
+            hy = 0.5 * (world[c, 4] - world[c, 1])
+            hz = 0.5 * (world[c, 5] - world[c, 2])
+            mid[c, 0] = world[c, 0] + hx
+            mid[c, 1] = world[c, 1] + hy
+            mid[c, 2] = world[c, 2] + hz
+            reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c]
         s = slot[k]
         best = np.inf
-        for m in range(kind.shape[0]):
+        for m in range(n_obs):
             g = growth[s, m]
             if not math.isfinite(g):
                 best = -np.inf
                 break
+            ctr = centers[s, m]
             for c in range(n_caps):
-                d = _capsule_obstacle(world, c, cap_r[c], kind[m], centers[s, m], rot[m],
-                                      half[m], -np.inf, best + g) - g
+                dx = mid[c, 0] - ctr[0]
+                dy = mid[c, 1] - ctr[1]
+                dz = mid[c, 2] - ctr[2]
+                # the balls' gap is a lower bound of the pair's distance
+                if math.sqrt(dx * dx + dy * dy + dz * dz) - reach[c] - bound[m] - g >= best:
+                    continue
+                d = _capsule_obstacle(world, c, cap_r[c], kind[m], ctr, rot[m], half[m],
+                                      -np.inf, best + g) - g
                 if d < best:
                     best = d
         out[k] = best
