@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 import time
 from abc import ABC, abstractmethod
@@ -89,6 +90,18 @@ class EdgeMemo:
 
     def __getattr__(self, name: str) -> object:
         return getattr(self._checker, name)
+
+    @property
+    def inner(self) -> object:
+        """The checker whose answers are remembered."""
+        return self._checker
+
+    def remember_free(self, path: np.ndarray, obstacles: object) -> None:
+        """Note the segments of ``path`` (K, 6) float64 as free among ``obstacles``: the caller
+        proved each with the checker's own edge query (``planners.static_world``)."""
+        tag = id(obstacles)
+        for a, b in itertools.pairwise(path):
+            self._memo[(a.tobytes(), b.tobytes(), tag)] = False
 
     def edge_in_collision(self, q_a: object, q_b: object, obstacles: object = (),
                           times: object = None) -> bool:

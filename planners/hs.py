@@ -25,10 +25,11 @@ found as by scoring them all. Edge answers are remembered for the call (``base.E
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
+from planners import hs_kernels
 from planners.base import (
     Clock,
     EdgeMemo,
@@ -41,6 +42,7 @@ from planners.harmony import HarmonyMemory
 from planners.paths import SWEEP_WEIGHTS, path_is_free, shortcut
 from planners.problem import Problem
 from planners.result import COST_WEIGHTS, path_cost
+from planners.static_world import StaticWorld
 
 
 class ImprovedHarmonySearch(Planner):
@@ -94,36 +96,61 @@ class ImprovedHarmonySearch(Planner):
     def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator
                ) -> np.ndarray | None:
         checker, obstacles = problem.checker, problem.obstacles
-
-        if isinstance(checker, EdgeMemo):  # float64 (6,) rows only, as hs makes them
-            edge_free = checker.edge_free_among(obstacles)
+        memo = checker if isinstance(checker, EdgeMemo) else None
+        if memo is not None:  # float64 (6,) rows only, as hs makes them
+            edge_free = memo.edge_free_among(obstacles)
         else:
             def edge_free(a: np.ndarray, b: np.ndarray) -> bool:
                 return not checker.edge_in_collision(a, b, obstacles)
+        world = StaticWorld.of(checker if memo is None else memo.inner, obstacles)
 
-        if self.direct_edge and edge_free(problem.start, problem.goal):
+        def path_free(path: np.ndarray) -> bool:
+            if world is None:
+                return all(edge_free(a, b) for a, b in itertools.pairwise(path))
+            return world.first_blocked(path, None, edge_free) < 0
+
+        if self.direct_edge and path_free(np.stack([problem.start, problem.goal])):
             return np.stack([problem.start, problem.goal])
         iteration = 0
         run = 0
         while not clock.done(iteration):  # restarts with more via points until one run succeeds
             n_via = 1 + run % self.max_via
             run += 1
-            found, iteration = self._run(problem, clock, rng, n_via, iteration, edge_free)
+            found, iteration = self._run(problem, clock, rng, n_via, iteration, path_free,
+                                         world)
             if found is not None:
                 path = found
                 if self.do_shortcut:
-                    path = shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
-                    # A piece kept from a free segment may be one the conservative checker
-                    # cannot prove: then keep the verified path. (The edge answers are
-                    # remembered: the final verification of ``plan`` asks the same.)
-                    if not path_is_free(checker, path, obstacles):
-                        path = found
+                    path = self._shortened(found, problem, clock, rng, edge_free, world)
+                if memo is not None and world is not None:  # for the verification of ``plan``
+                    memo.remember_free(path, obstacles)
                 clock.record(path_cost(path))  # the cost of the path that is returned
                 return path
         return None
 
+    def _shortened(self, found: np.ndarray, problem: Problem, clock: Clock,
+                   rng: np.random.Generator, edge_free: Callable[[np.ndarray, np.ndarray], bool],
+                   world: StaticWorld | None) -> np.ndarray:
+        """``paths.shortcut`` of the verified path ``found``, compiled when ``world`` is given
+        (then not interrupted by the budget: its work is bounded), verified; ``found`` itself
+        when the shortened path fails the check (a piece kept from a free segment may be one
+        the conservative checker cannot prove)."""
+        if world is not None:
+            state = rng.bit_generator.state
+            draws = rng.random((self.shortcuts, 4))
+            path, proven, status, samples = hs_kernels.shortcut_kernel(
+                found, draws, self.direct_edge, world.edge)
+            world.count(samples)
+            if status != hs_kernels.EDGE_BEYOND_LIMITS:
+                return path if world.first_blocked(path, proven, edge_free) < 0 else found
+            rng.bit_generator.state = state  # the same draws for the checker's own path
+        path = shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
+        # (The edge answers are remembered: the final verification of ``plan`` asks the same.)
+        return path if path_is_free(problem.checker, path, problem.obstacles) else found
+
     def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
-             iteration: int, edge_free: object) -> tuple[np.ndarray | None, int]:
+             iteration: int, path_free: Callable[[np.ndarray], bool],
+             world: StaticWorld | None) -> tuple[np.ndarray | None, int]:
         """One HS run with ``n_via`` via points; the verified path of its best feasible harmony.
 
         The initial memory is scored lazily: its best feasible harmonies are found (and verified)
@@ -145,12 +172,12 @@ class ImprovedHarmonySearch(Planner):
             rng.uniform(low, high, (self.hms - n_line, dim)),
         ])
         init = np.clip(init, low, high)
-        batch = _Batch(self, problem, init, n_via)
+        batch = _Batch(self, problem, init, n_via, world)
         verified: np.ndarray | None = None
         verified_cost = np.inf
         for fx, x in batch.feasible_best_first():
             path = batch.paths[x].copy()
-            if all(edge_free(a, b) for a, b in itertools.pairwise(path)):
+            if path_free(path):
                 verified, verified_cost = path, fx
                 break
         polish_left = None if verified is None else self.polish
@@ -166,7 +193,7 @@ class ImprovedHarmonySearch(Planner):
             for fx, path in sorted(candidates, key=lambda c: c[0]):
                 if fx >= verified_cost:
                     break
-                if all(edge_free(a, b) for a, b in itertools.pairwise(path)):
+                if path_free(path):
                     verified, verified_cost = path, fx
                     if polish_left is None:
                         polish_left = self.polish
@@ -184,7 +211,7 @@ class ImprovedHarmonySearch(Planner):
             bw = self.bw_max * np.exp(np.log(self.bw_min / self.bw_max) * t) * span
             new = memory.improvise(rng, low, high, self.hmcr, par, bw, self.batch,
                                    self.global_best)
-            scored = _Batch(self, problem, new, n_via)
+            scored = _Batch(self, problem, new, n_via, world)
             f, free = scored.objective(np.arange(len(new)))
             memory.consider_many(new, f)
             candidates = [(float(f[i]), scored.paths[i].copy()) for i in np.flatnonzero(free)]
@@ -206,7 +233,7 @@ class _Batch:
     """
 
     def __init__(self, planner: ImprovedHarmonySearch, problem: Problem,
-                 harmonies: np.ndarray, n_via: int) -> None:
+                 harmonies: np.ndarray, n_via: int, world: StaticWorld | None = None) -> None:
         n = len(harmonies)
         paths = np.empty((n, n_via + 2, 6))
         paths[:, 0] = problem.start
@@ -219,7 +246,7 @@ class _Batch:
         sweep = np.add.reduce(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
         # samples of each segment (n, K + 1): at most ``resolution`` of tool sweep apart
         self.m = np.clip(np.ceil(sweep / planner.resolution), 2, 64).astype(np.int64)
-        self._planner, self._problem = planner, problem
+        self._planner, self._problem, self._world = planner, problem, world
         self.f = np.full(n, np.nan)
         self.free = np.zeros(n, dtype=bool)
         self._scored = np.zeros(n, dtype=bool)
@@ -232,7 +259,13 @@ class _Batch:
         return self.f[idx], self.free[idx]
 
     def _score(self, idx: np.ndarray) -> None:
-        planner, problem = self._planner, self._problem
+        planner, problem, world = self._planner, self._problem, self._world
+        if world is not None:  # the same values, compiled
+            world.count(hs_kernels.score_kernel(
+                self.paths, self._seg, self.m, idx, self.cost, planner.penalty, planner.margin,
+                planner.clearance_objective, world.query, self.f, self.free))
+            self._scored[idx] = True
+            return
         n, n_seg = len(idx), self.m.shape[1]
         m = self.m[idx]  # (n, K + 1)
         per_seg = m.ravel()

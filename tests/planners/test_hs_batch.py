@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
 import pytest
 
 import planners
+from planners import hs_kernels
 from planners.base import EdgeMemo
 from planners.hs import _Batch
 from planners.paths import SWEEP_WEIGHTS, segment_lengths, shortcut
 from planners.result import path_cost
+from planners.static_world import StaticWorld
 from redarm_gym.collision import CollisionChecker
 
 
@@ -215,10 +218,12 @@ def test_edge_memo_gives_the_checkers_verdicts(blocked_problem, checker, arm):
     assert counting.edge_calls == 1
 
 
+@pytest.mark.parametrize("compiled", [True, False])
 def test_hs_keeps_the_verified_path_when_the_shortened_one_fails_the_checker(
-        blocked_problem, monkeypatch):
+        blocked_problem, arm, monkeypatch, compiled):
     """A shortened path the checker cannot prove (here: the blocked straight line) is not
-    returned; hs falls back to the verified path it shortened."""
+    returned; hs falls back to the verified path it shortened. ``compiled``: the plain checker's
+    compiled shortcut; else a checker subclass, which takes ``paths.shortcut``."""
     import planners.hs as hs
 
     p = blocked_problem
@@ -228,9 +233,83 @@ def test_hs_keeps_the_verified_path_when_the_shortened_one_fails_the_checker(
         seen.append(np.array(path))
         return np.stack([path[0], path[-1]])
 
-    monkeypatch.setattr(hs, "shortcut", bad_shortcut)
+    def bad_kernel(path, draws, ends_blocked, edge):
+        seen.append(np.array(path))
+        return np.stack([path[0], path[-1]]), np.zeros(1, dtype=bool), 0, 0
+
+    if compiled:
+        monkeypatch.setattr(hs.hs_kernels, "shortcut_kernel", bad_kernel)
+    else:
+        monkeypatch.setattr(hs, "shortcut", bad_shortcut)
+        p = dataclasses.replace(p, checker=_CountingChecker(arm))
     result = planners.make("hs").plan(p, time_budget=30.0, max_iterations=300, seed=3)
     assert result.success, result.message
     assert len(seen) == 1
     np.testing.assert_array_equal(result.waypoints, seen[0])
     assert p.checker.edge_in_collision(p.start, p.goal, p.obstacles)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_compiled_shortcut_equals_the_python_one(blocked_problem, seed):
+    """``hs_kernels.shortcut_kernel`` gives ``paths.shortcut``'s path, and the segments it
+    reports proven are free by the checker."""
+    p = blocked_problem
+    world = StaticWorld.of(p.checker, p.obstacles)
+    rng = np.random.default_rng(seed)
+    path = np.vstack([p.start, rng.uniform(p.lower, p.upper, (4, 6)), p.goal])
+
+    def edge_free(a, b):
+        return not p.checker.edge_in_collision(a, b, p.obstacles)
+
+    ref = shortcut(path, edge_free, np.random.default_rng(seed), 20)
+    draws = np.random.default_rng(seed).random((20, 4))
+    got, proven, status, samples = hs_kernels.shortcut_kernel(path, draws, False, world.edge)
+    assert status == hs_kernels.EDGE_FREE and samples > 0
+    np.testing.assert_array_equal(got, ref)
+    assert proven.shape == (len(got) - 1,)
+    assert all(edge_free(a, b) for (a, b), ok in zip(itertools.pairwise(got), proven,
+                                                     strict=True) if ok)
+
+
+@pytest.mark.parametrize("clearance_objective", [True, False])
+def test_compiled_objective_equals_the_numpy_one(blocked_problem, clearance_objective):
+    p = blocked_problem
+    planner = planners.make("hs", clearance_objective=clearance_objective)
+    world = StaticWorld.of(p.checker, p.obstacles)
+    for n_via in (1, 2, 3):
+        x = _harmonies(p, 16, n_via, seed=20 + n_via)
+        ref = _Batch(planner, p, x, n_via)
+        fast = _Batch(planner, p, x, n_via, world)
+        n0 = p.checker.n_checks
+        idx = np.array([3, 0, 9])
+        np.testing.assert_array_equal(fast.objective(idx)[0], ref.objective(idx)[0])
+        assert p.checker.n_checks - n0 == 2 * (ref.m[idx].sum() + 3 * n_via)
+        f_ref, free_ref = ref.objective(np.arange(16))
+        f, free = fast.objective(np.arange(16))
+        np.testing.assert_array_equal(f, f_ref)
+        np.testing.assert_array_equal(free, free_ref)
+        assert free.any() and not free.all()
+
+
+def test_first_blocked_gives_the_checkers_verdicts(blocked_problem):
+    p = blocked_problem
+    world = StaticWorld.of(p.checker, p.obstacles)
+    rng = np.random.default_rng(1)
+    path = np.vstack([np.linspace(p.start, p.goal, 4), rng.uniform(p.lower, p.upper, (5, 6))])
+    path[6] = p.upper + 0.1  # outside the limits: decided by edge_free (the checker's path)
+    asked = []
+
+    def edge_free(a, b):
+        asked.append((a, b))
+        return not p.checker.edge_in_collision(a, b, p.obstacles)
+
+    verdicts = [p.checker.edge_in_collision(a, b, p.obstacles)
+                for a, b in itertools.pairwise(path)]
+    assert any(verdicts) and not all(verdicts)
+    for first_skipped in range(len(path) - 1):
+        skip = np.zeros(len(path) - 1, dtype=bool)
+        skip[:first_skipped] = True
+        hits = [k for k in range(first_skipped, len(path) - 1) if verdicts[k]]
+        assert world.first_blocked(path, skip, edge_free) == (hits[0] if hits else -1)
+    assert asked  # the segments beyond the limits went to the checker
+    assert StaticWorld.of(_CountingChecker(p.checker.arm), p.obstacles) is None

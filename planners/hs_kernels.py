@@ -1,0 +1,253 @@
+"""The compiled inner loops of ``hs`` among static obstacles (numba, cached).
+
+They call the collision package's own compiled queries (``kernel.query_kernel`` in
+``MODE_MIN``, ``kernel.edge_one``) with the arrays a ``CollisionChecker`` packs
+(``planners.static_world``), so each answer is the one ``checker.clearance`` or
+``checker.edge_in_collision`` would give; what they save is the Python around each call.
+
+- ``score_kernel``: the objective of harmonies (the samples of ``hs._Batch``, one query).
+- ``path_first_blocked``: the first segment of a path that is not proven free.
+- ``shortcut_kernel``: ``paths.shortcut`` (greedy vertex skipping, then random shortcuts from
+  pre-drawn numbers), with which of the result's segments it proved free.
+
+An edge whose ends leave the joint limits (``EDGE_BEYOND_LIMITS``) is not decided here: the
+caller asks the checker (it widens the motion bound).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from redarm_gym.collision import kernel
+from redarm_gym.robot.numba_cache import cache_dir, cached_njit
+
+_HERE = Path(__file__).parent
+_COLLISION = Path(kernel.__file__).parent
+_CACHED_SOURCES = ("hs_kernels.py", *(
+    os.path.relpath(_COLLISION / name, _HERE)
+    for name in ("kernel.py", "distance.py", "bvh.py", "../robot/kinematics.py",
+                 "../robot/vec3.py", "../robot/numba_cache.py")))
+_njit = cached_njit(cache_dir(_HERE, _CACHED_SOURCES, tag="hs"))
+
+EDGE_FREE = kernel.EDGE_FREE
+EDGE_HIT = kernel.EDGE_HIT
+EDGE_BEYOND_LIMITS = kernel.EDGE_BEYOND_LIMITS
+
+
+@_njit()
+def score_kernel(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndarray,
+                 cost: np.ndarray, penalty: float, margin: float, clearance_objective: bool,
+                 query: tuple, f: np.ndarray, free: np.ndarray) -> int:
+    """``hs._Batch`` scoring of the harmonies ``idx``: f[idx] and free[idx]; configurations
+    evaluated.
+
+    paths (n, K + 2, 6), seg = their steps (n, K + 1, 6), m (n, K + 1) samples per segment;
+    sample t of a segment lies at s = (t + 0.5) / m, a via point counts as a sample of the
+    segment before it. ``query`` = (arm, obstacles, centres (1, M, 3), checker margin [m],
+    use_tree, counters) of ``kernel.query_kernel``. Sums run in the order of the numpy
+    version (``np.bincount``, row reductions), so the values are the same.
+    """
+    arm, obs, centers, ck_margin, use_tree, counters = query
+    n = idx.shape[0]
+    n_seg = m.shape[1]
+    n_pts = 0
+    for r in range(n):
+        for j in range(n_seg):
+            n_pts += m[idx[r], j]
+    n_samples = n_pts
+    n_pts += n * (n_seg - 1)
+    pts = np.empty((n_pts, 6))
+    k = 0
+    for r in range(n):
+        h = idx[r]
+        for j in range(n_seg):
+            mj = m[h, j]
+            for t in range(mj):
+                s = (t + 0.5) / mj
+                for c in range(6):
+                    pts[k, c] = paths[h, j, c] + s * seg[h, j, c]
+                k += 1
+    for r in range(n):
+        h = idx[r]
+        for v in range(n_seg - 1):
+            for c in range(6):
+                pts[k, c] = paths[h, v + 1, c]
+            k += 1
+    clear = np.empty(n_pts)
+    kernel.query_kernel(pts, arm, obs, centers, ck_margin, kernel.MODE_MIN, use_tree, clear,
+                        counters)
+    k = 0
+    kv = n_samples
+    for r in range(n):
+        h = idx[r]
+        hit_seg = 0.0
+        violation_seg = 0.0
+        n_m = 0
+        for j in range(n_seg):
+            mj = m[h, j]
+            n_m += mj
+            for _ in range(mj):
+                c = clear[k]
+                k += 1
+                if c <= 0.0:
+                    hit_seg += 1.0
+                violation_seg += max(0.0, margin - c) / mj
+        hit_via = 0
+        violation_via = 0.0
+        for v in range(n_seg - 1):
+            c = clear[kv]
+            kv += 1
+            if c <= 0.0:
+                hit_via += 1
+            term = max(0.0, margin - c) / m[h, v]
+            violation_via = term if v == 0 else violation_via + term
+        if clearance_objective:
+            violation = violation_seg + violation_via
+        else:
+            violation = (hit_seg + hit_via) / (n_m + n_seg - 1)
+        f[h] = cost[h] + penalty * violation
+        free[h] = hit_seg == 0.0 and hit_via == 0
+    return n_pts
+
+
+@_njit()
+def _edge(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[int, int]:
+    """``kernel.edge_one`` of qa -> qb; ``edge`` = its arguments before the ends."""
+    (weights, lower, upper, resolution, max_samples, arm, obs, centers, margin, use_tree,
+     counters) = edge
+    return kernel.edge_one(weights, lower, upper, resolution, max_samples, arm, obs, centers,
+                           margin, use_tree, counters, qa, qb)
+
+
+@_njit()
+def path_first_blocked(path: np.ndarray, skip: np.ndarray, first: int,
+                       edge: tuple) -> tuple[int, int, int]:
+    """(index, status, configurations evaluated): the first segment k >= ``first`` of path
+    (K, 6) with skip[k] False that is not proven free, and its ``kernel.edge_one`` status
+    (``EDGE_HIT`` or ``EDGE_BEYOND_LIMITS``); index K - 1 and ``EDGE_FREE`` if none."""
+    samples = 0
+    for k in range(first, path.shape[0] - 1):
+        if skip[k]:
+            continue
+        status, n = _edge(path[k], path[k + 1], edge)
+        samples += n
+        if status != EDGE_FREE:
+            return k, status, samples
+    return path.shape[0] - 1, EDGE_FREE, samples
+
+
+@_njit()
+def _lengths(path: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps (K - 1, 6), their Euclidean lengths and the arc length at each vertex (K,)."""
+    n = path.shape[0] - 1
+    step = path[1:] - path[:-1]
+    lengths = np.empty(n)
+    along = np.empty(n + 1)
+    along[0] = 0.0
+    for k in range(n):
+        acc = step[k, 0] * step[k, 0]
+        for c in range(1, 6):
+            acc += step[k, c] * step[k, c]
+        lengths[k] = math.sqrt(acc)
+        along[k + 1] = along[k] + lengths[k]
+    return step, lengths, along
+
+
+@_njit()
+def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
+                    edge: tuple) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """``paths.shortcut`` of a verified path (K, 6) with the draws (n_random, 4) it would take.
+
+    Returns (shortened path, proven (K' - 1,) bool: which of its segments were proven free,
+    status, configurations evaluated); status ``EDGE_BEYOND_LIMITS`` means an edge left the
+    limits and nothing is returned (the caller runs ``paths.shortcut``). The segments of the
+    input count as proven (it is verified); ``ends_blocked``: path[0] -> path[-1] is known to be
+    blocked (not checked again). Not interrupted by a time budget: its work is bounded.
+    """
+    samples = 0
+    n_in = path.shape[0]
+    keep = np.empty(n_in, dtype=np.int64)
+    keep[0] = 0
+    n_keep = 1
+    i = 0
+    while i < n_in - 1:
+        j = n_in - 1
+        while j > i + 1:
+            if not (ends_blocked and i == 0 and j == n_in - 1):
+                status, n = _edge(path[i], path[j], edge)
+                samples += n
+                if status == EDGE_BEYOND_LIMITS:
+                    return path, np.zeros(0, dtype=np.bool_), status, samples
+                if status == EDGE_FREE:
+                    break
+            j -= 1
+        keep[n_keep] = j
+        n_keep += 1
+        i = j
+    path = path[keep[:n_keep]].copy()
+    proven = np.ones(n_keep - 1, dtype=np.bool_)
+    step, lengths, along = _lengths(path)
+    for r in range(draws.shape[0]):
+        if path.shape[0] < 3:
+            break
+        u_i, u_j, si, sj = draws[r, 0], draws[r, 1], draws[r, 2], draws[r, 3]
+        n = path.shape[0] - 1
+        i, j = int(u_i * n), int(u_j * (n - 1))
+        if j >= i:
+            j += 1
+        else:
+            i, j = j, i
+        a = path[i] + si * step[i]
+        b = path[j] + sj * step[j]
+        old = (1.0 - si) * lengths[i] + (along[j] - along[i + 1]) + sj * lengths[j]
+        d = b - a
+        acc = d[0] * d[0]
+        for c in range(1, 6):
+            acc += d[c] * d[c]
+        if math.sqrt(acc) >= old - 1e-9:
+            continue
+        status, n_eval = _edge(a, b, edge)
+        samples += n_eval
+        if status == EDGE_BEYOND_LIMITS:
+            return path, proven, status, samples
+        if status != EDGE_FREE:
+            continue
+        new = np.empty((i + 3 + path.shape[0] - j - 1, 6))
+        new[:i + 1] = path[:i + 1]
+        new[i + 1] = a
+        new[i + 2] = b
+        new[i + 3:] = path[j + 1:]
+        flags = np.empty(new.shape[0] - 1, dtype=np.bool_)
+        flags[:i] = proven[:i]
+        flags[i] = False  # path[i] -> a, a piece of a free segment
+        flags[i + 1] = True  # a -> b, just proven
+        flags[i + 2] = False  # b -> path[j + 1]
+        flags[i + 3:] = proven[j + 1:]
+        path, proven = new, flags
+        step, lengths, along = _lengths(path)
+        if lengths.min() <= 1e-9:  # a point drawn at a segment's end: drop duplicates
+            path, proven = _drop_duplicates(path, proven, lengths)
+            step, lengths, along = _lengths(path)
+    return path, proven, EDGE_FREE, samples
+
+
+@_njit()
+def _drop_duplicates(path: np.ndarray, proven: np.ndarray, lengths: np.ndarray,
+                     tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """``paths._drop_duplicates`` (a vertex closer than ``tol`` to the one before it goes,
+    the last stays); a merged segment counts as not proven."""
+    n = path.shape[0]
+    keep = np.empty(n, dtype=np.bool_)
+    keep[0] = True
+    for k in range(1, n):
+        keep[k] = lengths[k - 1] > tol
+    keep[n - 1] = True
+    rows = np.flatnonzero(keep)
+    flags = np.empty(rows.shape[0] - 1, dtype=np.bool_)
+    for k in range(rows.shape[0] - 1):
+        flags[k] = proven[rows[k]] if rows[k + 1] == rows[k] + 1 else False
+    return path[rows].copy(), flags
