@@ -173,13 +173,7 @@ class ImprovedHarmonySearch(Planner):
         ])
         init = np.clip(init, low, high)
         batch = _Batch(self, problem, init, n_via, world)
-        verified: np.ndarray | None = None
-        verified_cost = np.inf
-        for fx, x in batch.feasible_best_first():
-            path = batch.paths[x].copy()
-            if path_free(path):
-                verified, verified_cost = path, fx
-                break
+        verified, verified_cost = batch.first_verified(path_free)
         polish_left = None if verified is None else self.polish
         if polish_left == 0:
             return verified, iteration
@@ -224,6 +218,9 @@ class ImprovedHarmonySearch(Planner):
         return verified, iteration
 
 
+_CHUNK = 4  # harmonies of a new memory scored at a time
+
+
 class _Batch:
     """Harmonies (n, 6 K) as paths start -> v_1 .. v_K -> goal (``paths`` (n, K + 2, 6)).
 
@@ -235,17 +232,22 @@ class _Batch:
     def __init__(self, planner: ImprovedHarmonySearch, problem: Problem,
                  harmonies: np.ndarray, n_via: int, world: StaticWorld | None = None) -> None:
         n = len(harmonies)
-        paths = np.empty((n, n_via + 2, 6))
-        paths[:, 0] = problem.start
-        paths[:, 1:-1] = harmonies.reshape(n, n_via, 6)
-        paths[:, -1] = problem.goal
-        seg = paths[:, 1:] - paths[:, :-1]  # (n, K + 1, 6)
-        self.paths, self._seg = paths, seg
-        w = seg * COST_WEIGHTS
-        self.cost = np.add.reduce(np.sqrt(np.add.reduce(w * w, axis=2)), axis=1)  # path_cost
-        sweep = np.add.reduce(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
-        # samples of each segment (n, K + 1): at most ``resolution`` of tool sweep apart
-        self.m = np.clip(np.ceil(sweep / planner.resolution), 2, 64).astype(np.int64)
+        if world is not None:  # the same arrays, compiled
+            self.paths, self._seg, self.cost, self.m = hs_kernels.batch_kernel(
+                problem.start, problem.goal, harmonies, n_via, COST_WEIGHTS, SWEEP_WEIGHTS,
+                planner.resolution)
+        else:
+            paths = np.empty((n, n_via + 2, 6))
+            paths[:, 0] = problem.start
+            paths[:, 1:-1] = harmonies.reshape(n, n_via, 6)
+            paths[:, -1] = problem.goal
+            seg = paths[:, 1:] - paths[:, :-1]  # (n, K + 1, 6)
+            self.paths, self._seg = paths, seg
+            w = seg * COST_WEIGHTS
+            self.cost = np.add.reduce(np.sqrt(np.add.reduce(w * w, axis=2)), axis=1)
+            sweep = np.add.reduce(np.abs(seg) * SWEEP_WEIGHTS, axis=2)  # tool sweep bound [m]
+            # samples of each segment (n, K + 1): at most ``resolution`` of tool sweep apart
+            self.m = np.clip(np.ceil(sweep / planner.resolution), 2, 64).astype(np.int64)
         self._planner, self._problem, self._world = planner, problem, world
         self.f = np.full(n, np.nan)
         self.free = np.zeros(n, dtype=bool)
@@ -294,7 +296,29 @@ class _Batch:
         self.free[idx] = (hit_seg == 0) & (hit_via == 0)
         self._scored[idx] = True
 
-    def feasible_best_first(self, chunk: int = 4) -> Iterator[tuple[float, int]]:
+    def first_verified(self, path_free: Callable[[np.ndarray], bool]
+                       ) -> tuple[np.ndarray | None, float]:
+        """The path of the first harmony of ``feasible_best_first`` that passes ``path_free``
+        and its f, or (None, inf); compiled with a world (``hs_kernels.first_verified``,
+        which decides the segments inside the joint limits itself)."""
+        world = self._world
+        if world is not None:
+            planner = self._planner
+            x, status, evaluated = hs_kernels.first_verified(
+                self.paths, self._seg, self.m, self.cost, planner.penalty, planner.margin,
+                planner.clearance_objective, _CHUNK, world.query, world.edge, self.f,
+                self.free, self._scored)
+            world.count(evaluated)
+            if status != hs_kernels.EDGE_BEYOND_LIMITS:
+                return (None, np.inf) if x < 0 else (self.paths[x].copy(), float(self.f[x]))
+            # a segment left the limits: the generator below, from the start
+        for fx, x in self.feasible_best_first():
+            path = self.paths[x].copy()
+            if path_free(path):
+                return path, fx
+        return None, np.inf
+
+    def feasible_best_first(self, chunk: int = _CHUNK) -> Iterator[tuple[float, int]]:
         """(f, index) of the feasible harmonies in increasing f (ties: lower index first), as
         ``sorted`` of all of them would give; harmonies are scored in increasing path cost,
         ``chunk`` at a time, only until the next one is known (f >= path cost)."""

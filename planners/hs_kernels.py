@@ -5,7 +5,9 @@ They call the collision package's own compiled queries (``kernel.query_kernel`` 
 (``planners.static_world``), so each answer is the one ``checker.clearance`` or
 ``checker.edge_in_collision`` would give; what they save is the Python around each call.
 
-- ``score_kernel``: the objective of harmonies (the samples of ``hs._Batch``, one query).
+- ``batch_kernel``, ``score_kernel``: ``hs._Batch``'s paths, costs and sample counts, and the
+  objective of harmonies (their samples in one query).
+- ``first_verified``: the best feasible harmony of a new memory that passes the edge check.
 - ``path_first_blocked``: the first segment of a path that is not proven free.
 - ``shortcut_kernel``: ``paths.shortcut`` (greedy vertex skipping, then random shortcuts from
   pre-drawn numbers), with which of the result's segments it proved free.
@@ -112,6 +114,90 @@ def score_kernel(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndar
         f[h] = cost[h] + penalty * violation
         free[h] = hit_seg == 0.0 and hit_via == 0
     return n_pts
+
+
+@_njit()
+def batch_kernel(start: np.ndarray, goal: np.ndarray, harmonies: np.ndarray, n_via: int,
+                 cost_weights: np.ndarray, sweep_weights: np.ndarray, resolution: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``hs._Batch``'s arrays of harmonies (n, 6 K): paths (n, K + 2, 6), their steps
+    (n, K + 1, 6), path costs (n,) and samples per segment (n, K + 1) (its tool sweep over
+    ``resolution``, clipped to 2..64); sums in numpy's order, so the values are the same."""
+    n = harmonies.shape[0]
+    n_seg = n_via + 1
+    paths = np.empty((n, n_via + 2, 6))
+    seg = np.empty((n, n_seg, 6))
+    cost = np.empty(n)
+    m = np.empty((n, n_seg), dtype=np.int64)
+    for h in range(n):
+        for c in range(6):
+            paths[h, 0, c] = start[c]
+            paths[h, n_via + 1, c] = goal[c]
+        for v in range(n_via):
+            for c in range(6):
+                paths[h, v + 1, c] = harmonies[h, 6 * v + c]
+        total = 0.0
+        for j in range(n_seg):
+            for c in range(6):
+                seg[h, j, c] = paths[h, j + 1, c] - paths[h, j, c]
+            w = seg[h, j, 0] * cost_weights[0]
+            sq = w * w
+            sweep = abs(seg[h, j, 0]) * sweep_weights[0]
+            for c in range(1, 6):
+                w = seg[h, j, c] * cost_weights[c]
+                sq += w * w
+                sweep += abs(seg[h, j, c]) * sweep_weights[c]
+            length = math.sqrt(sq)
+            total = length if j == 0 else total + length
+            m[h, j] = int(min(max(np.ceil(sweep / resolution), 2.0), 64.0))
+        cost[h] = total
+    return paths, seg, cost, m
+
+
+@_njit()
+def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.ndarray,
+                   penalty: float, margin: float, clearance_objective: bool, chunk: int,
+                   query: tuple, edge: tuple, f: np.ndarray, free: np.ndarray,
+                   scored: np.ndarray) -> tuple[int, int, int]:
+    """``hs``'s start of a run, compiled: the feasible harmonies in increasing f (ties: lower
+    index first), scored lazily in increasing path cost ``chunk`` at a time (f >= path cost),
+    are verified (``path_first_blocked``) until one is free.
+
+    Returns (its index or -1 when none is, status, configurations evaluated); status
+    ``EDGE_BEYOND_LIMITS``: a segment left the limits (the caller takes over). f, free, scored
+    (n,) are ``hs._Batch``'s and are updated in place.
+    """
+    n = cost.shape[0]
+    order = np.argsort(cost, kind="mergesort")
+    left = np.ones(n, dtype=np.bool_)
+    no_skip = np.zeros(paths.shape[1] - 1, dtype=np.bool_)
+    done = 0
+    evaluated = 0
+    while True:
+        best = -1
+        for i in range(n):
+            if scored[i] and free[i] and left[i] and (best < 0 or f[i] < f[best]):
+                best = i
+        if best >= 0:
+            bound = cost[order[done]] if done < n else np.inf
+            if f[best] < bound:
+                left[best] = False
+                _, status, samples = path_first_blocked(paths[best], no_skip, 0, edge)
+                evaluated += samples
+                if status == EDGE_FREE:
+                    return best, status, evaluated
+                if status == EDGE_BEYOND_LIMITS:
+                    return -1, status, evaluated
+                continue
+        if done >= n:
+            return -1, EDGE_FREE, evaluated
+        idx = order[done:min(n, done + chunk)]
+        idx = idx[~scored[idx]]
+        if idx.shape[0]:
+            evaluated += score_kernel(paths, seg, m, idx, cost, penalty, margin,
+                                      clearance_objective, query, f, free)
+            scored[idx] = True
+        done = min(n, done + chunk)
 
 
 @_njit()
