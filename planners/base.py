@@ -16,6 +16,7 @@ from planners.errors import PlannerParameterError
 from planners.paths import path_is_free
 from planners.problem import Problem
 from planners.result import PlanResult, path_cost
+from planners.static_world import StaticWorld
 
 
 @dataclass
@@ -173,7 +174,9 @@ class Planner(ABC):
         n0 = checker.n_checks
         clock = Clock(budget, max_iterations)
         ends = np.stack([static.start, static.goal])
-        if np.any(checker.in_collision(ends, static.obstacles)):
+        world = StaticWorld.of(problem.checker, static.obstacles)
+        if (world.any_in_collision(ends) if world is not None
+                else np.any(checker.in_collision(ends, static.obstacles))):
             return self._result(False, None, clock, checker, n0, "start or goal in collision")
         path = self._solve(static, clock, rng)
         if path is None:

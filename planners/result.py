@@ -25,7 +25,8 @@ def path_cost(waypoints: np.ndarray, weights: np.ndarray = COST_WEIGHTS) -> floa
     w = np.asarray(waypoints, dtype=np.float64)
     if w.ndim < 2 or w.shape[-1] != 6:
         raise PlannerParameterError(f"waypoints must have shape (..., K, 6), got {w.shape}")
-    cost = np.sum(np.linalg.norm(np.diff(w, axis=-2) * weights, axis=-1), axis=-1)
+    d = (w[..., 1:, :] - w[..., :-1, :]) * weights  # np.linalg.norm's sums, fewer steps
+    cost = np.add.reduce(np.sqrt(np.add.reduce(d * d, axis=-1)), axis=-1)
     return float(cost) if w.ndim == 2 else cost
 
 

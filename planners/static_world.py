@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from planners import hs_kernels
-from redarm_gym.collision import CollisionChecker
+from redarm_gym.collision import CollisionChecker, kernel
 
 
 class StaticWorld:
@@ -41,6 +41,16 @@ class StaticWorld:
         if checker._packed(obstacles).moving:
             return None
         return cls(checker, obstacles)
+
+    def any_in_collision(self, q: np.ndarray) -> bool:
+        """True when a configuration of q (N, 6) (C-contiguous float64, finite) collides: the
+        compiled query of ``checker.in_collision`` without its argument checks."""
+        arm, obstacles, centers, margin, use_tree, counters = self.query
+        out = np.empty(len(q))
+        kernel.query_kernel(q, arm, obstacles, centers, margin, kernel.MODE_ANY, use_tree, out,
+                            counters)
+        self.count(len(q))
+        return bool(np.any(out > 0.5))
 
     def count(self, n: int) -> None:
         """Add ``n`` evaluated configurations to the checker's ``n_checks``."""
