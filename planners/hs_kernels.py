@@ -1,9 +1,10 @@
 """The compiled inner loops of ``hs`` among static obstacles (numba, cached).
 
-They call the collision package's own compiled queries (``kernel.query_kernel`` in
-``MODE_MIN``, ``kernel.edge_one``) with the arrays a ``CollisionChecker`` packs
-(``planners.static_world``), so each answer is the one ``checker.clearance`` or
-``checker.edge_in_collision`` would give; what they save is the Python around each call.
+They call the collision package's own compiled query (``kernel.query_kernel`` in
+``MODE_MIN``) with the arrays a ``CollisionChecker`` packs (``planners.static_world``), so each
+answer is the one ``checker.clearance`` or ``checker.edge_in_collision`` would give; what they
+save is the Python around each call and, for segments, one query call per sample (``_edge``:
+the checker's bisection level by level).
 
 - ``batch_kernel``, ``score_kernel``: ``hs._Batch``'s paths, costs and sample counts, and the
   objective of harmonies (their samples in one query).
@@ -202,11 +203,76 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
 
 @_njit()
 def _edge(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[int, int]:
-    """``kernel.edge_one`` of qa -> qb; ``edge`` = its arguments before the ends."""
+    """``kernel.edge_one``'s verdict on qa -> qb (``edge`` = its arguments before the ends):
+    (status, configurations evaluated).
+
+    The same bisection (``redarm_gym.collision.edge``), breadth first: each level's midpoints
+    in one ``query_kernel`` call instead of one call per sample. An interval is split when
+    its end clearances do not prove it free, whatever the order, so the intervals and samples
+    are those of the depth-first kernel and so is the verdict (the kernel's depth limit of 64
+    is never reached within the joint limits: 1 mm resolution takes < 30 halvings); only a
+    blocked edge may be found after another number of samples.
+    """
     (weights, lower, upper, resolution, max_samples, arm, obs, centers, margin, use_tree,
      counters) = edge
-    return kernel.edge_one(weights, lower, upper, resolution, max_samples, arm, obs, centers,
-                           margin, use_tree, counters, qa, qb)
+    for j in range(6):
+        if not (math.isfinite(qa[j]) and math.isfinite(qb[j])):
+            return kernel.EDGE_NOT_FINITE, 0
+    for j in range(6):
+        if min(qa[j], qb[j]) < lower[j] or max(qa[j], qb[j]) > upper[j]:
+            return EDGE_BEYOND_LIMITS, 0
+    lipschitz = 0.0
+    for j in range(6):
+        lipschitz += weights[j] * abs(qb[j] - qa[j])
+    centers3 = centers.reshape((1, centers.shape[0], 3))
+    qs = np.empty((2, 6))
+    for e in range(2):
+        for j in range(6):
+            qs[e, j] = qa[j] + e * (qb[j] - qa[j])
+    ends = np.empty(2)
+    kernel.query_kernel(qs, arm, obs, centers3, margin, kernel.MODE_MIN, use_tree, ends,
+                        counters)
+    if ends[0] < 0.0:
+        return EDGE_HIT, 1
+    if ends[1] < 0.0:
+        return EDGE_HIT, 2
+    samples = 2
+    s0 = np.zeros(1)
+    s1 = np.ones(1)
+    c0 = ends[:1].copy()
+    c1 = ends[1:].copy()
+    while True:
+        n_open = 0
+        tiny = False
+        for k in range(s0.shape[0]):
+            width = s1[k] - s0[k]
+            if 0.5 * (c0[k] + c1[k] - lipschitz * width) <= 0.0:  # not proven free
+                s0[n_open], s1[n_open], c0[n_open], c1[n_open] = s0[k], s1[k], c0[k], c1[k]
+                n_open += 1
+                tiny = tiny or lipschitz * width < resolution
+        if n_open == 0:
+            return EDGE_FREE, samples
+        if tiny or samples + n_open > max_samples:
+            return EDGE_HIT, samples
+        sm = np.empty(n_open)
+        qs = np.empty((n_open, 6))
+        for k in range(n_open):
+            sm[k] = 0.5 * (s0[k] + s1[k])
+            for j in range(6):
+                qs[k, j] = qa[j] + sm[k] * (qb[j] - qa[j])
+        cm = np.empty(n_open)
+        kernel.query_kernel(qs, arm, obs, centers3, margin, kernel.MODE_MIN, use_tree, cm,
+                            counters)
+        samples += n_open
+        for k in range(n_open):
+            if cm[k] < 0.0:
+                return EDGE_HIT, samples
+        n0, n1, d0, d1 = np.empty(2 * n_open), np.empty(2 * n_open), np.empty(2 * n_open), \
+            np.empty(2 * n_open)
+        for k in range(n_open):
+            n0[2 * k], n1[2 * k], d0[2 * k], d1[2 * k] = s0[k], sm[k], c0[k], cm[k]
+            n0[2 * k + 1], n1[2 * k + 1], d0[2 * k + 1], d1[2 * k + 1] = sm[k], s1[k], cm[k], c1[k]
+        s0, s1, c0, c1 = n0, n1, d0, d1
 
 
 @_njit()

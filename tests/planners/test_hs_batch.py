@@ -313,3 +313,27 @@ def test_first_blocked_gives_the_checkers_verdicts(blocked_problem):
         assert world.first_blocked(path, skip, edge_free) == (hits[0] if hits else -1)
     assert asked  # the segments beyond the limits went to the checker
     assert StaticWorld.of(_CountingChecker(p.checker.arm), p.obstacles) is None
+
+
+def test_breadth_first_edge_check_gives_the_checkers_verdicts(blocked_problem):
+    """``hs_kernels``' level-batched bisection decides every segment as the checker's
+    depth-first kernel does; a free segment takes the same samples (the whole tree)."""
+    p = blocked_problem
+    world = StaticWorld.of(p.checker, p.obstacles)
+    rng = np.random.default_rng(7)
+    hits = frees = 0
+    for _ in range(300):
+        a = rng.uniform(p.lower, p.upper)
+        step = rng.normal(0.0, 0.3, 6) * (p.upper - p.lower) * rng.uniform(0.01, 1.0)
+        b = np.clip(a + step, p.lower, p.upper)
+        n0 = p.checker.n_checks
+        ref = p.checker.edge_in_collision(a, b, p.obstacles)
+        ref_samples = p.checker.n_checks - n0
+        status, samples = hs_kernels._edge(a, b, world.edge)
+        assert status == (hs_kernels.EDGE_HIT if ref else hs_kernels.EDGE_FREE)
+        if not ref:
+            assert samples == ref_samples
+        hits, frees = hits + ref, frees + (not ref)
+    assert hits > 20 and frees > 20
+    beyond = hs_kernels._edge(p.start, p.upper + 0.1, world.edge)
+    assert beyond == (hs_kernels.EDGE_BEYOND_LIMITS, 0)
