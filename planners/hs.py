@@ -20,6 +20,9 @@ initial memory only as far as needed: since f >= path cost, harmonies are scored
 path cost until the best feasible one is known, which is verified (``edge_in_collision`` of
 its segments) and, when the search ends there, the rest is never scored; the same harmony is
 found as by scoring them all. Edge answers are remembered for the call (``base.EdgeMemo``).
+With a plain ``CollisionChecker`` (``static_world.StaticWorld``) these loops, the path checks
+and the shortcutting run compiled (``hs_kernels``) with the same values and verdicts, so the
+same seed and budget give the same path; any other checker takes the Python path.
 """
 
 from __future__ import annotations
