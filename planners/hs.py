@@ -46,6 +46,8 @@ from planners.paths import SWEEP_WEIGHTS, path_is_free, shortcut
 from planners.problem import Problem
 from planners.result import COST_WEIGHTS, path_cost
 from planners.static_world import StaticWorld
+from redarm_gym.collision import CollisionChecker, Sphere
+from redarm_gym.robot import RedArm
 
 
 class ImprovedHarmonySearch(Planner):
@@ -94,6 +96,7 @@ class ImprovedHarmonySearch(Planner):
         self.direct_edge = bool(direct_edge)
         self.do_shortcut = bool(shortcut)
         self.clearance_objective = bool(clearance_objective)
+        _load_kernels()
 
     # -- search ----------------------------------------------------------------------------
     def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator
@@ -222,6 +225,23 @@ class ImprovedHarmonySearch(Planner):
 
 
 _CHUNK = 4  # harmonies of a new memory scored at a time
+_LOADED = False
+
+
+def _load_kernels() -> None:
+    """Load (or compile) ``hs_kernels`` once per process, by planning a small blocked slew:
+    so that the first ``plan`` call's budget is not spent loading machine code."""
+    global _LOADED
+    if _LOADED:
+        return
+    _LOADED = True
+    arm = RedArm()
+    start, goal = arm.q_home.copy(), arm.q_home.copy()
+    start[0], goal[0] = -0.5, 0.5
+    ball = Sphere(center=arm.fk(0.5 * (start + goal))[:3, 3], radius=0.5)
+    problem = Problem(arm.lower, arm.upper, start, goal, CollisionChecker(arm), (ball,))
+    # polish=1: one iteration after the first verified path, so every kernel is called
+    ImprovedHarmonySearch(polish=1).plan(problem, time_budget=60.0, max_iterations=100, seed=0)
 
 
 class _Batch:
