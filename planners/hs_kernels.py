@@ -202,77 +202,132 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
 
 
 @_njit()
-def _edge(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[int, int]:
-    """``kernel.edge_one``'s verdict on qa -> qb (``edge`` = its arguments before the ends):
-    (status, configurations evaluated).
+def _edges(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[np.ndarray, int]:
+    """``kernel.edge_one``'s verdicts on the segments qa[e] -> qb[e] (E, 6) (``edge`` = its
+    arguments before the ends): (status (E,), configurations evaluated).
 
-    The same bisection (``redarm_gym.collision.edge``), breadth first: each level's midpoints
-    in one ``query_kernel`` call instead of one call per sample. An interval is split when
-    its end clearances do not prove it free, whatever the order, so the intervals and samples
-    are those of the depth-first kernel and so is the verdict (the kernel's depth limit of 64
-    is never reached within the joint limits: 1 mm resolution takes < 30 halvings); only a
-    blocked edge may be found after another number of samples.
+    The same bisection (``redarm_gym.collision.edge``) for each segment, breadth first and all
+    segments together: each level's midpoints in one ``query_kernel`` call instead of one call
+    per sample. An interval is split when its end clearances do not prove it free, whatever
+    the order, so each segment's intervals and samples are those of the depth-first kernel
+    and so is its verdict (the kernel's depth limit of 64 is never reached within the joint
+    limits: 1 mm resolution takes < 30 halvings); only a blocked segment may be found after
+    another number of samples.
     """
     (weights, lower, upper, resolution, max_samples, arm, obs, centers, margin, use_tree,
      counters) = edge
-    for j in range(6):
-        if not (math.isfinite(qa[j]) and math.isfinite(qb[j])):
-            return kernel.EDGE_NOT_FINITE, 0
-    for j in range(6):
-        if min(qa[j], qb[j]) < lower[j] or max(qa[j], qb[j]) > upper[j]:
-            return EDGE_BEYOND_LIMITS, 0
-    lipschitz = 0.0
-    for j in range(6):
-        lipschitz += weights[j] * abs(qb[j] - qa[j])
-    centers3 = centers.reshape((1, centers.shape[0], 3))
-    qs = np.empty((2, 6))
-    for e in range(2):
+    n_edges = qa.shape[0]
+    status = np.full(n_edges, EDGE_FREE, dtype=np.int64)
+    lipschitz = np.zeros(n_edges)
+    used = np.zeros(n_edges, dtype=np.int64)  # samples of each segment
+    live = np.zeros(n_edges, dtype=np.bool_)
+    for e in range(n_edges):
+        finite = True
+        inside = True
         for j in range(6):
-            qs[e, j] = qa[j] + e * (qb[j] - qa[j])
-    ends = np.empty(2)
+            finite = finite and math.isfinite(qa[e, j]) and math.isfinite(qb[e, j])
+            inside = inside and lower[j] <= min(qa[e, j], qb[e, j]) \
+                and max(qa[e, j], qb[e, j]) <= upper[j]
+        if not finite:
+            status[e] = kernel.EDGE_NOT_FINITE
+        elif not inside:
+            status[e] = EDGE_BEYOND_LIMITS
+        else:
+            live[e] = True
+            for j in range(6):
+                lipschitz[e] += weights[j] * abs(qb[e, j] - qa[e, j])
+    centers3 = centers.reshape((1, centers.shape[0], 3))
+    rows = np.flatnonzero(live)
+    qs = np.empty((2 * rows.shape[0], 6))
+    for r in range(rows.shape[0]):
+        e = rows[r]
+        for j in range(6):
+            qs[2 * r, j] = qa[e, j]
+            qs[2 * r + 1, j] = qa[e, j] + 1.0 * (qb[e, j] - qa[e, j])  # as the kernel's end
+    ends = np.empty(2 * rows.shape[0])
     kernel.query_kernel(qs, arm, obs, centers3, margin, kernel.MODE_MIN, use_tree, ends,
                         counters)
-    if ends[0] < 0.0:
-        return EDGE_HIT, 1
-    if ends[1] < 0.0:
-        return EDGE_HIT, 2
-    samples = 2
-    s0 = np.zeros(1)
-    s1 = np.ones(1)
-    c0 = ends[:1].copy()
-    c1 = ends[1:].copy()
-    while True:
-        n_open = 0
-        tiny = False
-        for k in range(s0.shape[0]):
-            width = s1[k] - s0[k]
-            if 0.5 * (c0[k] + c1[k] - lipschitz * width) <= 0.0:  # not proven free
-                s0[n_open], s1[n_open], c0[n_open], c1[n_open] = s0[k], s1[k], c0[k], c1[k]
-                n_open += 1
-                tiny = tiny or lipschitz * width < resolution
-        if n_open == 0:
-            return EDGE_FREE, samples
-        if tiny or samples + n_open > max_samples:
-            return EDGE_HIT, samples
-        sm = np.empty(n_open)
-        qs = np.empty((n_open, 6))
+    # open intervals: segment, [s0, s1], end clearances c0, c1
+    owner = np.empty(rows.shape[0], dtype=np.int64)
+    s0, s1 = np.zeros(rows.shape[0]), np.ones(rows.shape[0])
+    c0, c1 = np.empty(rows.shape[0]), np.empty(rows.shape[0])
+    n_open = 0
+    for r in range(rows.shape[0]):
+        e = rows[r]
+        if ends[2 * r] < 0.0:  # the kernel stops at the first end in collision
+            status[e], used[e] = EDGE_HIT, 1
+        elif ends[2 * r + 1] < 0.0:
+            status[e], used[e] = EDGE_HIT, 2
+        else:
+            used[e] = 2
+            owner[n_open], c0[n_open], c1[n_open] = e, ends[2 * r], ends[2 * r + 1]
+            n_open += 1
+    want = np.zeros(n_edges, dtype=np.int64)  # midpoints each segment asks for this level
+    while n_open:
+        kept = 0
+        want[:] = 0
         for k in range(n_open):
+            e = owner[k]
+            if status[e] != EDGE_FREE:
+                continue
+            width = s1[k] - s0[k]
+            if 0.5 * (c0[k] + c1[k] - lipschitz[e] * width) > 0.0:
+                continue  # proven free
+            if lipschitz[e] * width < resolution:
+                status[e] = EDGE_HIT
+                continue
+            owner[kept], s0[kept], s1[kept], c0[kept], c1[kept] = e, s0[k], s1[k], c0[k], c1[k]
+            want[e] += 1
+            kept += 1
+        n_mid = 0
+        for k in range(kept):
+            e = owner[k]
+            if status[e] == EDGE_FREE and used[e] + want[e] > max_samples:
+                status[e] = EDGE_HIT
+        for k in range(kept):
+            if status[owner[k]] == EDGE_FREE:
+                owner[n_mid], s0[n_mid], s1[n_mid], c0[n_mid], c1[n_mid] = \
+                    owner[k], s0[k], s1[k], c0[k], c1[k]
+                n_mid += 1
+        if n_mid == 0:
+            break
+        qs = np.empty((n_mid, 6))
+        sm = np.empty(n_mid)
+        for k in range(n_mid):
+            e = owner[k]
             sm[k] = 0.5 * (s0[k] + s1[k])
             for j in range(6):
-                qs[k, j] = qa[j] + sm[k] * (qb[j] - qa[j])
-        cm = np.empty(n_open)
+                qs[k, j] = qa[e, j] + sm[k] * (qb[e, j] - qa[e, j])
+        cm = np.empty(n_mid)
         kernel.query_kernel(qs, arm, obs, centers3, margin, kernel.MODE_MIN, use_tree, cm,
                             counters)
-        samples += n_open
-        for k in range(n_open):
+        for k in range(n_mid):
+            used[owner[k]] += 1
+        for k in range(n_mid):
             if cm[k] < 0.0:
-                return EDGE_HIT, samples
-        n0, n1, d0, d1 = np.empty(2 * n_open), np.empty(2 * n_open), np.empty(2 * n_open), \
-            np.empty(2 * n_open)
-        for k in range(n_open):
-            n0[2 * k], n1[2 * k], d0[2 * k], d1[2 * k] = s0[k], sm[k], c0[k], cm[k]
-            n0[2 * k + 1], n1[2 * k + 1], d0[2 * k + 1], d1[2 * k + 1] = sm[k], s1[k], cm[k], c1[k]
-        s0, s1, c0, c1 = n0, n1, d0, d1
+                status[owner[k]] = EDGE_HIT
+        n_owner, n0, n1 = np.empty(2 * n_mid, dtype=np.int64), np.empty(2 * n_mid), \
+            np.empty(2 * n_mid)
+        d0, d1 = np.empty(2 * n_mid), np.empty(2 * n_mid)
+        n_open = 0
+        for k in range(n_mid):
+            e = owner[k]
+            if status[e] != EDGE_FREE:
+                continue
+            n_owner[n_open], n0[n_open], n1[n_open], d0[n_open], d1[n_open] = \
+                e, s0[k], sm[k], c0[k], cm[k]
+            n_owner[n_open + 1], n0[n_open + 1], n1[n_open + 1] = e, sm[k], s1[k]
+            d0[n_open + 1], d1[n_open + 1] = cm[k], c1[k]
+            n_open += 2
+        owner, s0, s1, c0, c1 = n_owner, n0, n1, d0, d1
+    return status, int(used.sum())
+
+
+@_njit()
+def _edge(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[int, int]:
+    """``_edges`` of the one segment qa -> qb (6,): (status, configurations evaluated)."""
+    status, samples = _edges(qa.reshape((1, 6)), qb.reshape((1, 6)), edge)
+    return status[0], samples
 
 
 @_njit()
@@ -280,15 +335,14 @@ def path_first_blocked(path: np.ndarray, skip: np.ndarray, first: int,
                        edge: tuple) -> tuple[int, int, int]:
     """(index, status, configurations evaluated): the first segment k >= ``first`` of path
     (K, 6) with skip[k] False that is not proven free, and its ``kernel.edge_one`` status
-    (``EDGE_HIT`` or ``EDGE_BEYOND_LIMITS``); index K - 1 and ``EDGE_FREE`` if none."""
-    samples = 0
-    for k in range(first, path.shape[0] - 1):
-        if skip[k]:
-            continue
-        status, n = _edge(path[k], path[k + 1], edge)
-        samples += n
-        if status != EDGE_FREE:
-            return k, status, samples
+    (``EDGE_HIT`` or ``EDGE_BEYOND_LIMITS``); index K - 1 and ``EDGE_FREE`` if none. The
+    segments are checked together (``_edges``): those after a blocked one are checked too."""
+    todo = np.array([k for k in range(first, path.shape[0] - 1) if not skip[k]],
+                    dtype=np.int64)
+    status, samples = _edges(path[todo], path[todo + 1], edge)
+    for r in range(todo.shape[0]):
+        if status[r] != EDGE_FREE:
+            return todo[r], status[r], samples
     return path.shape[0] - 1, EDGE_FREE, samples
 
 
