@@ -143,8 +143,12 @@ def _with_checker(problem: Problem, checker: object) -> Problem:
 
 
 def _close(q: np.ndarray, ref: np.ndarray) -> bool:
-    """``np.allclose(q, ref)`` (default tolerances) for two finite-or-not (6,) arrays."""
-    return q.shape == ref.shape and bool(np.all(np.abs(q - ref) <= 1e-8 + 1e-5 * np.abs(ref)))
+    """``np.allclose(q, ref)`` (default tolerances) for two finite-or-not (6,) arrays (float64;
+    the same values, as planners return their ends, are close without arithmetic)."""
+    if q.shape != ref.shape:
+        return False
+    return q.tobytes() == ref.tobytes() or bool(np.all(np.abs(q - ref)
+                                                       <= 1e-8 + 1e-5 * np.abs(ref)))
 
 
 class Planner(ABC):
@@ -173,7 +177,7 @@ class Planner(ABC):
         checker = static.checker
         n0 = checker.n_checks
         clock = Clock(budget, max_iterations)
-        ends = np.stack([static.start, static.goal])
+        ends = np.array((static.start, static.goal))
         world = StaticWorld.of(problem.checker, static.obstacles)
         if (world.any_in_collision(ends) if world is not None
                 else np.any(checker.in_collision(ends, static.obstacles))):

@@ -115,8 +115,8 @@ class ImprovedHarmonySearch(Planner):
                 return all(edge_free(a, b) for a, b in itertools.pairwise(path))
             return world.first_blocked(path, None, edge_free) < 0
 
-        if self.direct_edge and path_free(np.stack([problem.start, problem.goal])):
-            return np.stack([problem.start, problem.goal])
+        if self.direct_edge and path_free(np.array((problem.start, problem.goal))):
+            return np.array((problem.start, problem.goal))
         iteration = 0
         run = 0
         while not clock.done(iteration):  # restarts with more via points until one run succeeds
