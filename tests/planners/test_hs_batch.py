@@ -237,12 +237,13 @@ def test_hs_keeps_the_verified_path_when_the_shortened_one_fails_the_checker(
         seen.append(np.array(path))
         return np.stack([path[0], path[-1]]), np.zeros(1, dtype=bool), 0, 0
 
+    planner = planners.make("hs")  # built first: its kernels load once, unpatched
     if compiled:
         monkeypatch.setattr(hs.hs_kernels, "shortcut_kernel", bad_kernel)
     else:
         monkeypatch.setattr(hs, "shortcut", bad_shortcut)
         p = dataclasses.replace(p, checker=_CountingChecker(arm))
-    result = planners.make("hs").plan(p, time_budget=30.0, max_iterations=300, seed=3)
+    result = planner.plan(p, time_budget=30.0, max_iterations=300, seed=3)
     assert result.success, result.message
     assert len(seen) == 1
     np.testing.assert_array_equal(result.waypoints, seen[0])
