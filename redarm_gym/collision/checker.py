@@ -17,7 +17,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from redarm_gym.collision import kernel
+from redarm_gym.collision import flat, kernel
 from redarm_gym.collision.arm_geometry import arm_geometry
 from redarm_gym.collision.bvh import build_tree
 from redarm_gym.collision.edge import EdgeBound, bisect_segment, segment_ends, segment_times
@@ -37,6 +37,12 @@ _F64 = np.dtype(np.float64)
 def _is_one_config(q: object) -> bool:
     """True for the common single-configuration input: a contiguous float64 (6,) array."""
     return type(q) is np.ndarray and q.shape == (6,) and q.strides == (8,) and q.dtype == _F64
+
+
+def _is_float6(q: object) -> bool:
+    """True for a float64 (6,) array, any strides (what the compiled one-configuration query
+    takes)."""
+    return type(q) is np.ndarray and q.dtype is _F64 and q.shape == (6,)
 
 
 def _entry_point(dispatcher: Any, *args: object) -> Callable[..., Any]:
@@ -199,6 +205,10 @@ class CollisionChecker:
         last = self._last
         if last is not None and obstacles is last[0]:  # the same tuple object as last time
             return last[1]
+        if type(obstacles) is list:  # the common case first
+            packed = self._cache.get(tuple(map(id, obstacles)))
+            if packed is not None:
+                return packed
         kind = type(obstacles)
         if kind is not list and kind is not tuple:
             if isinstance(obstacles, Primitive | MovingObstacle):
@@ -218,23 +228,30 @@ class CollisionChecker:
 
     def _bind(self, packed: _Packed) -> tuple[Callable[..., Any], ...]:
         """``packed.bound``: the compiled single-configuration entries (``_entry_point``) with
-        every argument but the configuration(s) bound."""
+        every argument but the configuration(s) bound; the queries read the flat buffers of
+        ``flat.pack``."""
         if packed.bound is None:
             b = self.edge_bound
             common = (self.arm_arrays, packed.arrays)
-            query = (*common, packed.center0, self.margin)
             tail = (self.use_hierarchy, self._counters)
             edge = (b.weights, b.lower, b.upper, b.resolution, b.max_samples, *common,
                     packed.center0[0], self.margin, *tail)
             q = np.zeros(6)
-            query_entry = _entry_point(kernel.query_one, *query, kernel.MODE_ANY, *tail, q)
-            packed.bound = (partial(query_entry, *query, kernel.MODE_ANY, *tail),
-                            partial(query_entry, *query, kernel.MODE_MIN, *tail),
+            buffers = flat.pack(*common, packed.center0, self.margin, self.use_hierarchy)
+            query_entry = _entry_point(flat.query_flat, *buffers, kernel.MODE_ANY,
+                                       self._counters, np.zeros(12)[::2])  # any strides
+            packed.bound = (partial(query_entry, *buffers, kernel.MODE_ANY, self._counters),
+                            partial(query_entry, *buffers, kernel.MODE_MIN, self._counters),
                             partial(_entry_point(kernel.edge_one, *edge, q, q), *edge))
         return packed.bound
 
-    def _query_one(self, q: np.ndarray, packed: _Packed, mode: int) -> float:
-        """One contiguous float64 (6,) configuration among static obstacles (compiled)."""
+    def _query_one(self, q: np.ndarray, obstacles: Sequence[Obstacle],
+                   mode: int) -> float | None:
+        """One float64 (6,) configuration (``_is_float6``) compiled, or None when obstacles
+        move (then ``_run`` answers)."""
+        packed = self._packed(obstacles)
+        if packed.moving:
+            return None
         value = (packed.bound or self._bind(packed))[mode](q)
         if value != value:  # the kernel's answer to a NaN or inf entry
             raise CollisionQueryError("Q contains NaN or inf values")
@@ -260,20 +277,20 @@ class CollisionChecker:
     def in_collision(self, Q: object, obstacles: Sequence[Obstacle] = (),
                      times: object = None) -> np.ndarray:
         """True where a configuration of Q (..., 6) collides (obstacles, floor, itself)."""
-        if _is_one_config(Q):
-            packed = self._packed(obstacles)
-            if not packed.moving:
-                return np.array(self._query_one(Q, packed, kernel.MODE_ANY) > 0.5)
+        if _is_float6(Q):
+            value = self._query_one(Q, obstacles, kernel.MODE_ANY)
+            if value is not None:
+                return np.array(value > 0.5)
         out, batch = self._run(Q, obstacles, times, kernel.MODE_ANY)
         return (out > 0.5).reshape(batch)
 
     def clearance(self, Q: object, obstacles: Sequence[Obstacle] = (),
                   times: object = None) -> np.ndarray:
         """Signed clearance [m] of Q (..., 6): min pair distance minus margin (< 0 = collision)."""
-        if _is_one_config(Q):
-            packed = self._packed(obstacles)
-            if not packed.moving:
-                return np.array(self._query_one(Q, packed, kernel.MODE_MIN))
+        if _is_float6(Q):
+            value = self._query_one(Q, obstacles, kernel.MODE_MIN)
+            if value is not None:
+                return np.array(value)
         out, batch = self._run(Q, obstacles, times, kernel.MODE_MIN)
         return out.reshape(batch)
 

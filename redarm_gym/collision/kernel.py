@@ -33,7 +33,7 @@ from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 # The kernels compile in functions of these sources (paths relative to this directory): the
 # cache directory is named by a hash of all of them (``numba_cache``).
-_CACHED_SOURCES = ("kernel.py", "distance.py", "bvh.py", "../robot/kinematics.py",
+_CACHED_SOURCES = ("kernel.py", "flat.py", "distance.py", "bvh.py", "../robot/kinematics.py",
                    "../robot/vec3.py", "../robot/numba_cache.py")
 _CACHE_DIR = cache_dir(Path(__file__).parent, _CACHED_SOURCES)
 _njit = cached_njit(_CACHE_DIR)
@@ -150,6 +150,26 @@ def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.
             hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
 
 
+class Scratch(NamedTuple):
+    """Working arrays of ``query_core`` for one arm and M obstacles (``scratch``)."""
+
+    world: np.ndarray  # (C, 6) [m] placed capsules
+    frame: np.ndarray  # (3, 4) chain frame
+    loc: np.ndarray  # (3, 3) local DH rotation
+    mid: np.ndarray  # (C, 3) [m] capsule midpoints
+    reach: np.ndarray  # (C,) [m] bounding-sphere radii
+    cap_lo: np.ndarray  # (C, 3) [m] capsule AABBs
+    cap_hi: np.ndarray
+    a_lo: np.ndarray  # (2C - 1, 3) [m] arm tree node boxes
+    a_hi: np.ndarray
+    o_lo: np.ndarray  # (max(2M - 1, 1), 3) [m] obstacle tree node boxes
+    o_hi: np.ndarray
+    prim_lo: np.ndarray  # (max(M, 1), 3) [m] obstacle AABBs
+    prim_hi: np.ndarray
+    stack_a: np.ndarray  # (2C + 2M + 7,) int64 dual-tree traversal stack
+    stack_o: np.ndarray
+
+
 @_njit(inline="always")
 def _cut(buf: np.ndarray, at: int, rows: int, cols: int) -> tuple[np.ndarray, int]:
     """The (rows, cols) view of ``buf`` from offset ``at``, and the offset after it."""
@@ -158,28 +178,12 @@ def _cut(buf: np.ndarray, at: int, rows: int, cols: int) -> tuple[np.ndarray, in
 
 
 @_njit()
-def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
-                 margin: float, mode: int, use_tree: bool, out: np.ndarray,
-                 counters: np.ndarray) -> None:
-    """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
-
-    ob_center is (K, M, 3) [m] with K = 1 (one time for all) or K = N (one time per
-    configuration). counters[0] += exact capsule-obstacle tests, counters[1] += box tests
-    (counted locally, written once per call).
-    """
-    cap_link, cap_r, floor_caps = arm.cap_link, arm.cap_r, arm.floor_caps
-    self_pairs, a_child, a_prim, walls = arm.self_pairs, arm.tree_child, arm.tree_prim, arm.walls
-    has_walls = False
-    for ax in range(3):
-        has_walls = has_walls or math.isfinite(walls[0, ax]) or math.isfinite(walls[1, ax])
-    ob_kind, o_child, o_prim = obs.kind, obs.tree_child, obs.tree_prim
-    n = q.shape[0]
-    n_caps = cap_link.shape[0]
-    n_obs = ob_kind.shape[0]
-    na = a_child.shape[0]
-    no = o_child.shape[0]
-    n_ob, n_op = max(no, 1), max(n_obs, 1)
-    # one allocation of scratch, cut into the working arrays below
+def scratch(arm: ArmArrays, obs: ObstacleArrays) -> Scratch:
+    """The working arrays of ``query_core`` (two allocations, cut into views)."""
+    n_caps = arm.cap_link.shape[0]
+    na = arm.tree_child.shape[0]
+    no = obs.tree_child.shape[0]
+    n_ob, n_op = max(no, 1), max(obs.kind.shape[0], 1)
     buf = np.empty(21 + 16 * n_caps + 6 * (na + n_ob + n_op))
     world, at = _cut(buf, 0, n_caps, 6)
     frame, at = _cut(buf, at, 3, 4)
@@ -196,8 +200,43 @@ def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: 
     prim_lo, at = _cut(buf, at, n_op, 3)
     prim_hi, at = _cut(buf, at, n_op, 3)
     stacks = np.empty(2 * (na + no + 8), dtype=np.int64)
-    stack_a = stacks[:na + no + 8]
-    stack_o = stacks[na + no + 8:]
+    return Scratch(world, frame, loc, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi,
+                   prim_lo, prim_hi, stacks[:na + no + 8], stacks[na + no + 8:])
+
+
+@_njit()
+def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
+                 margin: float, mode: int, use_tree: bool, out: np.ndarray,
+                 counters: np.ndarray) -> None:
+    """Evaluate configurations q (N, 6) into ``out`` (N,); see the module docstring.
+
+    ob_center is (K, M, 3) [m] with K = 1 (one time for all) or K = N (one time per
+    configuration). counters[0] += exact capsule-obstacle tests, counters[1] += box tests
+    (counted locally, written once per call).
+    """
+    query_core(q, arm, obs, ob_center, margin, mode, use_tree, out, counters, scratch(arm, obs))
+
+
+@_njit(_nrt=False)
+def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
+               margin: float, mode: int, use_tree: bool, out: np.ndarray, counters: np.ndarray,
+               work: Scratch) -> None:
+    """``query_kernel`` with its working arrays given (``scratch``). Compiled without numba's
+    reference counting: it allocates nothing, so its views of the arrays cost no atomic
+    counter updates (the bulk of a one-configuration call otherwise)."""
+    cap_link, cap_r, floor_caps = arm.cap_link, arm.cap_r, arm.floor_caps
+    self_pairs, a_child, a_prim, walls = arm.self_pairs, arm.tree_child, arm.tree_prim, arm.walls
+    has_walls = False
+    for ax in range(3):
+        has_walls = has_walls or math.isfinite(walls[0, ax]) or math.isfinite(walls[1, ax])
+    ob_kind, o_child, o_prim = obs.kind, obs.tree_child, obs.tree_prim
+    n = q.shape[0]
+    n_caps = cap_link.shape[0]
+    n_obs = ob_kind.shape[0]
+    world, frame, loc, mid, reach = work.world, work.frame, work.loc, work.mid, work.reach
+    cap_lo, cap_hi, a_lo, a_hi = work.cap_lo, work.cap_hi, work.a_lo, work.a_hi
+    o_lo, o_hi, prim_lo, prim_hi = work.o_lo, work.o_hi, work.prim_lo, work.prim_hi
+    stack_a, stack_o = work.stack_a, work.stack_o
     n_exact = 0
     n_boxes = 0
     any_mode = mode == MODE_ANY
@@ -345,10 +384,11 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
     c0 = np.empty(depth)
     c1 = np.empty(depth)
     values = np.empty(2)
+    work = scratch(arm, obs)
     for e in range(2):
         for j in range(6):
             qs[0, j] = qa[j] + e * (qb[j] - qa[j])
-        query_kernel(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters)
+        query_core(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters, work)
         values[e] = value[0]
         if values[e] < 0.0:
             return True, e + 1
@@ -366,7 +406,7 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
         sm = 0.5 * (a + b)
         for j in range(6):
             qs[0, j] = qa[j] + sm * (qb[j] - qa[j])
-        query_kernel(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters)
+        query_core(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters, work)
         cm = value[0]
         samples += 1
         if cm < 0.0:

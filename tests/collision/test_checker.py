@@ -225,7 +225,7 @@ def test_single_configuration_fast_path_equals_the_batch(arm, make_scene) -> Non
     assert checker.n_checks - n0 == 400
     assert single.tobytes() == batch_clear.tobytes() and np.array_equal(hits, batch_hit)
     wide = np.zeros((200, 12))
-    wide[:, ::2] = q  # a strided (6,) view, then lists and float32: the general path
+    wide[:, ::2] = q  # a strided (6,) view (compiled too), then a list: the general path
     assert np.array([checker.clearance(row, obs) for row in wide[:, ::2]]).tobytes() \
         == batch_clear.tobytes()
     assert checker.clearance(list(q[0]), obs) == batch_clear[0]
@@ -237,6 +237,26 @@ def test_single_configuration_fast_path_equals_the_batch(arm, make_scene) -> Non
             checker.clearance(bad, obs)
         with pytest.raises(CollisionQueryError, match="q_a or q_b contains NaN or inf values"):
             checker.edge_in_collision(q[0], bad, obs)
+
+
+@pytest.mark.parametrize("n_obs", [0, 3, 12])
+@pytest.mark.parametrize("options", [{}, {"margin": 0.05}, {"use_hierarchy": False},
+                                     {"workspace": ((-3.0, -3.0, 0.0), (3.0, 3.0, 4.0))}])
+def test_flat_single_path_equals_the_batch(arm, make_scene, n_obs, options) -> None:
+    """The one-configuration query reads everything from the flat buffers of ``flat.pack``: for
+    every scene size (12 obstacles: the dual-tree descent) and checker option the same bits as
+    the batched query, and the same exact-test count."""
+    rng = np.random.default_rng(23 + n_obs)
+    checker = CollisionChecker(arm, **options)
+    obs = tuple(make_scene(rng, n_obs))
+    q = rng.uniform(arm.lower - 0.3, arm.upper + 0.3, (150, 6))
+    for query in (checker.clearance, checker.in_collision):
+        tests0 = checker.n_primitive_tests
+        batch = query(q, obs)
+        tests_batch = checker.n_primitive_tests - tests0
+        single = np.array([query(row, obs) for row in q])
+        assert single.tobytes() == batch.tobytes()
+        assert checker.n_primitive_tests - tests0 == 2 * tests_batch
 
 
 def test_obstacle_cache_never_returns_stale_packings(arm) -> None:
@@ -257,6 +277,11 @@ def test_obstacle_cache_never_returns_stale_packings(arm) -> None:
     for _ in range(20):  # more distinct sets than the cache holds, each answered afresh
         obs = [Sphere(center=tool, radius=0.2)]
         assert checker.in_collision(arm.q_home, obs)
+    for center, hit in (((0.0, 9.0, 9.0), False), (tool, True), ((0.0, 9.0, 9.0), False)):
+        tup = (Sphere(center=center, radius=0.2),)  # a new tuple each time: packed anew
+        assert bool(checker.in_collision(arm.q_home, tup)) is hit
+        assert bool(checker.in_collision(arm.q_home, tup)) is hit  # the same tuple again
+        assert bool(checker.clearance(arm.q_home, tup) < 0) is hit
 
 
 def test_edge_single_path_beyond_the_limits_widens_the_weights(arm, make_scene) -> None:

@@ -5,7 +5,7 @@ from pathlib import Path
 import numba
 import pytest
 
-from redarm_gym.collision import kernel
+from redarm_gym.collision import flat, kernel
 from redarm_gym.robot import kinematics, vec3
 from redarm_gym.robot.numba_cache import cache_dir
 
@@ -44,8 +44,9 @@ def test_missing_source_disables_the_cache(sources: Path) -> None:
 def test_kernels_are_cached_in_the_keyed_directory() -> None:
     assert kernel._CACHE_DIR is not None
     for name in ("place_capsules", "place_capsules_batch", "query_kernel", "edge_kernel",
-                 "edges_kernel", "query_one", "edge_one"):
+                 "edges_kernel", "query_one", "edge_one", "scratch", "query_core"):
         assert getattr(kernel, name)._cache.cache_path.startswith(kernel._CACHE_DIR)
+    assert flat.query_flat._cache.cache_path.startswith(kernel._CACHE_DIR)
     assert numba.config.CACHE_DIR != kernel._CACHE_DIR  # restored after decorating
 
 
