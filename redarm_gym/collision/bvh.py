@@ -76,15 +76,28 @@ def refit(child: np.ndarray, prim: np.ndarray, prim_lo: np.ndarray, prim_hi: np.
 
 
 @numba.njit(cache=True, inline="always")
-def box_gap(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray) -> float:
-    """Euclidean distance [m] between two AABBs (0 if they overlap): a lower bound of any
-    distance between primitives inside them."""
+def box_gap_sq(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray) -> float:
+    """Squared Euclidean distance [m^2] between two AABBs (0 if they overlap)."""
     s = 0.0
     for d in range(3):
         g = max(lo_a[d] - hi_b[d], lo_b[d] - hi_a[d])
         if g > 0.0:
             s += g * g
-    return np.sqrt(s)
+    return s
+
+
+@numba.njit(cache=True, inline="always")
+def box_gap(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray) -> float:
+    """Euclidean distance [m] between two AABBs (0 if they overlap): a lower bound of any
+    distance between primitives inside them."""
+    return np.sqrt(box_gap_sq(lo_a, hi_a, lo_b, hi_b))
+
+
+@numba.njit(cache=True, inline="always")
+def gap_at_least(gap_sq: float, threshold: float) -> bool:
+    """True when the gap sqrt(gap_sq) [m] > 0 is at least ``threshold`` [m], decided without
+    the square root (with a relative margin of 1e-12, so never where the root would say no)."""
+    return gap_sq > 0.0 and (threshold <= 0.0 or gap_sq >= threshold * threshold * (1.0 + 1e-12))
 
 
 @numba.njit(cache=True, inline="always")

@@ -26,7 +26,7 @@ _HEADER = 8  # ints: capsules, floor capsules, self pairs, obstacles, DH rows, h
 
 def _scratch_size(n_caps: int, n_arm_nodes: int, n_obs: int, n_obs_nodes: int) -> int:
     """Floats of the working arrays (``kernel.scratch``), the configuration and the answer."""
-    return 28 + 16 * n_caps + 6 * (n_arm_nodes + max(n_obs_nodes, 1) + max(n_obs, 1))
+    return 7 + 16 * n_caps + 6 * (n_arm_nodes + max(n_obs_nodes, 1) + max(n_obs, 1))
 
 
 def pack(arm: ArmArrays, obs: ObstacleArrays, centers: np.ndarray, margin: float,
@@ -110,8 +110,6 @@ def query_flat(floats: np.ndarray, ints: np.ndarray, mode: int, counters: np.nda
     margin = floats[at]
     at += 1
     world, at = _cut(floats, at, n_caps, 6)
-    frame, at = _cut(floats, at, 3, 4)
-    loc, at = _cut(floats, at, 3, 3)
     mid, at = _cut(floats, at, n_caps, 3)
     reach, at = _cut1(floats, at, n_caps)
     cap_lo, at = _cut(floats, at, n_caps, 3)
@@ -141,7 +139,7 @@ def query_flat(floats: np.ndarray, ints: np.ndarray, mode: int, counters: np.nda
     arm = ArmArrays(dh, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim,
                     walls)
     obs = ObstacleArrays(kind, rot, half, ext, o_child, o_prim)
-    work = Scratch(world, frame, loc, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi,
+    work = Scratch(world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi,
                    prim_lo, prim_hi, stack_a, stack_o)
     query_core(q2d, arm, obs, centers, margin, mode, use_tree, out,
                counters, work)

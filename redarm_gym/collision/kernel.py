@@ -22,13 +22,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from redarm_gym.collision.bvh import box_gap, box_size, refit
+from redarm_gym.collision.bvh import box_gap_sq, box_size, gap_at_least, refit
 from redarm_gym.collision.distance import (
     segment_box_signed_distance,
     segment_point_distance,
     segment_segment_distance,
 )
-from redarm_gym.robot.kinematics import compose_link
+from redarm_gym.robot.kinematics import IDENTITY, compose
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 # The kernels compile in functions of these sources (paths relative to this directory): the
@@ -64,6 +64,7 @@ class ObstacleArrays(NamedTuple):
     tree_prim: np.ndarray  # (2M - 1,) int64
 
 
+REACH_SLACK = 1e-9  # [m] added to the bounding-sphere radii: covers the rounding of placing them
 TREE_MIN_OBSTACLES = 8  # below this, a flat loop of per-pair AABB tests beats the traversal
 MODE_ANY = 0
 MODE_MIN = 1
@@ -73,26 +74,24 @@ BOX = 1
 
 @_njit(inline="always")
 def place_capsules(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
-                   world: np.ndarray, frame: np.ndarray, loc: np.ndarray) -> None:
+                   world: np.ndarray) -> None:
     """World endpoints (C, 6) = (p0, p1) [m] of the capsules for one configuration q (6,).
 
-    Walks the chain with ``robot.kinematics.compose_link`` (Eq. (1), the robot's DH table);
-    ``frame`` (3, 4) and ``loc`` (3, 3) are scratch. Capsules must be sorted by link.
+    Walks the chain with ``robot.kinematics.compose`` (Eq. (1), the robot's DH table).
+    Capsules must be sorted by link.
     """
-    for r in range(3):
-        for col in range(4):
-            frame[r, col] = 1.0 if r == col else 0.0
+    f = IDENTITY
     n_caps = cap_link.shape[0]
     c = 0
     for link in range(dh.shape[0] + 1):
         if link > 0:
-            compose_link(frame, dh[link - 1], q[link - 1], loc)
+            f = compose(f, dh[link - 1], q[link - 1])
         while c < n_caps and cap_link[c] == link:
             for e in range(2):
                 x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
-                for r in range(3):
-                    world[c, 3 * e + r] = (frame[r, 0] * x + frame[r, 1] * y + frame[r, 2] * z
-                                           + frame[r, 3])
+                world[c, 3 * e] = f[0] * x + f[1] * y + f[2] * z + f[9]
+                world[c, 3 * e + 1] = f[3] * x + f[4] * y + f[5] * z + f[10]
+                world[c, 3 * e + 2] = f[6] * x + f[7] * y + f[8] * z + f[11]
             c += 1
 
 
@@ -100,10 +99,8 @@ def place_capsules(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_loca
 def place_capsules_batch(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray,
                          cap_local: np.ndarray, world: np.ndarray) -> None:
     """``place_capsules`` for every configuration of q (N, 6) into world (N, C, 6)."""
-    frame = np.empty((3, 4))
-    loc = np.empty((3, 3))
     for k in range(q.shape[0]):
-        place_capsules(q[k], dh, cap_link, cap_local, world[k], frame, loc)
+        place_capsules(q[k], dh, cap_link, cap_local, world[k])
 
 
 @_njit(inline="always")
@@ -154,8 +151,6 @@ class Scratch(NamedTuple):
     """Working arrays of ``query_core`` for one arm and M obstacles (``scratch``)."""
 
     world: np.ndarray  # (C, 6) [m] placed capsules
-    frame: np.ndarray  # (3, 4) chain frame
-    loc: np.ndarray  # (3, 3) local DH rotation
     mid: np.ndarray  # (C, 3) [m] capsule midpoints
     reach: np.ndarray  # (C,) [m] bounding-sphere radii
     cap_lo: np.ndarray  # (C, 3) [m] capsule AABBs
@@ -184,10 +179,8 @@ def scratch(arm: ArmArrays, obs: ObstacleArrays) -> Scratch:
     na = arm.tree_child.shape[0]
     no = obs.tree_child.shape[0]
     n_ob, n_op = max(no, 1), max(obs.kind.shape[0], 1)
-    buf = np.empty(21 + 16 * n_caps + 6 * (na + n_ob + n_op))
+    buf = np.empty(16 * n_caps + 6 * (na + n_ob + n_op))
     world, at = _cut(buf, 0, n_caps, 6)
-    frame, at = _cut(buf, at, 3, 4)
-    loc, at = _cut(buf, at, 3, 3)
     mid, at = _cut(buf, at, n_caps, 3)
     reach = buf[at:at + n_caps]
     at += n_caps
@@ -200,7 +193,7 @@ def scratch(arm: ArmArrays, obs: ObstacleArrays) -> Scratch:
     prim_lo, at = _cut(buf, at, n_op, 3)
     prim_hi, at = _cut(buf, at, n_op, 3)
     stacks = np.empty(2 * (na + no + 8), dtype=np.int64)
-    return Scratch(world, frame, loc, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi,
+    return Scratch(world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi,
                    prim_lo, prim_hi, stacks[:na + no + 8], stacks[na + no + 8:])
 
 
@@ -233,7 +226,7 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
     n = q.shape[0]
     n_caps = cap_link.shape[0]
     n_obs = ob_kind.shape[0]
-    world, frame, loc, mid, reach = work.world, work.frame, work.loc, work.mid, work.reach
+    world, mid, reach = work.world, work.mid, work.reach
     cap_lo, cap_hi, a_lo, a_hi = work.cap_lo, work.cap_hi, work.a_lo, work.a_hi
     o_lo, o_hi, prim_lo, prim_hi = work.o_lo, work.o_hi, work.prim_lo, work.prim_hi
     stack_a, stack_o = work.stack_a, work.stack_o
@@ -242,8 +235,14 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
     any_mode = mode == MODE_ANY
     if use_tree and n_obs > 0 and ob_center.shape[0] == 1:
         _refit_obstacles(ob_center[0], obs.ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+    local = arm.cap_local
+    for c in range(n_caps):  # bounding sphere about the midpoint: a rigid motion keeps it
+        hx = 0.5 * (local[c, 3] - local[c, 0])
+        hy = 0.5 * (local[c, 4] - local[c, 1])
+        hz = 0.5 * (local[c, 5] - local[c, 2])
+        reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c] + REACH_SLACK
     for k in range(n):
-        place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world, frame, loc)
+        place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world)
         best = np.inf
         # floor z = 0
         for i in range(floor_caps.shape[0]):
@@ -268,7 +267,6 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
                 mid[c, 0] = world[c, 0] + hx
                 mid[c, 1] = world[c, 1] + hy
                 mid[c, 2] = world[c, 2] + hz
-                reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c]
             bound = margin if any_mode else best
             for i in range(self_pairs.shape[0]):
                 a = self_pairs[i, 0]
@@ -276,7 +274,8 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
                 dx = mid[a, 0] - mid[b, 0]
                 dy = mid[a, 1] - mid[b, 1]
                 dz = mid[a, 2] - mid[b, 2]
-                if math.sqrt(dx * dx + dy * dy + dz * dz) - reach[a] - reach[b] >= bound:
+                apart = reach[a] + reach[b] + bound  # centre distance beyond which it cannot matter
+                if apart <= 0.0 or dx * dx + dy * dy + dz * dz >= apart * apart:
                     continue
                 d = segment_segment_distance(world[a, 0:3], world[a, 3:6], world[b, 0:3],
                                              world[b, 3:6]) - cap_r[a] - cap_r[b]
@@ -302,8 +301,8 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
                     for m in range(n_obs):
                         if flat:
                             n_boxes += 1
-                            gap = box_gap(cap_lo[c], cap_hi[c], prim_lo[m], prim_hi[m])
-                            if gap > 0.0 and gap >= (margin if any_mode else best):
+                            if gap_at_least(box_gap_sq(cap_lo[c], cap_hi[c], prim_lo[m],
+                                                       prim_hi[m]), margin if any_mode else best):
                                 continue
                         n_exact += 1
                         best = _exact_pair(world, c, cap_r[c], obs, m, centers, margin, any_mode,
@@ -324,11 +323,8 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
                     j = stack_o[top]
                     top -= 1
                     n_boxes += 1
-                    gap = box_gap(a_lo[i], a_hi[i], o_lo[j], o_hi[j])
-                    if any_mode:
-                        if gap > 0.0 and gap >= margin:
-                            continue
-                    elif gap > 0.0 and gap >= best:
+                    if gap_at_least(box_gap_sq(a_lo[i], a_hi[i], o_lo[j], o_hi[j]),
+                                    margin if any_mode else best):
                         continue
                     leaf_a = a_child[i, 0] < 0
                     leaf_o = o_child[j, 0] < 0

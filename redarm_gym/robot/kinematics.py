@@ -17,7 +17,7 @@ import numpy as np
 
 from redarm_gym.robot.spec import JOINTS, JointType
 from redarm_gym.robot.validation import finite_row
-from redarm_gym.robot.vec3 import dh_local
+from redarm_gym.robot.vec3 import dh_transform
 
 N_JOINTS = len(JOINTS)
 N_FRAMES = N_JOINTS  # frames {1}..{6}; {0} is the identity
@@ -32,41 +32,49 @@ DH_TABLE = np.array(
 )
 
 
+Frame = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
+
+
+@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
+def compose(frame: Frame, dh_row: np.ndarray, qi: float) -> Frame:
+    """One step of Eq. (1) on scalars: ^0_{i-1}T -> ^0_iT, each as R row by row (9) then p [m].
+
+    ``dh_row`` is row i of ``DH_TABLE``, ``qi`` joint variable i [rad or m]. Every kernel that
+    walks the chain (these, the collision kernel's capsule placement) calls this, so the DH
+    product and its table exist once; the frame stays in registers.
+    """
+    r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = frame
+    l00, l01, l02, l10, l11, l12, l20, l21, l22, lx, ly, lz = dh_transform(dh_row, qi)
+    return (r00 * l00 + r01 * l10 + r02 * l20, r00 * l01 + r01 * l11 + r02 * l21,
+            r00 * l02 + r01 * l12 + r02 * l22,
+            r10 * l00 + r11 * l10 + r12 * l20, r10 * l01 + r11 * l11 + r12 * l21,
+            r10 * l02 + r11 * l12 + r12 * l22,
+            r20 * l00 + r21 * l10 + r22 * l20, r20 * l01 + r21 * l11 + r22 * l21,
+            r20 * l02 + r21 * l12 + r22 * l22,
+            px + r00 * lx + r01 * ly + r02 * lz, py + r10 * lx + r11 * ly + r12 * lz,
+            pz + r20 * lx + r21 * ly + r22 * lz)
+
+
+IDENTITY: Frame = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+
+
+@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
+def _write_frame(f: Frame, o: np.ndarray) -> None:
+    """The homogeneous 4x4 matrix of ``f`` into o (4, 4)."""
+    o[0, 0], o[0, 1], o[0, 2], o[0, 3] = f[0], f[1], f[2], f[9]
+    o[1, 0], o[1, 1], o[1, 2], o[1, 3] = f[3], f[4], f[5], f[10]
+    o[2, 0], o[2, 1], o[2, 2], o[2, 3] = f[6], f[7], f[8], f[11]
+    o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
 @numba.njit(cache=True, fastmath=False, nogil=True)
 def _frames_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
     """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4)."""
-    n = q.shape[0]
-    loc = np.empty((3, 3))
-    for k in range(n):
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-        px, py, pz = 0.0, 0.0, 0.0
+    for k in range(q.shape[0]):
+        f = IDENTITY
         for i in range(dh.shape[0]):
-            lx, ly, lz = dh_local(dh[i], q[k, i], loc)  # local A of Eq. (1)
-            l00, l01, l02 = loc[0, 0], loc[0, 1], loc[0, 2]
-            l10, l11, l12 = loc[1, 0], loc[1, 1], loc[1, 2]
-            l20, l21, l22 = loc[2, 0], loc[2, 1], loc[2, 2]
-            n00 = r00 * l00 + r01 * l10 + r02 * l20
-            n01 = r00 * l01 + r01 * l11 + r02 * l21
-            n02 = r00 * l02 + r01 * l12 + r02 * l22
-            n10 = r10 * l00 + r11 * l10 + r12 * l20
-            n11 = r10 * l01 + r11 * l11 + r12 * l21
-            n12 = r10 * l02 + r11 * l12 + r12 * l22
-            n20 = r20 * l00 + r21 * l10 + r22 * l20
-            n21 = r20 * l01 + r21 * l11 + r22 * l21
-            n22 = r20 * l02 + r21 * l12 + r22 * l22
-            px, py, pz = (
-                px + r00 * lx + r01 * ly + r02 * lz,
-                py + r10 * lx + r11 * ly + r12 * lz,
-                pz + r20 * lx + r21 * ly + r22 * lz,
-            )
-            r00, r01, r02 = n00, n01, n02
-            r10, r11, r12 = n10, n11, n12
-            r20, r21, r22 = n20, n21, n22
-            o = out[k, i]
-            o[0, 0], o[0, 1], o[0, 2], o[0, 3] = r00, r01, r02, px
-            o[1, 0], o[1, 1], o[1, 2], o[1, 3] = r10, r11, r12, py
-            o[2, 0], o[2, 1], o[2, 2], o[2, 3] = r20, r21, r22, pz
-            o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
+            f = compose(f, dh[i], q[k, i])
+            _write_frame(f, out[k, i])
 
 
 def link_frames(q2d: np.ndarray) -> np.ndarray:
@@ -148,19 +156,3 @@ def link_frames_one(q: np.ndarray) -> np.ndarray | None:
     """^0_iT (6, 4, 4) of one float64 configuration q (6,), or None if q holds NaN or inf."""
     out = np.empty((N_FRAMES, 4, 4))
     return out if _link_frames_one(q, DH_TABLE, out) else None
-
-
-@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
-def compose_link(frame: np.ndarray, dh_row: np.ndarray, qi: float, loc: np.ndarray) -> None:
-    """One step of Eq. (1): ``frame`` (3, 4) = [R | p] of ^0_{i-1}T becomes ^0_iT.
-
-    ``dh_row`` is row i of ``DH_TABLE``, ``qi`` joint variable i [rad or m] and ``loc`` a (3, 3)
-    scratch array; p in metres. Compiled kernels that walk the chain (the collision kernel's
-    capsule placement) call this, so the DH product and its table exist once.
-    """
-    lx, ly, lz = dh_local(dh_row, qi, loc)  # local A of Eq. (1)
-    for r in range(3):
-        r0, r1, r2 = frame[r, 0], frame[r, 1], frame[r, 2]
-        frame[r, 3] = frame[r, 3] + r0 * lx + r1 * ly + r2 * lz
-        for c in range(3):
-            frame[r, c] = r0 * loc[0, c] + r1 * loc[1, c] + r2 * loc[2, c]

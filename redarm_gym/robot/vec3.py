@@ -56,16 +56,6 @@ def dh_transform(dh_row: np.ndarray, qi: float) -> tuple[float, float, float, fl
 
 
 @numba.njit(inline="always", cache=True)
-def dh_local(dh_row: np.ndarray, qi: float, rot: np.ndarray) -> tuple[float, float, float]:
-    """Write ^{i-1}_iR of ``dh_transform`` into rot (3, 3); return ^{i-1}P_i [m]."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = dh_transform(dh_row, qi)
-    rot[0, 0], rot[0, 1], rot[0, 2] = r00, r01, r02
-    rot[1, 0], rot[1, 1], rot[1, 2] = r10, r11, r12
-    rot[2, 0], rot[2, 1], rot[2, 2] = r20, r21, r22
-    return px, py, pz
-
-
-@numba.njit(inline="always", cache=True)
 def cross_cross(wx: float, wy: float, wz: float, px: float, py: float, pz: float
                 ) -> tuple[float, float, float]:
     """w x (w x p): the centripetal term."""
