@@ -63,8 +63,6 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
     n_caps = cap_link.shape[0]
     n_obs = kind.shape[0]
     world = np.empty((n_caps, 6))
-    frame = np.empty((3, 4))
-    loc = np.empty((3, 3))
     mid = np.empty((n_caps, 3))
     reach = np.empty(n_caps)
     bound = np.empty(n_obs)  # radius of a ball around each obstacle
@@ -72,7 +70,7 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
         bound[m] = half[m, 0] if kind[m] == SPHERE else math.sqrt(
             half[m, 0] ** 2 + half[m, 1] ** 2 + half[m, 2] ** 2)
     for k in range(q.shape[0]):
-        place_capsules(q[k], dh, cap_link, cap_local, world, frame, loc)
+        place_capsules(q[k], dh, cap_link, cap_local, world)
         for c in range(n_caps):  # a bounding ball of each capsule
             hx = 0.5 * (world[c, 3] - world[c, 0])
             hy = 0.5 * (world[c, 4] - world[c, 1])
