@@ -67,14 +67,31 @@ def _write_frame(f: Frame, o: np.ndarray) -> None:
     o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
-@numba.njit(cache=True, fastmath=False, nogil=True)
+@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
+def chain(q: np.ndarray, k: int, dh: np.ndarray, out: np.ndarray, every: bool) -> Frame:
+    """^0_6T of row k of q (N, 6); with ``every`` each ^0_iT also into out[i - 1] (6, 4, 4)."""
+    f = IDENTITY
+    for i in range(dh.shape[0]):
+        f = compose(f, dh[i], q[k, i])
+        if every:
+            _write_frame(f, out[i])
+    return f
+
+
+# The batch kernels allocate nothing, so they run without numba's reference counting (each view
+# would otherwise cost two atomic updates, as much as a DH step).
+@numba.njit(cache=True, fastmath=False, nogil=True, _nrt=False)
 def _frames_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
     """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4)."""
     for k in range(q.shape[0]):
-        f = IDENTITY
-        for i in range(dh.shape[0]):
-            f = compose(f, dh[i], q[k, i])
-            _write_frame(f, out[k, i])
+        chain(q, k, dh, out[k], True)
+
+
+@numba.njit(cache=True, fastmath=False, nogil=True, _nrt=False)
+def _tool_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
+    """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4) (only that frame is written)."""
+    for k in range(q.shape[0]):
+        _write_frame(chain(q, k, dh, out, False), out[k])
 
 
 def link_frames(q2d: np.ndarray) -> np.ndarray:
@@ -92,8 +109,8 @@ def tool_pose(q2d: np.ndarray) -> np.ndarray:
 
 
 # --- kernels that keep some of the frames, and one-configuration entry points ----------------
-# They run ``_frames_kernel`` on chunks of FRAMES_CHUNK configurations, so the six frames of a
-# chunk stay in cache and only what is returned is written out.
+# ``chunk_frames`` runs ``_frames_kernel`` on chunks of FRAMES_CHUNK configurations, so the six
+# frames of a chunk stay in cache and only what is returned is written out.
 FRAMES_CHUNK = 64
 
 
@@ -113,27 +130,16 @@ def chunk_frames(q: np.ndarray, dh: np.ndarray, k0: int, frames: np.ndarray | No
     return k1, frames
 
 
-@numba.njit(cache=True, nogil=True)
-def _tool_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
-    """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4)."""
-    frames = None
-    for k0 in range(0, q.shape[0], FRAMES_CHUNK):
-        k1, frames = chunk_frames(q, dh, k0, frames)
-        out[k0:k1] = frames[: k1 - k0, -1]
-
-
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, _nrt=False)
 def _tool_pose_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """^0_6T of one configuration q (6,) into out (4, 4); False (out unset) if q is not finite."""
-    q2d, finite = finite_row(q)
-    if not finite:
-        return False
-    frames = np.empty((1, dh.shape[0], 4, 4))
-    _frames_kernel(q2d, dh, frames)
-    tool = frames[0, dh.shape[0] - 1]
-    for i in range(4):  # element by element: cheaper than a slice assignment for one matrix
-        for j in range(4):
-            out[i, j] = tool[i, j]
+    for i in range(q.shape[0]):
+        if not math.isfinite(q[i]):
+            return False
+    f = IDENTITY
+    for i in range(dh.shape[0]):
+        f = compose(f, dh[i], q[i])
+    _write_frame(f, out)
     return True
 
 
