@@ -434,21 +434,6 @@ EDGE_BEYOND_LIMITS = 3  # an end leaves [lower, upper]: the weights must widen, 
 
 
 @_njit()
-def query_one(arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray, margin: float,
-              mode: int, use_tree: bool, counters: np.ndarray, q: np.ndarray) -> float:
-    """``query_kernel`` for one configuration q (6,) and centres (1, M, 3); NaN if q has a NaN
-    or inf entry (nothing evaluated). The configuration comes last, so the rest can be bound
-    once (``functools.partial``)."""
-    for j in range(q.shape[0]):
-        if not math.isfinite(q[j]):
-            return math.nan
-    out = np.empty(1)
-    query_kernel(q.reshape((1, q.shape[0])), arm, obs, ob_center, margin, mode, use_tree, out,
-                 counters)
-    return out[0]
-
-
-@_njit()
 def edge_one(weights: np.ndarray, lower: np.ndarray, upper: np.ndarray, resolution: float,
              max_samples: int, arm: ArmArrays, obs: ObstacleArrays, centers: np.ndarray,
              margin: float, use_tree: bool, counters: np.ndarray, qa: np.ndarray,

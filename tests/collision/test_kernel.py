@@ -44,7 +44,7 @@ def test_missing_source_disables_the_cache(sources: Path) -> None:
 def test_kernels_are_cached_in_the_keyed_directory() -> None:
     assert kernel._CACHE_DIR is not None
     for name in ("place_capsules", "place_capsules_batch", "query_kernel", "edge_kernel",
-                 "edges_kernel", "query_one", "edge_one", "scratch", "query_core"):
+                 "edges_kernel", "edge_one", "scratch", "query_core"):
         assert getattr(kernel, name)._cache.cache_path.startswith(kernel._CACHE_DIR)
     assert flat.query_flat._cache.cache_path.startswith(kernel._CACHE_DIR)
     assert numba.config.CACHE_DIR != kernel._CACHE_DIR  # restored after decorating
