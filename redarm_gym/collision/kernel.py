@@ -28,13 +28,14 @@ from redarm_gym.collision.distance import (
     segment_point_distance,
     segment_segment_distance,
 )
+from redarm_gym.collision.views import cut, cut1
 from redarm_gym.robot.kinematics import IDENTITY, compose
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 # The kernels compile in functions of these sources (paths relative to this directory): the
 # cache directory is named by a hash of all of them (``numba_cache``).
-_CACHED_SOURCES = ("kernel.py", "flat.py", "distance.py", "bvh.py", "../robot/kinematics.py",
-                   "../robot/vec3.py", "../robot/numba_cache.py")
+_CACHED_SOURCES = ("kernel.py", "flat.py", "views.py", "distance.py", "bvh.py",
+                   "../robot/kinematics.py", "../robot/vec3.py", "../robot/numba_cache.py")
 _CACHE_DIR = cache_dir(Path(__file__).parent, _CACHED_SOURCES)
 _njit = cached_njit(_CACHE_DIR)
 
@@ -166,35 +167,43 @@ class Scratch(NamedTuple):
 
 
 @_njit(inline="always")
-def _cut(buf: np.ndarray, at: int, rows: int, cols: int) -> tuple[np.ndarray, int]:
-    """The (rows, cols) view of ``buf`` from offset ``at``, and the offset after it."""
-    end = at + rows * cols
-    return buf[at:end].reshape((rows, cols)), end
+def scratch_size(n_caps: int, n_arm_nodes: int, n_obs_nodes: int, n_obs: int) -> int:
+    """Floats of the working arrays of ``query_core`` (``cut_scratch``); the int64 stacks take
+    2 (n_arm_nodes + n_obs_nodes + 8)."""
+    return 16 * n_caps + 6 * (n_arm_nodes + max(n_obs_nodes, 1) + max(n_obs, 1))
+
+
+@_njit(inline="always")
+def cut_scratch(buf: np.ndarray, at: int, stack: np.ndarray, at_stack: int, n_caps: int,
+                n_arm_nodes: int, n_obs_nodes: int, n_obs: int) -> tuple[Scratch, int]:
+    """The working arrays of ``query_core`` as views of ``buf`` (float64, from ``at``) and
+    ``stack`` (int64, from ``at_stack``), and the offset in ``buf`` after them."""
+    world, at = cut(buf, at, n_caps, 6)
+    mid, at = cut(buf, at, n_caps, 3)
+    reach, at = cut1(buf, at, n_caps)
+    cap_lo, at = cut(buf, at, n_caps, 3)
+    cap_hi, at = cut(buf, at, n_caps, 3)
+    a_lo, at = cut(buf, at, n_arm_nodes, 3)
+    a_hi, at = cut(buf, at, n_arm_nodes, 3)
+    o_lo, at = cut(buf, at, max(n_obs_nodes, 1), 3)
+    o_hi, at = cut(buf, at, max(n_obs_nodes, 1), 3)
+    prim_lo, at = cut(buf, at, max(n_obs, 1), 3)
+    prim_hi, at = cut(buf, at, max(n_obs, 1), 3)
+    depth = n_arm_nodes + n_obs_nodes + 8
+    stack_a, at_stack = cut1(stack, at_stack, depth)
+    stack_o, at_stack = cut1(stack, at_stack, depth)
+    return Scratch(world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi, prim_lo, prim_hi,
+                   stack_a, stack_o), at
 
 
 @_njit()
 def scratch(arm: ArmArrays, obs: ObstacleArrays) -> Scratch:
     """The working arrays of ``query_core`` (two allocations, cut into views)."""
-    n_caps = arm.cap_link.shape[0]
-    na = arm.tree_child.shape[0]
-    no = obs.tree_child.shape[0]
-    n_ob, n_op = max(no, 1), max(obs.kind.shape[0], 1)
-    buf = np.empty(16 * n_caps + 6 * (na + n_ob + n_op))
-    world, at = _cut(buf, 0, n_caps, 6)
-    mid, at = _cut(buf, at, n_caps, 3)
-    reach = buf[at:at + n_caps]
-    at += n_caps
-    cap_lo, at = _cut(buf, at, n_caps, 3)
-    cap_hi, at = _cut(buf, at, n_caps, 3)
-    a_lo, at = _cut(buf, at, na, 3)
-    a_hi, at = _cut(buf, at, na, 3)
-    o_lo, at = _cut(buf, at, n_ob, 3)
-    o_hi, at = _cut(buf, at, n_ob, 3)
-    prim_lo, at = _cut(buf, at, n_op, 3)
-    prim_hi, at = _cut(buf, at, n_op, 3)
+    n_caps, n_obs = arm.cap_link.shape[0], obs.kind.shape[0]
+    na, no = arm.tree_child.shape[0], obs.tree_child.shape[0]
+    buf = np.empty(scratch_size(n_caps, na, no, n_obs))
     stacks = np.empty(2 * (na + no + 8), dtype=np.int64)
-    return Scratch(world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi,
-                   prim_lo, prim_hi, stacks[:na + no + 8], stacks[na + no + 8:])
+    return cut_scratch(buf, 0, stacks, 0, n_caps, na, no, n_obs)[0]
 
 
 @_njit()
