@@ -30,10 +30,8 @@ from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 _HERE = Path(__file__).parent
 _COLLISION = Path(kernel.__file__).parent
-_CACHED_SOURCES = ("hs_kernels.py", *(
-    os.path.relpath(_COLLISION / name, _HERE)
-    for name in ("kernel.py", "distance.py", "bvh.py", "../robot/kinematics.py",
-                 "../robot/vec3.py", "../robot/numba_cache.py")))
+_CACHED_SOURCES = ("hs_kernels.py", *(  # the collision kernels' own sources, whatever they are
+    os.path.relpath(_COLLISION / name, _HERE) for name in kernel._CACHED_SOURCES))
 _njit = cached_njit(cache_dir(_HERE, _CACHED_SOURCES, tag="hs"))
 
 EDGE_FREE = kernel.EDGE_FREE
