@@ -207,8 +207,8 @@ class PathSpeedConfig:
     stall_time: float = 1.0
     off_path: float = 0.3
     plan_sweep: float = 0.0
-    nominal_sweep: float = 0.0
-    detour: float = math.inf
+    nominal_sweep: float = 1.0
+    detour: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("plan_sweep", "nominal_sweep"):
@@ -230,10 +230,12 @@ class PathSpeedConfig:
 # Receding horizon: a plan is checked (and kept checked, against each new observation's
 # reachable sets) only ``check_horizon`` ahead, since the sets grow by up to v_max per second
 # and a plan free over the whole way is rare; the safety filter, sound one period ahead,
-# guards each step.
+# guards each step. (These apply to the plan follower, ``follower="plan"``; the speed follower,
+# the observation-only default, uses ``plan_budget``, ``max_iterations``, ``retry_steps`` and
+# the margins of ``ReplanningConfig``.) A shorter ``plan_budget`` bounds a step's compute.
 OBSERVATION_DEFAULTS: dict[str, Any] = {"delays": (0.0,), "slowdowns": (1.0,), "min_horizon": 0.5,
                                         "check_horizon": 2.0, "retry_steps": 2,
-                                        "keep_valid_partial": True}
+                                        "keep_valid_partial": True, "plan_budget": 0.04}
 
 GROUPS: dict[str, type] = {"replanning": ReplanningConfig, "safety": SafetyConfig,
                            "evasion": EvasionConfig, "prediction": PredictionConfig,

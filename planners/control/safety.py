@@ -12,7 +12,8 @@ along each rollout against the obstacles of the ``WorldState`` (at the times of 
   over the escape horizon; otherwise the candidate (hold, reversal, unit joint moves,
   clearance ascent, random) whose rollout, held for ``escape_steps`` periods then braking,
   keeps the largest predicted clearance among those safe (``min_clearance``) over the next
-  period and braking (``safety_steps``).
+  period and braking (``safety_steps``); when none is, the one whose held rollout keeps
+  ``min_clearance`` the longest (an escape).
 
 The prediction is as good as the obstacles' predicted motion: with the oracle's motion models
 (``privileged_state``) it is the env's own future up to the checker's exactness.
@@ -95,17 +96,24 @@ class SafetyFilter:
         self.config = config
         self.between_substeps = bool(between_substeps)
 
-    def worst_clearance(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
-                        n_brake: int | None = None) -> np.ndarray:
-        """Worst predicted clearance [m] of each action (n, 6) from ``state``: held
-        ``n_first`` periods (the same action each period), then braking ``n_brake`` periods
-        (default ``safety_steps``)."""
+    def clearances(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
+                   n_brake: int | None = None) -> np.ndarray:
+        """Predicted clearance [m] (n, substeps) of each action (n, 6) from ``state`` after
+        each substep: held ``n_first`` periods, then braking ``n_brake`` periods (default
+        ``safety_steps``)."""
         s, arm = self.setup, self.setup.arm
         n_brake = self.config.safety_steps if n_brake is None else n_brake
         v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
                                  arm.upper, arm.max_velocity)
         qs, qds = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
-        return rollout_clearance(s, state, qs, qds, self.between_substeps)
+        return rollout_clearances(s, state, qs, qds, self.between_substeps)
+
+    def worst_clearance(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
+                        n_brake: int | None = None) -> np.ndarray:
+        """Worst predicted clearance [m] of each action (n, 6) from ``state``: held
+        ``n_first`` periods (the same action each period), then braking ``n_brake`` periods
+        (default ``safety_steps``)."""
+        return self.clearances(state, actions, n_first, n_brake).min(axis=1)
 
     def is_safe(self, state: WorldState, action: np.ndarray) -> bool:
         """Whether the servo's motion for ``action`` (6,) held over the next ``held_periods``
@@ -136,15 +144,21 @@ class SafetyFilter:
 
         Candidates: ``evasive_candidates``. Each is rolled out held for
         ``escape_steps`` periods and then braking; among those that are safe over the next
-        period and braking, the largest worst-case clearance wins.
+        period and braking, the largest worst-case clearance wins; when none is, the one
+        whose held rollout keeps ``min_clearance`` the longest (an escape).
         """
         c = self.config
         candidates = self.evasive_candidates(state, last_action, rng)
         short = self.worst_clearance(state, candidates)
-        long = self.worst_clearance(state, candidates, n_first=c.escape_steps)
+        along = self.clearances(state, candidates, n_first=c.escape_steps)
+        long = along.min(axis=1)
         score = np.where(short >= c.min_clearance, np.minimum(short, long), -np.inf)
         if not np.any(np.isfinite(score)):
-            score = short
+            # none is predicted safe: the one that keeps min_clearance longest held (an escape),
+            # ties broken by the short rollout's clearance
+            unsafe = along < c.min_clearance
+            first = np.where(np.any(unsafe, axis=1), np.argmax(unsafe, axis=1), unsafe.shape[1])
+            score = np.where(first == first.max(), short, -np.inf)
         if score[0] >= c.comfortable_clearance:
             return candidates[0]  # holding still is safe enough: wait for a plan
         return candidates[int(np.argmax(score))]

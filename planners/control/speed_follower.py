@@ -1,8 +1,10 @@
 """``SpeedFollower``: one path, its speed chosen each step so that braking stays safe.
 
-Path-velocity decomposition. The planner gives a geometric path from the current
-configuration to the goal, planned against the obstacles where they are now (inflated by
-``safety_margin``); the follower then chooses, every control period, how fast to move along it
+Path-velocity decomposition. The planner gives a geometric path from the current configuration
+to the goal, planned against the obstacles where they are now and where they would be within
+``nominal_sweep`` if they kept their observed velocities (a guess that only shapes the path;
+safety never rests on it), with the arm inflated by ``safety_margin`` (then, if that fails, not
+inflated); the follower then chooses, every control period, how fast to move along it
 (``PathSpeedConfig.rates``: forwards at full speed, slower, holding its place on the path,
 backing along it). For each rate the env's servo is rolled out tracking the path at that rate
 for one period and then braking to rest and resting (``path_track.track_rollouts``); the first
@@ -60,8 +62,7 @@ class SpeedFollower:
         self.between_substeps = bool(between_substeps)
         self.safety = SafetyFilter(setup, self.config.safety, between_substeps)
         rep = self.config.replanning
-        self.checkers = (CollisionChecker(setup.arm, margin=rep.safety_margin),
-                         CollisionChecker(setup.arm, margin=rep.tight_margin), setup.checker)
+        self.checkers = (CollisionChecker(setup.arm, margin=rep.safety_margin), setup.checker)
         arm = setup.arm
         ratios = arm.max_acceleration / arm.max_velocity
         self.stop_rate = 0.9 * float(np.min(ratios))  # [1/s] path-rate deceleration within limits
