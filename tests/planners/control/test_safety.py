@@ -112,6 +112,27 @@ def test_fallback_evades_an_obstacle_that_hits_a_still_arm(speed, distance, axis
     env.close()
 
 
+def test_fallback_without_a_safe_candidate_escapes_longest():
+    """A fast sphere already too close for any candidate to be predicted safe: the fallback
+    takes an action whose held rollout stays clear longer than holding still does."""
+    env = gym.make(ENV_ID, n_obstacles=1, max_episode_steps=100)
+    env.reset(seed=0)
+    env.reset(options={"scenario": _incoming(env, 2.0, 1.0, 1)})
+    filt = SafetyFilter(ControlSetup.from_env(env), SafetyConfig())
+    state = privileged_state(env)
+    c = filt.config
+    candidates = filt.evasive_candidates(state, np.zeros(6), np.random.default_rng(0))
+    assert np.all(filt.worst_clearance(state, candidates) < c.min_clearance)
+    action = filt.fallback(state, np.zeros(6), np.random.default_rng(0))
+
+    def clear_for(a):  # substeps the held rollout keeps min_clearance
+        along = filt.clearances(state, a[None], n_first=c.escape_steps)[0]
+        return int(np.argmax(along < c.min_clearance))
+
+    assert clear_for(action) > clear_for(np.zeros(6))
+    env.close()
+
+
 @pytest.mark.parametrize("seed", [0, 5])
 def test_policy_whose_plans_the_filter_overrides_never_collides(seed, contact_free_episode):
     """Fast, large obstacles and a strict filter: the filter overrides the plan's action
