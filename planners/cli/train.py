@@ -62,9 +62,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     imitation.add_argument("--ik-features", action="store_true",
                            help="network features include the IK joint offset to the target "
                            "(planners.rl.features.IKGoalFeatures; computed from the observation)")
+    imitation.add_argument("--clearance-features", action="store_true",
+                           help="network features add the arm's clearance to each observed "
+                           "obstacle (planners.rl.clearance.ClearanceFeatures; implies the IK "
+                           "offset; computed from the observation)")
     imitation.add_argument("--observation-only-expert", action="store_true",
                            help="label with the observation-only scripted policy instead of "
                            "the privileged oracle")
+    imitation.add_argument("--expert-options", type=json_dict, default={},
+                           help="JSON object of planners.make_policy options for the expert, "
+                           'e.g. \'{"safety_margin": 0.3, "min_clearance": 0.1}\' [m]')
     imitation.add_argument("--demo-noise", type=float, default=0.0,
                            help="std of Gaussian noise on the expert's executed actions "
                            "(DART; normalised action units)")
@@ -79,6 +86,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     imitation.add_argument("--bc-epochs", type=int, default=20, help="passes per round")
     imitation.add_argument("--bc-batch-size", type=int, default=256)
     imitation.add_argument("--bc-lr", type=float, default=1e-3)
+    imitation.add_argument("--bc-weight-decay", type=float, default=0.0,
+                           help="AdamW weight decay of the cloning fits (0: Adam)")
+    imitation.add_argument("--validation-episodes", type=int, default=0,
+                           help="held-out expert episodes; every fit keeps its epoch with the "
+                           "lowest loss on them (early stopping)")
     imitation.add_argument("--curriculum", default="",
                            help="comma-separated env ids whose expert episodes come first, "
                            "e.g. redarm_gym/Reach-v1")
@@ -101,10 +113,13 @@ def _run_imitation(args: argparse.Namespace) -> int:
             curriculum_episodes=args.curriculum_episodes, algo=Algorithm.parse(args.algo),
             seed=args.seed, net_arch=args.net_arch, demo_episodes=args.demo_episodes,
             demo_noise=args.demo_noise, ik_features=args.ik_features,
+            clearance_features=args.clearance_features,
             privileged_expert=not args.observation_only_expert,
+            expert_options=args.expert_options,
             rounds=args.dagger_rounds, episodes_per_round=args.dagger_episodes,
             beta=args.dagger_beta, beta_decay=args.dagger_beta_decay, epochs=args.bc_epochs,
             batch_size=args.bc_batch_size, learning_rate=args.bc_lr,
+            weight_decay=args.bc_weight_decay, validation_episodes=args.validation_episodes,
             eval_episodes=args.eval_episodes,
             eval_seed=IMITATION_EVAL_SEED if args.eval_seed is None else args.eval_seed,
             n_workers=args.workers, torch_threads=args.torch_threads,

@@ -35,13 +35,14 @@ from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.bc import bc_loss, clone
 from planners.rl.callbacks import append_csv_row
 from planners.rl.checkpoints import save_model
+from planners.rl.clearance import ClearanceFeatures
 from planners.rl.demonstrations import DemonstrationError, Demonstrations, collect_parallel
 from planners.rl.features import IKGoalFeatures
 from planners.rl.metadata import ModelMetadata, command_line, jsonable
 
 DAGGER_FIELDS = ("round", "timesteps", "success_rate", "collision_rate", "mean_return",
-                 "mean_length", "beta", "dataset", "train_loss", "expert_success_rate",
-                 "wall_time_s")
+                 "mean_length", "beta", "dataset", "train_loss", "validation_loss",
+                 "expert_success_rate", "wall_time_s")
 
 
 @dataclass(frozen=True)
@@ -57,8 +58,10 @@ class DaggerConfig:
     seed: int = 0
     net_arch: tuple[int, ...] = (256, 256)
     ik_features: bool = False  # features.IKGoalFeatures instead of GoalFeatures
+    clearance_features: bool = False  # clearance.ClearanceFeatures (IK + obstacle clearances)
     demo_episodes: int = 100
     privileged_expert: bool = True  # False: the observation-only scripted policy labels
+    expert_options: dict[str, Any] = field(default_factory=dict)  # make_policy options
     demo_noise: float = 0.0  # DART perturbation of the expert's executed actions (all rounds)
     rounds: int = 4
     episodes_per_round: int = 50
@@ -67,6 +70,8 @@ class DaggerConfig:
     epochs: int = 20
     batch_size: int = 256
     learning_rate: float = 1e-3
+    weight_decay: float = 0.0  # AdamW's decoupled weight decay (0: Adam)
+    validation_episodes: int = 0  # held-out expert episodes: early stopping of every fit
     eval_episodes: int = 50
     eval_seed: int = 9_000
     n_workers: int = 2
@@ -78,9 +83,10 @@ class DaggerConfig:
         for name in ("demo_episodes", "epochs", "batch_size", "n_workers", "eval_episodes"):
             if getattr(self, name) < 1:
                 raise DemonstrationError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if self.rounds < 0 or self.episodes_per_round < 0 or self.curriculum_episodes < 0:
-            raise DemonstrationError("rounds, episodes_per_round and curriculum_episodes "
-                                     "must be >= 0")
+        if min(self.rounds, self.episodes_per_round, self.curriculum_episodes,
+               self.validation_episodes) < 0:
+            raise DemonstrationError("rounds, episodes_per_round, curriculum_episodes and "
+                                     "validation_episodes must be >= 0")
         if not 0.0 <= self.demo_noise < np.inf:
             raise DemonstrationError(f"demo_noise must be >= 0, got {self.demo_noise}")
         for name in ("beta", "beta_decay"):
@@ -95,7 +101,7 @@ class DaggerConfig:
     @property
     def total_collection_episodes(self) -> int:
         return (len(self.curriculum) * self.curriculum_episodes + self.demo_episodes
-                + self.rounds * self.episodes_per_round)
+                + self.validation_episodes + self.rounds * self.episodes_per_round)
 
 
 @dataclass(frozen=True)
@@ -137,7 +143,9 @@ def build_student(config: DaggerConfig) -> BaseAlgorithm:
     vec = DummyVecEnv([lambda: make_env(config.env_id, config.env_kwargs)])
     vec.seed(config.seed)
     hyperparams: dict[str, Any] = {"buffer_size": 1_000}
-    if config.ik_features:
+    if config.clearance_features:
+        hyperparams["policy_kwargs"] = {"features_extractor_class": ClearanceFeatures}
+    elif config.ik_features:
         hyperparams["policy_kwargs"] = {"features_extractor_class": IKGoalFeatures}
     return build_model(config.algo, vec, her=False, seed=config.seed, net_arch=config.net_arch,
                        hyperparams=hyperparams)
@@ -162,6 +170,7 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
     t0 = time.perf_counter()
     next_seed = config.seed
     demos = Demonstrations.empty()
+    validation: Demonstrations | None = None
 
     def seeds(n: int) -> range:
         nonlocal next_seed
@@ -178,11 +187,19 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
                 new = new + collect_parallel(env_id, {}, seeds(config.curriculum_episodes),
                                              rng_seed=config.seed, n_workers=config.n_workers,
                                              noise=config.demo_noise,
-                                   privileged=config.privileged_expert)
+                                   privileged=config.privileged_expert,
+                                   expert_options=config.expert_options)
             new = new + collect_parallel(config.env_id, config.env_kwargs,
                                          seeds(config.demo_episodes), rng_seed=config.seed,
                                          n_workers=config.n_workers, noise=config.demo_noise,
-                                   privileged=config.privileged_expert)
+                                   privileged=config.privileged_expert,
+                                   expert_options=config.expert_options)
+            if config.validation_episodes:
+                validation = collect_parallel(
+                    config.env_id, config.env_kwargs, seeds(config.validation_episodes),
+                    rng_seed=config.seed, n_workers=config.n_workers,
+                    privileged=config.privileged_expert,
+                    expert_options=config.expert_options)
             beta = 1.0
         else:
             beta = config.beta * config.beta_decay ** (r - 1)
@@ -190,10 +207,13 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
                                    seeds(config.episodes_per_round), student=model.policy,
                                    beta=beta, rng_seed=config.seed + 1000 * r,
                                    n_workers=config.n_workers, noise=config.demo_noise,
-                                   privileged=config.privileged_expert)
+                                   privileged=config.privileged_expert,
+                                   expert_options=config.expert_options)
         demos = demos + new
+        val_losses: list[float] = []
         losses = clone(model, demos, config.epochs, config.batch_size, config.learning_rate,
-                       seed=config.seed + r)
+                       seed=config.seed + r, weight_decay=config.weight_decay,
+                       validation=validation, validation_losses=val_losses)
         model.num_timesteps = demos.env_steps
         s = summarize("student", evaluate_parallel(
             config.env_id, config.env_kwargs, model.policy, config.eval_episodes,
@@ -203,6 +223,7 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
             "success_rate": s.success_rate, "collision_rate": s.collision_rate,
             "mean_return": s.mean_return, "mean_length": s.mean_length, "beta": beta,
             "dataset": float(len(demos)), "train_loss": losses[-1],
+            "validation_loss": min(val_losses) if val_losses else float("nan"),
             "expert_success_rate": float(np.mean([e["success"] for e in new.episodes]))
             if new.episodes else float("nan"),
             "wall_time_s": time.perf_counter() - t0,

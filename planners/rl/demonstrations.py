@@ -87,12 +87,14 @@ class Demonstrations:
             return cls(obs, data["actions"])
 
 
-def make_expert(env: Any, seed: int = 0, privileged: bool = True) -> Any:
+def make_expert(env: Any, seed: int = 0, privileged: bool = True,
+                options: dict[str, Any] | None = None) -> Any:
     """The scripted expert on ``env`` (``planners.make_policy``): the oracle that reads the
-    obstacles' true motion (``privileged=True``) or the observation-only one."""
+    obstacles' true motion (``privileged=True``) or the observation-only one; ``options``:
+    more ``make_policy`` options (e.g. ``safety_margin`` [m], ``min_clearance`` [m])."""
     from planners import make_policy
 
-    return make_policy(EXPERT, env, seed=seed, privileged=privileged)
+    return make_policy(EXPERT, env, seed=seed, privileged=privileged, **(options or {}))
 
 
 def _stack(rows: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
@@ -108,12 +110,14 @@ def collect(
     rng_seed: int = 0,
     noise: float = 0.0,
     privileged: bool = True,
+    expert_options: dict[str, Any] | None = None,
 ) -> Demonstrations:
     """One episode per seed; every step labelled with the expert's action (module docstring).
 
     ``student``: anything with SB3's ``predict`` (deterministic actions are used), or None.
     ``beta`` in [0, 1]: probability that the expert's action is executed at a step; ``noise``
-    >= 0: standard deviation of the perturbation of executed expert actions.
+    >= 0: standard deviation of the perturbation of executed expert actions;
+    ``expert_options``: passed to :func:`make_expert`.
     """
     if not 0.0 <= beta <= 1.0:
         raise DemonstrationError(f"beta must be in [0, 1], got {beta!r}")
@@ -123,7 +127,7 @@ def collect(
         raise DemonstrationError("beta < 1 needs a student policy to drive the other steps")
     rng = np.random.default_rng(rng_seed)
     env = make_env(env_id, env_kwargs)
-    expert = make_expert(env, seed=rng_seed, privileged=privileged)
+    expert = make_expert(env, seed=rng_seed, privileged=privileged, options=expert_options)
     rows: list[dict[str, np.ndarray]] = []
     labels: list[np.ndarray] = []
     episodes: list[dict[str, float]] = []
@@ -172,6 +176,7 @@ def collect_parallel(
     n_workers: int = 2,
     noise: float = 0.0,
     privileged: bool = True,
+    expert_options: dict[str, Any] | None = None,
 ) -> Demonstrations:
     """:func:`collect` with the seeds split into ``n_workers`` contiguous chunks, one process
     each (``n_workers=1``: in this process). Worker ``i`` mixes with rng seed ``rng_seed + i``;
@@ -180,9 +185,11 @@ def collect_parallel(
         raise DemonstrationError(f"n_workers must be >= 1, got {n_workers}")
     seeds = list(seeds)
     if n_workers == 1 or len(seeds) < 2:
-        return collect(env_id, env_kwargs, seeds, student, beta, rng_seed, noise, privileged)
+        return collect(env_id, env_kwargs, seeds, student, beta, rng_seed, noise, privileged,
+                       expert_options)
     chunks = [list(c) for c in np.array_split(np.asarray(seeds), n_workers) if len(c)]
-    jobs = [(env_id, env_kwargs, c, student, beta, rng_seed + i, noise, privileged)
+    jobs = [(env_id, env_kwargs, c, student, beta, rng_seed + i, noise, privileged,
+             expert_options)
             for i, c in enumerate(chunks)]
     ctx = multiprocessing.get_context("forkserver")
     with ProcessPoolExecutor(max_workers=len(jobs), mp_context=ctx) as pool:

@@ -19,6 +19,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.bc import bc_loss, clone, deterministic_actions
+from planners.rl.clearance import ClearanceFeatures
 from planners.rl.dagger import DaggerConfig, run_dagger
 from planners.rl.demonstrations import (
     DemonstrationError,
@@ -75,6 +76,34 @@ def test_bc_is_deterministic_for_a_seed() -> None:
     assert runs[0][0] == runs[1][0]
     for a, b in zip(runs[0][1], runs[1][1], strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+def test_early_stopping_keeps_the_epoch_best_on_held_out_demonstrations() -> None:
+    model = _tiny_model()
+    train, held = _synthetic(model, 256, seed=4), _synthetic(model, 64, seed=5)
+    curve: list[float] = []
+    clone(model, train, epochs=8, batch_size=32, learning_rate=3e-2, seed=0,
+          validation=held, validation_losses=curve)
+    assert len(curve) == 8
+    assert bc_loss(model, held) == pytest.approx(min(curve), rel=1e-5)
+
+
+def test_weight_decay_shrinks_the_actors_weights() -> None:
+    norms = []
+    for decay in (0.0, 0.5):
+        model = _tiny_model()
+        clone(model, _synthetic(model, 256, seed=6), epochs=10, batch_size=32, seed=0,
+              weight_decay=decay)
+        norms.append(sum(float(np.sum(w ** 2)) for w in _weights(model)))
+    assert norms[1] < norms[0]
+
+
+def test_expert_options_reach_the_scripted_policy() -> None:
+    env = make_env(REACH)
+    expert = make_expert(env, options={"safety_margin": 0.3, "min_clearance": 0.1})
+    assert expert.config.replanning.safety_margin == 0.3
+    assert expert.config.safety.min_clearance == 0.1
+    env.close()
 
 
 def test_deterministic_actions_are_what_predict_returns() -> None:
@@ -184,4 +213,53 @@ def test_ik_features_give_the_generators_goal_configuration_at_reset() -> None:
         expected = 2.0 * (u.q_goal - u.q) / span
         np.testing.assert_allclose(out[-7:-1], expected, atol=1e-4)
         assert out[-1] == 1.0
+    env.close()
+
+
+def test_clearance_features_match_pybullets_distances_along_a_colliding_motion() -> None:
+    """The nearest obstacle's clearance, decoded from the features, is PyBullet's signed
+    distance (``obstacle_clearances``) at every step of the naive motion into an obstacle."""
+    env = gym.make(AVOID)
+    features = ClearanceFeatures(env.observation_space)
+    obs, _ = env.reset(seed=9_000)
+    u = env.unwrapped
+    seen = []
+    for _ in range(40):
+        batch = {k: torch.as_tensor(v[None]) for k, v in obs.items()}
+        block = features(batch)[0, -features.n_slots * features.per_obstacle:].numpy()
+        block = block.reshape(features.n_slots, features.per_obstacle)
+        nearest = 0.5 * np.arctanh(np.clip(block[0, 1], -1 + 1e-6, 1 - 1e-6))
+        truth = float(np.min(u.obstacle_clearances()))
+        if truth < 1.0:  # tanh(d / 0.5) resolves well below 1 m
+            assert nearest == pytest.approx(truth, abs=0.02)
+            seen.append(truth)
+        assert np.all(np.diff(block[:, 1]) >= 0)  # nearest obstacle first
+        step = np.clip((u.q_goal - u.q) / (u.arm.max_velocity * 0.05), -1, 1)
+        obs, _, terminated, _, info = env.step(step.astype(np.float32))
+        if terminated:
+            break
+    assert info["collision"] and min(seen) < 0.1  # the comparison reached contact
+    env.close()
+
+
+def test_clearance_rate_says_which_way_a_joint_opens_the_gap() -> None:
+    """Moving the joint with the largest clearance rate (feature) along its sign leaves more
+    PyBullet clearance than moving it the other way, from the same state."""
+    env = gym.make(AVOID)
+    features = ClearanceFeatures(env.observation_space)
+    for seed in (9_001, 9_002):
+        obs, _ = env.reset(seed=seed)
+        batch = {k: torch.as_tensor(v[None]) for k, v in obs.items()}
+        block = features(batch)[0, -features.n_slots * features.per_obstacle:].numpy()
+        rates = block[9:15]  # nearest obstacle's clearance rate per joint
+        j = int(np.argmax(np.abs(rates)))
+        after = {}
+        for sign in (1.0, -1.0):
+            env.reset(seed=seed)
+            action = np.zeros(6, dtype=np.float32)
+            action[j] = sign * np.sign(rates[j])
+            for _ in range(10):
+                env.step(action)
+            after[sign] = float(np.min(env.unwrapped.obstacle_clearances()))
+        assert after[1.0] > after[-1.0]
     env.close()
