@@ -42,6 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hyperparams", type=json_dict, default={},
                         help="JSON object overriding SB3 keyword arguments")
     parser.add_argument("--net-arch", type=_net_arch, default=(256, 256), help="e.g. 256,256")
+    parser.add_argument("--features", choices=("goal", "ik", "clearance"), default="goal",
+                        help="the networks' feature extractor (planners.rl.algorithms.FEATURES)")
+    parser.add_argument("--init-actor", default=None,
+                        help="start from the actor of this SB3 model (e.g. an --imitate run's)")
     parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evals")
     parser.add_argument("--eval-episodes", type=int, default=20)
     parser.add_argument("--eval-seed", type=int, default=None,
@@ -152,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
         env_id=args.env, env_kwargs=args.env_kwargs, her=args.her, n_envs=args.n_envs,
         reward=RewardChoice(args.reward), reward_kwargs=args.reward_kwargs,
         seed=args.seed, net_arch=args.net_arch, hyperparams=args.hyperparams,
+        features=args.features,
+        init_actor=None if args.init_actor is None else Path(args.init_actor),
         eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
         eval_seed=RL_EVAL_SEED if args.eval_seed is None else args.eval_seed,
         checkpoint_freq=args.checkpoint_freq, resume=args.resume,

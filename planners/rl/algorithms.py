@@ -19,8 +19,9 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.her import HerReplayBuffer
 
+from planners.rl.clearance import ClearanceFeatures
 from planners.rl.errors import RLError, UnknownAlgorithmError
-from planners.rl.features import GoalFeatures, is_goal_space
+from planners.rl.features import GoalFeatures, IKGoalFeatures, is_goal_space
 
 
 class Algorithm(str, Enum):
@@ -63,6 +64,11 @@ def default_hyperparams(algo: Algorithm) -> dict[str, Any]:
     return common
 
 
+# ``--features``: the extractor of a goal env's networks (all computed from the observation only)
+FEATURES: dict[str, type[GoalFeatures]] = {
+    "goal": GoalFeatures, "ik": IKGoalFeatures, "clearance": ClearanceFeatures}
+
+
 def build_model(
     algo: Algorithm,
     env: VecEnv,
@@ -73,20 +79,23 @@ def build_model(
     hyperparams: dict[str, Any] | None = None,
     tensorboard_log: Path | None = None,
     verbose: int = 0,
+    features: str = "goal",
 ) -> BaseAlgorithm:
     """A fresh SB3 model of ``algo`` on ``env`` (``MultiInputPolicy`` for the Dict observation).
 
     ``hyperparams`` override :func:`default_hyperparams`; ``her`` selects ``HerReplayBuffer``
     (future strategy, 4 sampled goals) and needs an off-policy algorithm. Goal envs get the
-    :class:`GoalFeatures` extractor (computed from the observation only).
+    extractor ``FEATURES[features]`` (default :class:`GoalFeatures`).
     """
+    if features not in FEATURES:
+        raise RLError(f"unknown features {features!r}; valid: {', '.join(FEATURES)}")
     if her and not algo.off_policy:
         raise RLError(f"--her needs an off-policy algorithm (sac, td3), not {algo.value}")
     kwargs = default_hyperparams(algo)
     kwargs.update(hyperparams or {})
     policy_kwargs: dict[str, Any] = {"net_arch": list(net_arch)}
     if is_goal_space(env.observation_space):
-        policy_kwargs["features_extractor_class"] = GoalFeatures
+        policy_kwargs["features_extractor_class"] = FEATURES[features]
     kwargs["policy_kwargs"] = {**policy_kwargs, **kwargs.get("policy_kwargs", {})}
     if her:
         kwargs["replay_buffer_class"] = HerReplayBuffer

@@ -45,6 +45,8 @@ class TrainConfig:
     n_envs: int = 1
     seed: int = 0
     net_arch: tuple[int, ...] = (256, 256)
+    features: str = "goal"  # algorithms.FEATURES key: the networks' feature extractor
+    init_actor: Path | None = None  # a SAC/TD3 model whose actor weights start the run's
     hyperparams: dict[str, Any] = field(default_factory=dict)
     eval_freq: int = 5_000  # env steps between evaluations (0: none)
     eval_episodes: int = 20
@@ -106,6 +108,20 @@ def _write_run_json(config: TrainConfig, updates: dict[str, Any]) -> None:
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
+def start_from_actor(model: BaseAlgorithm, path: Path) -> None:
+    """Copy the actor (and TD3's target actor) of the SB3 model at ``path`` into ``model``
+    (same algorithm, spaces, features and net_arch; e.g. a behaviour-cloned one), so RL
+    fine-tunes it. Raises ``RLError`` when the networks differ."""
+    source = type(model).load(path, device="cpu", custom_objects={
+        "buffer_size": 1, "replay_buffer_class": None, "replay_buffer_kwargs": {}})
+    try:
+        model.actor.load_state_dict(source.actor.state_dict())
+    except RuntimeError as err:
+        raise RLError(f"the actor of {path} does not fit this model: {err}") from None
+    if hasattr(model, "actor_target"):
+        model.actor_target.load_state_dict(source.actor.state_dict())
+
+
 def train(config: TrainConfig) -> TrainResult:
     """Train (or, with ``resume``, continue) until ``total_timesteps`` env steps in total."""
     config.validate()
@@ -138,7 +154,10 @@ def train(config: TrainConfig) -> TrainResult:
             model = build_model(
                 config.algo, vec, her=config.her, seed=config.seed, net_arch=config.net_arch,
                 hyperparams=config.hyperparams, tensorboard_log=tb, verbose=config.verbose,
+                features=config.features,
             )
+            if config.init_actor is not None:
+                start_from_actor(model, Path(config.init_actor))
         start_steps = int(model.num_timesteps)
         remaining = max(config.total_timesteps - start_steps, 0)
         stopper = StopOnSigint()

@@ -27,8 +27,10 @@ from planners.rl.demonstrations import (
     collect,
     make_expert,
 )
+from planners.rl.errors import RLError
 from planners.rl.features import IKGoalFeatures
 from planners.rl.policy import load_sb3_policy
+from planners.rl.training import start_from_actor
 
 REACH = "redarm_gym/Reach-v1"
 AVOID = "redarm_gym/Avoid-v1"
@@ -263,3 +265,25 @@ def test_clearance_rate_says_which_way_a_joint_opens_the_gap() -> None:
             after[sign] = float(np.min(env.unwrapped.obstacle_clearances()))
         assert after[1.0] > after[-1.0]
     env.close()
+
+
+def test_rl_starts_from_a_cloned_actor(tmp_path: Path) -> None:
+    cloned = _tiny_model(seed=1)
+    demos = _synthetic(cloned, 128, seed=7)
+    clone(cloned, demos, epochs=3, batch_size=32, seed=0)
+    cloned.save(tmp_path / "cloned.zip")
+    fresh = _tiny_model(seed=2)
+    start_from_actor(fresh, tmp_path / "cloned.zip")
+    ours, _ = fresh.predict(demos.observations, deterministic=True)
+    theirs, _ = cloned.predict(demos.observations, deterministic=True)
+    np.testing.assert_array_equal(ours, theirs)
+    other = build_model(Algorithm.SAC, DummyVecEnv([lambda: make_env(REACH)]), her=False,
+                        seed=0, net_arch=(8,), hyperparams={"buffer_size": 100})
+    with pytest.raises(RLError, match="does not fit"):
+        start_from_actor(other, tmp_path / "cloned.zip")
+
+
+def test_unknown_features_are_refused() -> None:
+    with pytest.raises(RLError, match="unknown features"):
+        build_model(Algorithm.SAC, DummyVecEnv([lambda: make_env(REACH)]), her=False, seed=0,
+                    features="pixels")
