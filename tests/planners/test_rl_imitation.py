@@ -184,7 +184,8 @@ def test_dagger_round_aggregates_and_records_the_curve(dagger_runs) -> None:
 
 def test_seeded_dagger_run_is_reproducible(dagger_runs) -> None:
     a, b = dagger_runs
-    drop = ("wall_time_s",)
+    drop = ("wall_time_s", "validation_loss")  # no held-out episodes: validation_loss is nan
+    assert all(np.isnan(r["validation_loss"]) for r in a.history + b.history)
     assert [{k: v for k, v in r.items() if k not in drop} for r in a.history] == \
         [{k: v for k, v in r.items() if k not in drop} for r in b.history]
     for x, y in zip(_weights(a.model), _weights(b.model), strict=True):
