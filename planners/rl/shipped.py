@@ -4,6 +4,9 @@
   agent ``redarm bench`` adds to its policies.
 - ``IMITATION_MODEL``: behaviour cloning + DAgger from the scripted expert on
   ``redarm_gym/Avoid-v1`` (``redarm train --imitate``).
+- ``FINETUNED_MODEL``: cloning + one DAgger round from an expert with safety margins, with
+  ``ClearanceFeatures``, then SAC + HER fine-tuning of that actor on ``redarm_gym/Avoid-v1``
+  (``redarm train --imitate`` then ``redarm train --init-actor``).
 
 Each file's SHA-256 is recorded beside it (``<name>.zip.sha256``) and checked whenever it is
 loaded; its training curve is ``<name>_curve.csv`` (``timesteps``, ``success_rate``, ...).
@@ -16,6 +19,7 @@ from pathlib import Path
 MODELS_DIR = Path(__file__).resolve().parent / "models"
 SHIPPED_MODEL = MODELS_DIR / "avoid_sac_her.zip"
 IMITATION_MODEL = MODELS_DIR / "avoid_dagger.zip"
+FINETUNED_MODEL = MODELS_DIR / "avoid_clear_sac.zip"
 
 
 def curve_path(model: Path) -> Path:
@@ -25,7 +29,8 @@ def curve_path(model: Path) -> Path:
 
 def shipped_agents() -> dict[str, Path]:
     """The shipped models present in this checkout, by a short name."""
-    named = {"sac_her": SHIPPED_MODEL, "dagger": IMITATION_MODEL}
+    named = {"sac_her": SHIPPED_MODEL, "dagger": IMITATION_MODEL,
+             "clear_sac": FINETUNED_MODEL}
     return {name: path for name, path in named.items() if path.is_file()}
 
 
