@@ -134,7 +134,8 @@ def run(args: argparse.Namespace) -> int:
         paths["trajectory_plot"] = out / "trajectory.png"
         plot_trajectory(first, limits, path=paths["trajectory_plot"],
                         joint_names=list(arm.joint_names),
-                        title=f"first plan ({args.planner}, seed {args.seed}): TOPP-RA + Ruckig")
+                        title=f"first plan ({args.planner}, seed {args.seed}): TOPP-RA + Ruckig"
+                        + ("" if args.privileged else " (run at checked speeds)"))
         paths["trajectory_csv"] = export_csv(first, out / "trajectory.csv", rate=100.0)
         report = validate(first, limits)
     min_clearance = float(np.nanmin(clearances)) if clearances.size else float("inf")

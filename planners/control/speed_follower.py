@@ -40,6 +40,7 @@ from planners.control.config import FollowerConfig
 from planners.control.follower import StepStats
 from planners.control.path_track import PathTrack, track_rollouts
 from planners.control.safety import SafetyFilter, rollout_clearance
+from planners.control.timed_plan import time_path
 from planners.control.world import ControlSetup, WorldState
 from planners.problem import Problem
 from redarm_gym.collision import CollisionChecker
@@ -85,6 +86,7 @@ class SpeedFollower:
     def reset(self) -> None:
         """Forget the path (new episode)."""
         self.track: PathTrack | None = None
+        self._timed: tuple[PathTrack, Any] | None = None
         self.sigma = 0.0
         self.goal: np.ndarray | None = None
         self.last_time = -np.inf
@@ -94,8 +96,14 @@ class SpeedFollower:
 
     @property
     def trajectory(self) -> Any:
-        """None: this follower times no trajectory (its path is ``track``)."""
-        return None
+        """The current path as TOPP-RA + Ruckig time it at full speed (``time_path``; computed
+        on first access per path, for plots and checks: the follower itself moves along the
+        path at the speeds it checks), or None."""
+        if self.track is None:
+            return None
+        if self._timed is None or self._timed[0] is not self.track:
+            self._timed = (self.track, time_path(self.track.waypoints, self.setup.arm))
+        return self._timed[1]
 
     def _new_episode(self, state: WorldState) -> None:
         self.reset()
