@@ -71,8 +71,9 @@ class ActivePlan:
     evading: bool = False
 
 
-class PlanFollower:
-    """Executes plans of ``planner`` in one env (see module docstring)."""
+class FollowerBase:
+    """What every follower holds: the planner, the env's setup, the options, a seed, the safety
+    filter, step statistics, and a random generator reseeded per scenario."""
 
     def __init__(self, planner: Planner, setup: ControlSetup,
                  config: FollowerConfig | None = None, seed: int = 0,
@@ -81,12 +82,32 @@ class PlanFollower:
         self.setup = setup
         self.config = FollowerConfig() if config is None else config
         self.seed = int(seed)
+        self.between_substeps = bool(between_substeps)
         self.safety = SafetyFilter(setup, self.config.safety, between_substeps)
+        self.stats = StepStats()
+        self.rng = np.random.default_rng(seed)
+
+    def reset(self) -> None:
+        """Forget the episode."""
+
+    def _new_episode(self, state: WorldState) -> None:
+        self.reset()
+        self.goal = state.q_goal.copy()
+        # Reproducible per scenario, whatever the order of the episodes.
+        self.rng = np.random.default_rng(
+            [self.seed, *np.frombuffer(self.goal.tobytes(), dtype=np.uint32).tolist()])
+
+
+class PlanFollower(FollowerBase):
+    """Executes plans of ``planner`` in one env (see module docstring)."""
+
+    def __init__(self, planner: Planner, setup: ControlSetup,
+                 config: FollowerConfig | None = None, seed: int = 0,
+                 between_substeps: bool = False) -> None:
+        super().__init__(planner, setup, config, seed, between_substeps)
         rep = self.config.replanning
         self.checkers = (CollisionChecker(setup.arm, margin=rep.safety_margin),
                          CollisionChecker(setup.arm, margin=rep.tight_margin))
-        self.stats = StepStats()
-        self.rng = np.random.default_rng(seed)
         self.active: ActivePlan | None = None
         self.goal: np.ndarray | None = None
         self.last_time = -np.inf
@@ -105,13 +126,6 @@ class PlanFollower:
     def trajectory(self) -> Any:
         """The trajectory being followed (a ``trajectory`` package trajectory) or None."""
         return None if self.active is None else self.active.plan.trajectory
-
-    def _new_episode(self, state: WorldState) -> None:
-        self.reset()
-        self.goal = state.q_goal.copy()
-        # Reproducible per scenario, whatever the order of the episodes.
-        self.rng = np.random.default_rng(
-            [self.seed, *np.frombuffer(self.goal.tobytes(), dtype=np.uint32).tolist()])
 
     # -- one control step ------------------------------------------------------------------
     def act(self, state: WorldState) -> np.ndarray:

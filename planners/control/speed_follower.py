@@ -37,9 +37,9 @@ import numpy as np
 
 from planners.base import Planner
 from planners.control.config import FollowerConfig
-from planners.control.follower import StepStats
+from planners.control.follower import FollowerBase
 from planners.control.path_track import PathTrack, track_rollouts
-from planners.control.safety import SafetyFilter, rollout_clearance
+from planners.control.safety import rollout_clearance
 from planners.control.timed_plan import time_path
 from planners.control.world import ControlSetup, WorldState
 from planners.problem import Problem
@@ -50,18 +50,13 @@ AHEAD_SAMPLES = 24  # path samples checked ahead for a blocking obstacle
 NOMINAL_STEP = 0.25  # [s] between the obstacles' nominal future positions planned around
 
 
-class SpeedFollower:
+class SpeedFollower(FollowerBase):
     """Follows planned paths of ``planner`` at checked speeds in one env (module docstring)."""
 
     def __init__(self, planner: Planner, setup: ControlSetup,
                  config: FollowerConfig | None = None, seed: int = 0,
                  between_substeps: bool = True) -> None:
-        self.planner = planner
-        self.setup = setup
-        self.config = FollowerConfig() if config is None else config
-        self.seed = int(seed)
-        self.between_substeps = bool(between_substeps)
-        self.safety = SafetyFilter(setup, self.config.safety, between_substeps)
+        super().__init__(planner, setup, config, seed, between_substeps)
         rep = self.config.replanning
         self.checkers = (CollisionChecker(setup.arm, margin=rep.safety_margin), setup.checker)
         arm = setup.arm
@@ -71,8 +66,6 @@ class SpeedFollower:
         brake = float(np.max(arm.max_velocity / arm.max_acceleration))
         self.n_brake = math.ceil((brake + sp.rest_time) / setup.control_dt) + 1
         self.rates = np.asarray(sp.rates, dtype=np.float64)
-        self.stats = StepStats()
-        self.rng = np.random.default_rng(seed)
         self.reset()
         self._warm()
 
@@ -104,12 +97,6 @@ class SpeedFollower:
         if self._timed is None or self._timed[0] is not self.track:
             self._timed = (self.track, time_path(self.track.waypoints, self.setup.arm))
         return self._timed[1]
-
-    def _new_episode(self, state: WorldState) -> None:
-        self.reset()
-        self.goal = state.q_goal.copy()
-        self.rng = np.random.default_rng(
-            [self.seed, *np.frombuffer(self.goal.tobytes(), dtype=np.uint32).tolist()])
 
     # -- one control step ------------------------------------------------------------------
     def act(self, state: WorldState) -> np.ndarray:

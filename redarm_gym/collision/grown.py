@@ -24,7 +24,12 @@ import numpy as np
 from redarm_gym.collision import kernel
 from redarm_gym.collision.checker import CollisionChecker
 from redarm_gym.collision.errors import CollisionQueryError
-from redarm_gym.collision.kernel import SPHERE, _capsule_obstacle, place_capsules
+from redarm_gym.collision.kernel import (
+    SPHERE,
+    _capsule_obstacle,
+    capsule_midpoint,
+    place_capsules,
+)
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 _njit = cached_njit(cache_dir(Path(__file__).parent, (*kernel._CACHED_SOURCES, "grown.py"),
@@ -72,13 +77,7 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
     for k in range(q.shape[0]):
         place_capsules(q[k], dh, cap_link, cap_local, world)
         for c in range(n_caps):  # a bounding ball of each capsule
-            hx = 0.5 * (world[c, 3] - world[c, 0])
-            hy = 0.5 * (world[c, 4] - world[c, 1])
-            hz = 0.5 * (world[c, 5] - world[c, 2])
-            mid[c, 0] = world[c, 0] + hx
-            mid[c, 1] = world[c, 1] + hy
-            mid[c, 2] = world[c, 2] + hz
-            reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c]
+            reach[c] = math.sqrt(capsule_midpoint(world, c, mid)) + cap_r[c]
         s = slot[k]
         best = np.inf
         for m in range(n_obs):

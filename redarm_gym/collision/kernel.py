@@ -105,6 +105,19 @@ def place_capsules_batch(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray,
 
 
 @_njit(inline="always")
+def capsule_midpoint(world: np.ndarray, c: int, mid: np.ndarray) -> float:
+    """Write capsule c's segment midpoint into ``mid[c]`` [m]; return its half length squared
+    [m^2]."""
+    hx = 0.5 * (world[c, 3] - world[c, 0])
+    hy = 0.5 * (world[c, 4] - world[c, 1])
+    hz = 0.5 * (world[c, 5] - world[c, 2])
+    mid[c, 0] = world[c, 0] + hx
+    mid[c, 1] = world[c, 1] + hy
+    mid[c, 2] = world[c, 2] + hz
+    return hx * hx + hy * hy + hz * hz
+
+
+@_njit(inline="always")
 def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np.ndarray,
                       rot: np.ndarray, half: np.ndarray, stop_below: float,
                       skip_above: float) -> float:
@@ -270,12 +283,7 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
         # self-collision, bounding spheres first
         if not hit:
             for c in range(n_caps):
-                hx = 0.5 * (world[c, 3] - world[c, 0])
-                hy = 0.5 * (world[c, 4] - world[c, 1])
-                hz = 0.5 * (world[c, 5] - world[c, 2])
-                mid[c, 0] = world[c, 0] + hx
-                mid[c, 1] = world[c, 1] + hy
-                mid[c, 2] = world[c, 2] + hz
+                capsule_midpoint(world, c, mid)
             bound = margin if any_mode else best
             for i in range(self_pairs.shape[0]):
                 a = self_pairs[i, 0]
