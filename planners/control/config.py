@@ -1,8 +1,9 @@
-"""The policy's options, grouped by concern: replanning, the safety filter, evasion, prediction.
+"""The policy's options, grouped by concern: replanning, the safety filter, evasion, prediction,
+the speed follower.
 
 This module is the one place the options of ``planners.make_policy`` are documented: each is a
-field of ``ReplanningConfig``, ``SafetyConfig``, ``EvasionConfig`` or ``PredictionConfig``
-(documented in its class),
+field of ``ReplanningConfig``, ``SafetyConfig``, ``EvasionConfig``, ``PredictionConfig`` or
+``PathSpeedConfig`` (documented in its class),
 and ``FollowerConfig.from_options`` maps ``make_policy``'s flat keywords onto them. The values
 are checked when a config is built; a bad one raises ``PlannerParameterError``.
 """
@@ -254,7 +255,7 @@ class FollowerConfig:
 
     @staticmethod
     def option_names() -> tuple[str, ...]:
-        """Every flat option name ``from_options`` accepts (the fields of the three groups)."""
+        """Every flat option name ``from_options`` accepts (the fields of every group)."""
         return tuple(f.name for cls in GROUPS.values() for f in fields(cls))
 
     @classmethod
