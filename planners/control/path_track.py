@@ -14,6 +14,7 @@ period of each rollout is exactly the motion of the action the follower would se
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -156,14 +157,13 @@ def _rollouts(q0: np.ndarray, qd0: np.ndarray, grid: np.ndarray, h: float, sigma
 
 
 def track_rollouts(track: PathTrack, q: np.ndarray, qd: np.ndarray, sigma: float,
-                   rates: np.ndarray, n_go: int, n_brake: int, setup_arm: object,
+                   rates: np.ndarray, n_go: int, n_brake: int, arm: Any,
                    control_dt: float, physics_substeps: int, lead_max: float,
                    stop_rate: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Servo positions and velocities (n, physics_substeps (n_go + n_brake), 6) after each
     substep for each of ``rates`` (n,): tracking ``track`` from ``sigma`` [s] at that rate for
     ``n_go`` control periods, then braking ``n_brake`` periods; the path parameter (n,) and
     the target (n, 6) of each rollout's first period."""
-    arm = setup_arm
     rates = np.ascontiguousarray(rates, dtype=np.float64)
     m = physics_substeps * (n_go + n_brake)
     out_q = np.empty((len(rates), m, 6))

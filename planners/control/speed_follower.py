@@ -65,6 +65,7 @@ class SpeedFollower(FollowerBase):
         sp = self.config.path_speed
         brake = float(np.max(arm.max_velocity / arm.max_acceleration))
         self.n_brake = math.ceil((brake + sp.rest_time) / setup.control_dt) + 1
+        self.rest_substeps = math.ceil(sp.rest_time / setup.control_dt * setup.physics_substeps)
         self.rates = np.asarray(sp.rates, dtype=np.float64)
         self.reset()
         self._warm()
@@ -138,9 +139,9 @@ class SpeedFollower(FollowerBase):
 
     def _blocked(self, state: WorldState) -> bool:
         """Whether an obstacle, where it is now, sits on the path ahead."""
-        ahead = np.linspace(self.sigma, self.track.length, AHEAD_SAMPLES)
         if self.track.length - self.sigma <= 0.0:
             return False
+        ahead = np.linspace(self.sigma, self.track.length, AHEAD_SAMPLES)
         q = np.stack([self.track.at(s) for s in ahead])
         return bool(np.any(state.obstacles.in_collision(self.setup.checker, q, state.time)))
 
@@ -165,13 +166,11 @@ class SpeedFollower(FollowerBase):
     def _until_rested(self, qds: np.ndarray) -> np.ndarray:
         """Substeps (n,) of each rollout that count: until ``rest_time`` after the arm rests
         (after the first period; the rest of the rollout is the arm resting longer)."""
-        s = self.setup
-        n_sub = s.physics_substeps
+        n_sub = self.setup.physics_substeps
         moving = np.any(qds[:, n_sub:] != 0.0, axis=2)  # the servo brakes to exactly zero
         last = moving.shape[1] - np.argmax(moving[:, ::-1], axis=1)  # past the last moving
         last = np.where(np.any(moving, axis=1), last, 0)
-        rest = math.ceil(self.config.path_speed.rest_time / s.control_dt * n_sub)
-        return n_sub + last + rest
+        return n_sub + last + self.rest_substeps
 
     # -- planning --------------------------------------------------------------------------
     def _replan(self, state: WorldState, keep_shorter: bool = False) -> None:
