@@ -200,6 +200,10 @@ class PathSpeedConfig:
       this long if they kept their observed velocities (a guess, not a bound; 0: not).
     - ``detour`` [s]: a path re-planned because an obstacle blocks the current one replaces it
       only if it is at most this much longer (full-speed time) than what remains of it.
+    - ``step_budget`` [s]: a step's wall-clock compute: a replan runs after the step's action
+      is chosen, from where that action takes the arm, within what is left of this (at most
+      ``plan_budget``; with less than a quarter of ``plan_budget`` left it waits for the next
+      step). Without an ``max_iterations`` bound only.
     """
 
     rates: tuple[float, ...] = (1.0, 0.6, 0.3, 0.0, -0.3, -0.6)
@@ -208,8 +212,9 @@ class PathSpeedConfig:
     stall_time: float = 1.0
     off_path: float = 0.3
     plan_sweep: float = 0.0
-    nominal_sweep: float = 1.0
+    nominal_sweep: float = 2.0
     detour: float = 1.0
+    step_budget: float = 0.04
 
     def __post_init__(self) -> None:
         for name in ("plan_sweep", "nominal_sweep"):
@@ -223,7 +228,7 @@ class PathSpeedConfig:
             raise PlannerParameterError(f"rates must lie in [-1, 1], got {self.rates!r}")
         _set(self, "rates", tuple(float(r) for r in self.rates))
         _set(self, "rest_time", check_non_negative("rest_time", self.rest_time))
-        for name in ("lead_max", "stall_time", "off_path"):
+        for name in ("lead_max", "stall_time", "off_path", "step_budget"):
             _set(self, name, check_positive(name, getattr(self, name)))
 
 

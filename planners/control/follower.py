@@ -56,6 +56,7 @@ class StepStats:
     n_failed_replans: int = 0
     n_safety_overrides: int = 0
     n_evasions: int = 0
+    unguarded_times: list[float] = field(default_factory=list)  # [s] of steps no check passed
     tracking_errors: list[float] = field(default_factory=list)  # max |q - q_ref| [rad|m]
     tool_errors: list[float] = field(default_factory=list)  # |fk(q) - fk(q_ref)| [m]
 

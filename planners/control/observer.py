@@ -61,6 +61,8 @@ class Observer:
         self.goal_position: np.ndarray | None = None
         self.q_goal = np.zeros(6)
         self.last_q: np.ndarray | None = None
+        q = 0.5 * (setup.arm.lower + setup.arm.upper)
+        self._goal_configuration(setup.arm.fk(q)[:3, 3].copy(), q)  # load the IK kernels now
 
     def reset(self) -> None:
         """Forget the episode (the next observation starts one)."""

@@ -15,13 +15,15 @@ obstacle sets for the planners (``snapshots``, ``dense_sweep``).
   an obstacle lies inside both balls B(p + v tau, r + a_max tau^2 / 2) and B(p, r + v_max tau);
   over an interval [tau_a, tau_b] inside both B(p + v (tau_a + tau_b) / 2, r + a_max tau_b^2 / 2
   + |v| (tau_b - tau_a) / 2) and B(p, r + v_max tau_b). ``ReachableSets`` covers each slice of
-  time [e_j - ``substep``, e_(j+1)] (edges e_j from the observation time, ``slice_edges``) by the
-  smaller of the two for each obstacle: its observed shape moved to the ball's centre and grown by
-  the ball's radius (their Minkowski sum: clearance = the shape's clearance minus the growth,
-  ``redarm_gym.collision.grown``), and answers a query at tau from the covers of tau's slice. So
+  time [e_j - ``substep``, e_(j+1)] (edges e_j from the observation time, ``slice_edges``) by
+  both balls for each obstacle: its observed shape moved to each ball's centre and grown by the
+  ball's radius (their Minkowski sum: clearance = the shape's clearance minus the growth,
+  ``redarm_gym.collision.grown``). The obstacle lies in both covers, so its clearance is at
+  least the larger of the two; a query at tau is answered from the covers of tau's slice. So
   every query is conservative for every obstacle motion within the bounds, at the queried
   instant and over the ``substep`` before it. The static sets handed to the planners
-  (``snapshots``, ``dense_sweep``) are spheres and boxes that contain those covers.
+  (``snapshots``, ``dense_sweep``) are spheres and boxes that contain the smaller of each
+  obstacle's two balls' covers (``reach``).
 """
 
 from __future__ import annotations
@@ -91,6 +93,11 @@ class KnownMotion:
         """Index of the first colliding row of ``Q`` (times ascending), or None."""
         hit = self.in_collision(checker, Q, times)
         return int(np.argmax(hit)) if np.any(hit) else None
+
+    def likely_clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any
+                         ) -> np.ndarray:
+        """The most likely clearance [m] at each configuration's time: the true one."""
+        return self.clearance(checker, Q, times)
 
     def snapshots(self, now: float, offsets: Sequence[float]) -> tuple:
         """Static copies of each obstacle ``offsets`` [s] after ``now`` (one if it is still)."""
@@ -185,24 +192,25 @@ class ReachableSets:
 
     # -- space-time queries ------------------------------------------------------------------
     def _slice_table(self) -> tuple[np.ndarray, np.ndarray]:
-        """Centres (S, M, 3) [m] and growths (S, M) [m] of the covers of every slice."""
+        """Centres (S, M, 2, 3) [m] and growths (S, M, 2) [m] of the two covers of every slice
+        and obstacle: the drift ball, then the speed ball (the obstacle lies in both)."""
         s = len(self.edges) - 1
         if self._table is None or len(self._table[1]) != s:
             lo = np.maximum(self.edges[:-1] - self.substep, 0.0)[:, None]
             hi = self.edges[1:, None]
             a, v_max = self.bounds.max_acceleration, self.bounds.max_speed
             drift = a * hi * hi / 2.0 + self.speeds[None] * (hi - lo) / 2.0
-            still = v_max * hi
-            use_drift = drift <= still
-            centers = np.where(use_drift[..., None],
-                               self.centers[None] + self.velocities[None] * (0.5 * (lo + hi))[
-                                   ..., None], self.centers[None])
-            self._table = (centers, np.where(use_drift, drift, still))
+            moved = self.centers[None] + self.velocities[None] * (0.5 * (lo + hi))[..., None]
+            still = np.broadcast_to(self.centers[None], moved.shape)
+            centers = np.stack([moved, still], axis=2)
+            growth = np.stack([drift, np.broadcast_to(v_max * hi, drift.shape)], axis=2)
+            self._table = (np.ascontiguousarray(centers), np.ascontiguousarray(growth))
         return self._table
 
     def slice_cover(self, j: int) -> tuple[np.ndarray, np.ndarray]:
-        """Centres (M, 3) [m] and growths (M,) [m] of slice j's cover: each observed shape
-        (``observed``) at its centre, grown by a ball of its growth."""
+        """Centres (M, 2, 3) [m] and growths (M, 2) [m] of slice j's two covers of each
+        obstacle (drift ball, speed ball): each observed shape (``observed``) at a centre,
+        grown by a ball of that growth; the obstacle lies in both."""
         self._slices(self.edges[j + 1], 1)  # extends the edges when j lies beyond them
         centers, growth = self._slice_table()
         return centers[j], growth[j]
@@ -213,12 +221,28 @@ class ReachableSets:
 
     def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
         """A lower bound [m] of each configuration's clearance at its time [s]: against the
-        cover of its time's slice, each observed shape grown by a ball (``grown_clearance``)."""
+        covers of its time's slice, each observed shape grown by a ball, the farther of each
+        obstacle's two covers counting (``grown_clearance``)."""
         q = np.asarray(Q, dtype=np.float64)
         flat = q.reshape(-1, 6)
         slices = self._slices(times, len(flat))
         centers, growth = self._slice_table()
         out = grown_clearance(checker, flat, self._geometry, centers, growth, slices)
+        return out.reshape(q.shape[:-1])
+
+    def likely_clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any
+                         ) -> np.ndarray:
+        """Clearance [m] of each configuration at its time [s] from the observed shapes moved
+        on at their observed velocities (a guess, not a bound: for choosing among actions
+        when no action is predicted safe)."""
+        q = np.asarray(Q, dtype=np.float64)
+        flat = q.reshape(-1, 6)
+        tau, slot = np.unique(np.broadcast_to(np.asarray(times, dtype=np.float64)
+                                              - self.observed_at, (len(flat),)),
+                              return_inverse=True)
+        centers = self.centers[None] + self.velocities[None] * tau[:, None, None]
+        growth = np.zeros(centers.shape[:2])
+        out = grown_clearance(checker, flat, self._geometry, centers, growth, slot)
         return out.reshape(q.shape[:-1])
 
     def in_collision(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:

@@ -12,8 +12,8 @@ along each rollout against the obstacles of the ``WorldState`` (at the times of 
   over the escape horizon; otherwise the candidate (hold, reversal, unit joint moves,
   clearance ascent, random) whose rollout, held for ``escape_steps`` periods then braking,
   keeps the largest predicted clearance among those safe (``min_clearance``) over the next
-  period and braking (``safety_steps``); when none is, the one whose held rollout keeps
-  ``min_clearance`` the longest (an escape).
+  period and braking (``safety_steps``); when none is, the one whose held rollout keeps the
+  most clearance from the obstacles moving on as observed (an escape from where they head).
 
 The prediction is as good as the obstacles' predicted motion: with the oracle's motion models
 (``privileged_state``) it is the env's own future up to the checker's exactness.
@@ -46,25 +46,32 @@ def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first:
 
 
 def rollout_clearances(setup: ControlSetup, state: WorldState, qs: np.ndarray, qds: np.ndarray,
-                       between_substeps: bool) -> np.ndarray:
-    """Predicted clearance [m] (n, m) of each servo rollout from ``state`` after each of its m
-    substeps: positions and velocities (n, m, 6) (``hold_then_brake``) checked against
-    ``state.obstacles`` at the substep instants.
+                       between_substeps: bool, stride: int = 1) -> np.ndarray:
+    """Predicted clearance [m] (n, m // stride) of each servo rollout from ``state`` after
+    every ``stride``-th of its m substeps: positions and velocities (n, m, 6)
+    (``hold_then_brake``) checked against ``state.obstacles`` at those substep instants.
 
     ``between_substeps``: each sample's clearance is reduced by how far any point of the arm
-    can travel within the substep before it (``checker.edge_bound`` times the larger servo
-    speed at the substep's two ends), so the bound holds at every instant, not only at the
-    samples.
+    can travel within the ``stride`` substeps before it (``checker.edge_bound`` times the
+    largest servo speed over them: servo speeds are linear within a substep, so the largest is
+    at a substep's end), so the bound holds for the arm at every instant, not only at the
+    samples. With ``stride`` > 1 the obstacles are still taken at the sample instants only (a
+    score, not a check).
     """
     n, m = qs.shape[:2]
+    if stride < 1 or m % stride:
+        raise ValueError(f"stride {stride} does not divide the rollout's {m} substeps")
     dt_sub = setup.control_dt / setup.physics_substeps
-    times = state.time + dt_sub * np.arange(1, m + 1)
-    clear = state.obstacles.clearance(setup.checker, qs.reshape(-1, 6), np.tile(times, n))
-    clear = clear.reshape(n, m)
+    picked = np.arange(stride - 1, m, stride)
+    times = state.time + dt_sub * (picked + 1)
+    clear = state.obstacles.clearance(setup.checker, qs[:, picked].reshape(-1, 6),
+                                      np.tile(times, n))
+    clear = clear.reshape(n, len(picked))
     if between_substeps:
         before = np.concatenate([np.broadcast_to(state.qd, (n, 1, 6)), qds[:, :-1]], axis=1)
-        speed = np.maximum(np.abs(before), np.abs(qds))  # servo speeds are linear in a substep
-        clear = clear - dt_sub * (speed @ setup.checker.edge_bound.weights)
+        speed = np.maximum(np.abs(before), np.abs(qds))
+        speed = speed.reshape(n, m // stride, stride, 6).max(axis=2)
+        clear = clear - stride * dt_sub * (speed @ setup.checker.edge_bound.weights)
     return clear
 
 
@@ -95,18 +102,35 @@ class SafetyFilter:
         self.setup = setup
         self.config = config
         self.between_substeps = bool(between_substeps)
+        self.last_predicted_safe = True  # whether the last fallback action was predicted safe
 
     def clearances(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
-                   n_brake: int | None = None) -> np.ndarray:
-        """Predicted clearance [m] (n, substeps) of each action (n, 6) from ``state`` after
-        each substep: held ``n_first`` periods, then braking ``n_brake`` periods (default
-        ``safety_steps``)."""
+                   n_brake: int | None = None, per_period: bool = False) -> np.ndarray:
+        """Predicted clearance [m] (n, samples) of each action (n, 6) from ``state``: held
+        ``n_first`` periods, then braking ``n_brake`` periods (default ``safety_steps``),
+        after each substep (or, ``per_period``, after each control period: a cheaper score,
+        see ``rollout_clearances``' ``stride``)."""
         s, arm = self.setup, self.setup.arm
         n_brake = self.config.safety_steps if n_brake is None else n_brake
         v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
                                  arm.upper, arm.max_velocity)
         qs, qds = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
-        return rollout_clearances(s, state, qs, qds, self.between_substeps)
+        stride = s.physics_substeps if per_period else 1
+        return rollout_clearances(s, state, qs, qds, self.between_substeps, stride)
+
+    def likely_clearances(self, state: WorldState, actions: np.ndarray, n_first: int
+                          ) -> np.ndarray:
+        """Most likely clearance [m] (n, periods) of each action (n, 6) held ``n_first``
+        periods, then braking ``safety_steps``, after each control period
+        (``obstacles.likely_clearance``: the obstacles moving on as observed)."""
+        s, arm = self.setup, self.setup.arm
+        v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
+                                 arm.upper, arm.max_velocity)
+        qs, _ = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, self.config.safety_steps)
+        qs = qs[:, s.physics_substeps - 1::s.physics_substeps]
+        times = state.time + s.control_dt * np.arange(1, qs.shape[1] + 1)
+        return state.obstacles.likely_clearance(s.checker, qs.reshape(-1, 6),
+                                                np.tile(times, len(qs))).reshape(qs.shape[:2])
 
     def worst_clearance(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
                         n_brake: int | None = None) -> np.ndarray:
@@ -143,22 +167,20 @@ class SafetyFilter:
         """An evasive action (6,): the candidate whose longer rollout keeps the most clearance.
 
         Candidates: ``evasive_candidates``. Each is rolled out held for
-        ``escape_steps`` periods and then braking; among those that are safe over the next
-        period and braking, the largest worst-case clearance wins; when none is, the one
-        whose held rollout keeps ``min_clearance`` the longest (an escape).
+        ``escape_steps`` periods and then braking (scored once per period); among those that
+        are safe over the next period and braking (checked after every substep), the largest
+        worst-case clearance wins; when none is, the one whose held rollout keeps the most
+        clearance from the obstacles moving on as observed (``likely_clearances``: an escape
+        from where they are heading, not from everywhere they could be).
         """
         c = self.config
         candidates = self.evasive_candidates(state, last_action, rng)
         short = self.worst_clearance(state, candidates)
-        along = self.clearances(state, candidates, n_first=c.escape_steps)
+        along = self.clearances(state, candidates, n_first=c.escape_steps, per_period=True)
         long = along.min(axis=1)
         score = np.where(short >= c.min_clearance, np.minimum(short, long), -np.inf)
         if not np.any(np.isfinite(score)):
-            # none is predicted safe: the one that keeps min_clearance longest held (an escape),
-            # ties broken by the short rollout's clearance
-            unsafe = along < c.min_clearance
-            first = np.where(np.any(unsafe, axis=1), np.argmax(unsafe, axis=1), unsafe.shape[1])
-            score = np.where(first == first.max(), short, -np.inf)
-        if score[0] >= c.comfortable_clearance:
-            return candidates[0]  # holding still is safe enough: wait for a plan
-        return candidates[int(np.argmax(score))]
+            score = self.likely_clearances(state, candidates, c.escape_steps).min(axis=1)
+        best = 0 if score[0] >= c.comfortable_clearance else int(np.argmax(score))
+        self.last_predicted_safe = bool(short[best] >= c.min_clearance)
+        return candidates[best]  # holding still first, when it is safe enough: wait for a plan

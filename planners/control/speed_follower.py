@@ -20,34 +20,42 @@ inside this step's, so braking stays available at every later step until the arm
 passive safety: a resting arm can be reached by an obstacle within the bounds, and then only
 the fallback acts (without a guarantee when no candidate is predicted safe).
 
-The path is re-planned from the current configuration when the arm has made no progress along
-it for ``stall_time``, when an evasive action took the arm off it, or when it is blocked: an
-obstacle where it is now sits on the part of the path ahead (then the new path replaces the
-old one only if it is not longer than what remains of the old one by more than ``detour``;
-else the arm keeps its path and waits for the obstacle to pass).
+The path is re-planned when the arm has made no progress along it for ``stall_time``, when an
+evasive action took the arm off it, or when it is blocked: an obstacle where it is now sits on
+the part of the path ahead (then the new path replaces the old one only if it is not longer
+than what remains of the old one by more than ``detour``; else the arm keeps its path and
+waits for the obstacle to pass). A replan runs after the step's action is chosen, from the
+configuration that action takes the arm to, with what is left of the step's ``step_budget``,
+so that a step's compute stays bounded (a replan that finds too little time left waits for the
+next step); the new path is followed from the next step. Guessed obstacle positions that
+already touch the arm at the start or at the goal are left out of the planning problem (an
+obstacle heading for the arm would otherwise leave no path to plan).
 """
 
 from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from planners.base import Planner
 from planners.control.config import FollowerConfig
-from planners.control.follower import FollowerBase
+from planners.control.follower import FollowerBase, StepStats
 from planners.control.path_track import PathTrack, track_rollouts
-from planners.control.safety import rollout_clearance
+from planners.control.prediction import ObstacleBounds, ReachableSets, slice_edges
+from planners.control.safety import hold_then_brake, rollout_clearance
 from planners.control.timed_plan import time_path
 from planners.control.world import ControlSetup, WorldState
 from planners.problem import Problem
-from redarm_gym.collision import CollisionChecker
-from redarm_gym.envs.servo import action_for_target
+from redarm_gym.collision import CollisionChecker, Sphere
+from redarm_gym.envs.servo import action_for_target, command_velocity
 
 AHEAD_SAMPLES = 24  # path samples checked ahead for a blocking obstacle
 NOMINAL_STEP = 0.25  # [s] between the obstacles' nominal future positions planned around
+MIN_BUDGET_SHARE = 0.25  # a planning call runs only with this share of plan_budget left
 
 
 class SpeedFollower(FollowerBase):
@@ -71,11 +79,21 @@ class SpeedFollower(FollowerBase):
         self._warm()
 
     def _warm(self) -> None:
-        """Compile (or load) the rollout kernels now, not within the first timed step."""
+        """Run one step on a made-up scene (a far sphere, a goal nearby) and the evasive
+        fallback, then forget them: the compiled kernels a step uses load now, not within the
+        first timed steps."""
         arm, s = self.setup.arm, self.setup
-        track = PathTrack(np.stack([arm.lower, arm.upper]), arm.max_velocity)
-        track_rollouts(track, arm.lower, np.zeros(6), 0.0, self.rates, 1, 1, arm,
-                       s.control_dt, s.physics_substeps, 0.1, self.stop_rate)
+        q = 0.5 * (arm.lower + arm.upper)
+        edges = slice_edges(s.control_dt, 1.0, 0.25, until=2.0)
+        far = ReachableSets(np.full((1, 3), 100.0), np.zeros((1, 3)), np.ones(1), 0.0,
+                            ObstacleBounds(1.0, 1.0), edges, s.control_dt / s.physics_substeps)
+        state = WorldState(0.0, q, np.zeros(6), q + 0.05 * (arm.upper - arm.lower), far)
+        for k in range(2):
+            self.act(replace(state, time=k * s.control_dt))
+        self._replan_reason(state)
+        self._after(state, self.safety.fallback(state, np.zeros(6), self.rng))
+        self.reset()
+        self.stats = StepStats()
 
     def reset(self) -> None:
         """Forget the path (new episode)."""
@@ -107,19 +125,35 @@ class SpeedFollower(FollowerBase):
         if t < self.last_time or self.goal is None or not np.allclose(self.goal, state.q_goal):
             self._new_episode(state)
         self.last_time = t
-        if t >= self.next_replan_time:
-            reason = self._replan_reason(state)
-            if reason is not None:
-                self._replan(state, keep_shorter=reason == "blocked")
+        rep = self.config.replanning
+        if self.track is None and t >= self.next_replan_time:  # nothing to follow: plan first
+            self._replan(state, state.q, rep.plan_budget)
         action = None
         if self.track is not None:
             action = self._path_action(state)
         if action is None:
             self.stats.n_safety_overrides += 1
             action = self.safety.fallback(state, self.last_action, self.rng)
+            if not self.safety.last_predicted_safe:
+                self.stats.unguarded_times.append(state.time)
         self.last_action = action
+        if t >= self.next_replan_time:
+            # with what is left of the step's budget, from where this action takes the arm
+            left = self.config.path_speed.step_budget - (time.perf_counter() - t_start)
+            if rep.max_iterations is not None or left >= MIN_BUDGET_SHARE * rep.plan_budget:
+                reason = self._replan_reason(state)
+                if reason is not None:
+                    self._replan(state, self._after(state, action), min(rep.plan_budget, left),
+                                 keep_shorter=reason == "blocked")
         self.stats.step_times.append(time.perf_counter() - t_start)
         return action
+
+    def _after(self, state: WorldState, action: np.ndarray) -> np.ndarray:
+        """The configuration (6,) the env's servo reaches one period after ``action``."""
+        s, arm = self.setup, self.setup.arm
+        v_cmd = command_velocity(action[None], state.q, s.velocity_mode, s.control_dt,
+                                 arm.lower, arm.upper, arm.max_velocity)
+        return hold_then_brake(s, state.q, state.qd, v_cmd)[0][0, -1]
 
     def _lead(self, q: np.ndarray) -> float:
         """[s] of full-speed motion between the path point and ``q``."""
@@ -173,25 +207,56 @@ class SpeedFollower(FollowerBase):
         return n_sub + last + self.rest_substeps
 
     # -- planning --------------------------------------------------------------------------
-    def _replan(self, state: WorldState, keep_shorter: bool = False) -> None:
-        """A new path from the current configuration to the goal (kept: the old one, or a
-        straight line, when every planning call fails; with ``keep_shorter``, the old one
-        when the new one is longer than what remains of it by more than ``detour``)."""
+    def _apart_from(self, shapes: tuple, Q: np.ndarray) -> tuple:
+        """The ``shapes`` whose bounding balls keep clear of the arm, inflated by
+        ``safety_margin``, at every configuration of ``Q`` (k, 6): a guessed obstacle on the
+        start or the goal would leave no path to plan (an obstacle heading for the arm)."""
+        if not shapes:
+            return shapes
+        checker = self.setup.checker
+        caps = checker.capsules_in_world(Q).reshape(-1, 6)  # (k C, 6) segments
+        cap_r = np.tile(checker.arm_arrays.cap_r, len(Q)) + self.config.replanning.safety_margin
+        centres = np.array([sh.center for sh in shapes])
+        radii = np.array([sh.radius if isinstance(sh, Sphere) else np.linalg.norm(sh.half_extents)
+                          for sh in shapes])
+        a, ab = caps[:, :3], caps[:, 3:] - caps[:, :3]
+        w = np.clip(np.einsum("ncd,cd->nc", centres[:, None] - a[None], ab)
+                    / np.maximum(np.einsum("cd,cd->c", ab, ab), 1e-12), 0.0, 1.0)
+        gap = np.linalg.norm(centres[:, None] - (a[None] + w[..., None] * ab[None]), axis=2)
+        keep = np.all(gap > cap_r[None] + radii[:, None], axis=1)
+        return tuple(sh for sh, k in zip(shapes, keep, strict=True) if k)
+
+    def _replan(self, state: WorldState, start: np.ndarray, budget: float,
+                keep_shorter: bool = False) -> None:
+        """A new path from ``start`` (6,) to the goal, around the obstacles of ``state`` (kept:
+        the old one, or a straight line, when every planning call fails; with
+        ``keep_shorter``, the old one when the new one is longer than what remains of it by
+        more than ``detour``). The planning calls (arm inflated by ``safety_margin``, then
+        not) share ``budget`` [s] of wall-clock time, unless ``max_iterations`` bounds them
+        (then each has the whole ``plan_budget``, so that the outcome does not depend on the
+        machine's speed)."""
         t_start = time.perf_counter()
         self.stats.n_replans += 1
         rep, arm, t = self.config.replanning, self.setup.arm, state.time
-        start = np.clip(state.q, arm.lower, arm.upper)
+        start = np.clip(start, arm.lower, arm.upper)
         sp = self.config.path_speed
         obstacles = state.obstacles.snapshots(t, (0.0,))
         if sp.plan_sweep > 0.0:
             obstacles = state.obstacles.dense_sweep(t, sp.plan_sweep)
         if sp.nominal_sweep > 0.0:
             offsets = np.arange(1, math.ceil(sp.nominal_sweep / NOMINAL_STEP) + 1) * NOMINAL_STEP
-            obstacles = obstacles + state.obstacles.nominal(t, offsets)
+            guesses = state.obstacles.nominal(t, offsets)
+            obstacles = obstacles + self._apart_from(guesses, np.stack([start, state.q_goal]))
         waypoints = None
+        deadline = t_start + budget
         for checker in self.checkers:
+            call_budget = rep.plan_budget
+            if rep.max_iterations is None:
+                call_budget = deadline - time.perf_counter()
+                if call_budget < MIN_BUDGET_SHARE * rep.plan_budget:
+                    break  # the first call spent the planning budget
             problem = Problem(arm.lower, arm.upper, start, state.q_goal, checker, obstacles, t)
-            result = self.planner.plan(problem, time_budget=rep.plan_budget,
+            result = self.planner.plan(problem, time_budget=call_budget,
                                        max_iterations=rep.max_iterations,
                                        seed=int(self.rng.integers(2**31)))
             if result.success:

@@ -56,7 +56,7 @@ class GrownObstacles(NamedTuple):
         half[:, 0] = radii
         half[is_box] = np.asarray(half_extents, dtype=np.float64)[is_box]
         kind = np.where(is_box, kernel.BOX, SPHERE).astype(np.int64)
-        rot = np.ascontiguousarray(np.broadcast_to(np.eye(3), (m, 3, 3)))
+        rot = np.tile(np.eye(3), (m, 1, 1))  # writable: numba types read-only arrays apart
         return cls(kind, rot, np.ascontiguousarray(half))
 
 
@@ -67,6 +67,7 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
                   out: np.ndarray) -> None:
     n_caps = cap_link.shape[0]
     n_obs = kind.shape[0]
+    n_covers = growth.shape[2]
     world = np.empty((n_caps, 6))
     mid = np.empty((n_caps, 3))
     reach = np.empty(n_caps)
@@ -81,39 +82,59 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
         s = slot[k]
         best = np.inf
         for m in range(n_obs):
-            g = growth[s, m]
-            if not math.isfinite(g):
-                best = -np.inf
-                break
-            ctr = centers[s, m]
-            for c in range(n_caps):
-                dx = mid[c, 0] - ctr[0]
-                dy = mid[c, 1] - ctr[1]
-                dz = mid[c, 2] - ctr[2]
-                # the balls' gap is a lower bound of the pair's distance
-                if math.sqrt(dx * dx + dy * dy + dz * dz) - reach[c] - bound[m] - g >= best:
-                    continue
-                d = _capsule_obstacle(world, c, cap_r[c], kind[m], ctr, rot[m], half[m],
-                                      -np.inf, best + g) - g
-                if d < best:
-                    best = d
+            # the obstacle lies in every cover: its distance is at least the largest cover's
+            far = -np.inf
+            for j in range(n_covers):
+                g = growth[s, m, j]
+                if not math.isfinite(g):
+                    continue  # this cover holds everything: it says nothing
+                ctr = centers[s, m, j]
+                near = best  # only distances below best matter
+                for c in range(n_caps):
+                    dx = mid[c, 0] - ctr[0]
+                    dy = mid[c, 1] - ctr[1]
+                    dz = mid[c, 2] - ctr[2]
+                    # the balls' gap is a lower bound of the pair's distance
+                    if math.sqrt(dx * dx + dy * dy + dz * dz) - reach[c] - bound[m] - g >= near:
+                        continue
+                    d = _capsule_obstacle(world, c, cap_r[c], kind[m], ctr, rot[m], half[m],
+                                          -np.inf, near + g) - g
+                    if d < near:
+                        near = d
+                if near > far:
+                    far = near
+                if far >= best:
+                    break  # this obstacle is no nearer than another one
+            if far < best:
+                best = far
         out[k] = best
 
 
 def grown_clearance(checker: CollisionChecker, Q: np.ndarray, obstacles: GrownObstacles,
                     centers: np.ndarray, growth: np.ndarray, slot: np.ndarray) -> np.ndarray:
     """Signed clearance [m] (N,) of configurations ``Q`` (N, 6): configuration k against the
-    obstacles at ``centers[slot[k]]`` grown by ``growth[slot[k]]`` (module docstring)."""
+    obstacles at ``centers[slot[k]]`` grown by ``growth[slot[k]]`` (module docstring).
+
+    ``centers`` (S, M, 3) and ``growth`` (S, M) give one cover per obstacle; (S, M, K, 3) and
+    (S, M, K) give K covers, each holding the obstacle (it lies in their intersection), and the
+    clearance from the obstacle is the largest of its covers' (an infinite growth: a cover that
+    says nothing; all K infinite: clearance -inf).
+    """
     q = np.ascontiguousarray(Q, dtype=np.float64).reshape(-1, 6)
     if not np.all(np.isfinite(q)):
         raise CollisionQueryError("Q contains NaN or inf values")
     slot = np.ascontiguousarray(slot, dtype=np.int64).reshape(-1)
-    centers = np.ascontiguousarray(centers, dtype=np.float64)
-    growth = np.ascontiguousarray(growth, dtype=np.float64)
+    centers = np.asarray(centers, dtype=np.float64)
+    growth = np.asarray(growth, dtype=np.float64)
+    if centers.ndim == 3 and growth.ndim == 2:  # one cover per obstacle
+        centers, growth = centers[:, :, None], growth[:, :, None]
+    centers = np.ascontiguousarray(centers)
+    growth = np.ascontiguousarray(growth)
     m = len(obstacles.kind)
-    if slot.shape != (len(q),) or centers.shape[1:] != (m, 3) or growth.shape != centers.shape[:2]:
+    if (slot.shape != (len(q),) or centers.ndim != 4 or centers.shape[1] != m
+            or centers.shape[3] != 3 or growth.shape != centers.shape[:3]):
         raise CollisionQueryError(
-            f"slot must be ({len(q)},), centers (S, {m}, 3) and growth (S, {m}); got "
+            f"slot must be ({len(q)},), centers (S, {m}, [K,] 3) and growth (S, {m}[, K]); got "
             f"{slot.shape}, {centers.shape}, {growth.shape}")
     if len(slot) and (slot.min() < 0 or slot.max() >= len(centers)):
         raise CollisionQueryError(f"slot indices must lie in [0, {len(centers)})")

@@ -85,3 +85,30 @@ def test_bad_shapes_and_slots_are_clear_errors(checker):
     with pytest.raises(CollisionQueryError, match="NaN"):
         grown_clearance(checker, np.full((3, 6), np.nan), geometry, centers, growth,
                         np.zeros(3, dtype=int))
+
+
+def test_two_covers_per_obstacle_take_the_farther(checker):
+    """Two covers per obstacle (it lies in both): each obstacle counts with the larger of its
+    two single-cover clearances, the nearest obstacle decides; a cover grown without bound
+    says nothing, so the other one decides."""
+    rng = np.random.default_rng(3)
+    arm = checker.arm
+    geometry, _, _, centers_a, growth_a = _scene(rng, 4)
+    _, _, _, centers_b, growth_b = _scene(rng, 4)
+    growth_b[2, 1] = np.inf
+    centers = np.stack([centers_a, centers_b], axis=2)  # (S, M, 2, 3)
+    growth = np.stack([growth_a, growth_b], axis=2)
+    q = rng.uniform(arm.lower, arm.upper, (200, 6))
+    slot = rng.integers(0, 4, 200)
+    got = grown_clearance(checker, q, geometry, centers, growth, slot)
+
+    def alone(i, c, g):  # obstacle i alone, one cover
+        one = GrownObstacles(geometry.kind[i:i + 1], geometry.rot[i:i + 1], geometry.half[i:i + 1])
+        return grown_clearance(checker, q, one, c[:, i:i + 1], g[:, i:i + 1], slot)
+
+    a = np.stack([alone(i, centers_a, growth_a) for i in range(3)])
+    b = np.stack([alone(i, centers_b, growth_b) for i in range(3)])
+    want = np.max([a, np.where(np.isinf(b), a, b)], axis=0).min(axis=0)
+    np.testing.assert_allclose(got, want, atol=1e-9)
+    for single in (a, b):  # tighter than either set of covers alone, somewhere
+        assert np.any(got > single.min(axis=0) + 1e-6)

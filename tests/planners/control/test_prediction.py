@@ -74,7 +74,9 @@ def test_reachable_sets_contain_the_true_obstacles(env_id):
             centers, growth = pred.slice_cover(j)
             for tau in np.linspace(lo, hi, 4):
                 for i, (ob, shape) in enumerate(zip(u.obstacles, pred.observed(), strict=True)):
-                    assert _inside_grown(ob.state_at(t_obs + tau), shape, centers[i], growth[i])
+                    for k in range(centers.shape[1]):  # inside each of its covers
+                        assert _inside_grown(ob.state_at(t_obs + tau), shape, centers[i, k],
+                                             growth[i, k])
     assert n_checked > 500
     env.close()
 
@@ -112,7 +114,7 @@ def test_unbounded_motion_may_be_anywhere(arm, checker):
 
 
 def test_sliced_queries_agree_with_static_covers(arm, checker):
-    """A query at tau answers for the cover of tau's slice."""
+    """A query at tau answers for the covers of tau's slice, the farther of the two."""
     sets = ReachableSets(np.array([[6.0, 0.0, 4.0]]), np.array([[0.0, 0.5, 0.0]]),
                          np.array([0.4]), 0.0, ObstacleBounds(1.0, 2.0),
                          np.arange(0.0, 3.0, 0.25), 0.0125)
@@ -122,9 +124,10 @@ def test_sliced_queries_agree_with_static_covers(arm, checker):
     got = sets.clearance(checker, q, times)
     for i, t in enumerate(times):
         j = int(np.searchsorted(sets.edges, t, side="right") - 1)
-        center, growth = sets.slice_cover(j)
-        want = checker.clearance(q[i], [Sphere(center=center[0], radius=0.4 + growth[0])])
-        assert got[i] == pytest.approx(float(want))
+        center, growth = sets.slice_cover(j)  # the farther of the two covers counts
+        want = max(float(checker.clearance(q[i], [Sphere(center=c, radius=0.4 + g)]))
+                   for c, g in zip(center[0], growth[0], strict=True))
+        assert got[i] == pytest.approx(want)
     hit = sets.in_collision(checker, q, times)
     np.testing.assert_array_equal(hit, got <= 0.0)
 

@@ -13,7 +13,7 @@ import pytest
 import planners
 import redarm_gym  # noqa: F401 - registers the env ids
 from planners.control import ControlSetup, SafetyConfig, SafetyFilter, privileged_state
-from planners.control.safety import hold_then_brake
+from planners.control.safety import hold_then_brake, rollout_clearances
 from redarm_gym.collision import Sphere
 from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 from redarm_gym.envs import Scenario
@@ -126,7 +126,7 @@ def test_fallback_without_a_safe_candidate_escapes_longest():
     action = filt.fallback(state, np.zeros(6), np.random.default_rng(0))
 
     def clear_for(a):  # substeps the held rollout keeps min_clearance
-        along = filt.clearances(state, a[None], n_first=c.escape_steps)[0]
+        along = filt.clearances(state, a[None], n_first=c.escape_steps, per_period=True)[0]
         return int(np.argmax(along < c.min_clearance))
 
     assert clear_for(action) > clear_for(np.zeros(6))
@@ -175,4 +175,30 @@ def test_held_periods_checks_the_action_held_while_the_policy_computes():
         _, _, _, _, info = env.step(hold.astype(np.float32))
         collided |= bool(info["collision"])
     assert collided
+    env.close()
+
+
+def test_per_period_clearances_bound_the_arm_between_their_samples():
+    """The per-period score samples the same rollout once a period: without the motion bound
+    it equals the per-substep clearances at those substeps, with it never exceeds them; a
+    stride that does not divide the rollout is refused."""
+    env = gym.make(ENV_ID, n_obstacles=3)
+    env.reset(seed=4)
+    setup = ControlSetup.from_env(env)
+    state = privileged_state(env)
+    rng = np.random.default_rng(1)
+    v_cmd = rng.uniform(-1.0, 1.0, (8, 6)) * setup.arm.max_velocity
+    qs, qds = hold_then_brake(setup, state.q, state.qd, v_cmd, 5, 3)
+    k = setup.physics_substeps
+    for between in (False, True):
+        full = rollout_clearances(setup, state, qs, qds, between)
+        strided = rollout_clearances(setup, state, qs, qds, between, stride=k)
+        assert strided.shape == (8, 8)
+        if between:
+            assert np.all(strided <= full[:, k - 1::k] + 1e-12)
+            assert np.any(strided < full[:, k - 1::k] - 1e-6)
+        else:
+            np.testing.assert_allclose(strided, full[:, k - 1::k], atol=1e-12)
+    with pytest.raises(ValueError, match="stride"):
+        rollout_clearances(setup, state, qs, qds, True, stride=3)
     env.close()

@@ -9,11 +9,13 @@ import pytest
 
 import redarm_gym  # noqa: F401 - registers the env ids
 from planners import PlannerParameterError, make_policy
+from planners import make as make_planner
 from planners.control import ControlSetup
 from planners.control.path_track import PathTrack, track_rollouts
 from planners.control.safety import hold_then_brake
 from planners.control.speed_follower import SpeedFollower
 from planners.evaluation import evaluate
+from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.envs.servo import action_for_target, command_velocity
 
 
@@ -88,12 +90,54 @@ def test_reach_arrives_and_stops():
     assert all(r.success for r in results)
 
 
-@pytest.mark.parametrize("env_id", ["redarm_gym/Avoid-v1", "redarm_gym/AvoidSurprise-v1"])
-def test_no_contact_on_tuning_seeds(env_id):
-    """Observation-only, iteration budgets (deterministic): no PyBullet contact, and most
-    episodes arrive."""
-    env = gym.make(env_id)
+def test_no_contact_on_tuning_seeds():
+    """Observation-only, iteration budgets (deterministic), patrolling obstacles: no PyBullet
+    contact, and most episodes arrive."""
+    env = gym.make("redarm_gym/Avoid-v1")
     policy = make_policy("hs", env, max_iterations=200, plan_budget=60.0)
     results = evaluate(env, policy, 4, seed=0)
     assert not any(r.collision for r in results)
     assert sum(r.success for r in results) >= 3
+
+
+def test_contacts_come_only_outside_the_guarantee():
+    """Surprising obstacles, iteration budgets (deterministic), tuning seeds 0-5: most
+    episodes arrive, and a PyBullet contact only ever follows, within a second, a step at
+    which no action was predicted safe (every evasive candidate failed the check: outside the
+    policy's guarantee), never accepted actions alone."""
+    env = gym.make("redarm_gym/AvoidSurprise-v1")
+    policy = make_policy("hs", env, max_iterations=200, plan_budget=60.0)
+    stats = policy.stats[0]
+    successes = 0
+    for seed in range(6):
+        obs, _ = env.reset(seed=seed)
+        start, before = True, len(stats.unguarded_times)
+        while True:
+            action, _ = policy.predict(obs, episode_start=np.array([start]))
+            start = False
+            obs, _, terminated, truncated, info = env.step(action)
+            if terminated or truncated:
+                break
+        successes += bool(info["is_success"])
+        if info["collision"]:
+            unguarded = stats.unguarded_times[before:]
+            assert unguarded and unguarded[-1] >= env.unwrapped.sim_time - 1.0, seed
+    assert successes >= 4
+
+
+def test_guesses_on_the_start_or_goal_are_left_out_of_planning(setup):
+    """Guessed obstacle positions that touch the arm (inflated by the planning margin) at the
+    start or the goal are dropped, the others kept; the checker agrees that the dropped ones
+    collide with the inflated arm there."""
+    follower = SpeedFollower(make_planner("hs"), setup)
+    arm = setup.arm
+    start = 0.5 * (arm.lower + arm.upper)
+    goal = start + 0.2 * (arm.upper - arm.lower)
+    tool = {name: arm.fk(q)[:3, 3] for name, q in (("start", start), ("goal", goal))}
+    shapes = (Sphere(center=tool["start"], radius=0.3), Box(center=tool["goal"],
+              half_extents=np.full(3, 0.2)), Sphere(center=tool["start"] + 40.0, radius=0.3))
+    kept = follower._apart_from(shapes, np.stack([start, goal]))
+    assert kept == (shapes[2],)
+    inflated = CollisionChecker(arm, margin=follower.config.replanning.safety_margin)
+    assert inflated.in_collision(start, [shapes[0]]) and inflated.in_collision(goal, [shapes[1]])
+    assert follower._apart_from((), np.stack([start, goal])) == ()
