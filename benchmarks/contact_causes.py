@@ -22,29 +22,22 @@ from planners import make_policy
 
 
 def episode(env: gym.Env, policy, seed: int) -> dict:
-    """One episode's record (see the module docstring)."""
-    follower = policy.followers[0]
-    safety = follower.safety
-    fallback = safety.fallback
+    """One episode's record (see the module docstring), read from the follower's
+    ``StepStats`` (``n_safety_overrides``: the fallback acted; ``unguarded_times``: with no
+    candidate predicted safe)."""
+    stats = policy.followers[0].stats
     flags: list[tuple[bool, bool]] = []  # (fallback acted, its action predicted safe)
-
-    def watched(state, last_action, rng):
-        action = fallback(state, last_action, rng)
-        short = safety.worst_clearance(state, action[None])[0]
-        flags[-1] = (True, bool(short >= safety.config.min_clearance))
-        return action
-
-    safety.fallback = watched
     obs, _ = env.reset(seed=seed)
     start, info = True, {}
     while True:
-        flags.append((False, True))
+        overrides, unguarded = stats.n_safety_overrides, len(stats.unguarded_times)
         action, _ = policy.predict(obs, episode_start=np.array([start]))
+        flags.append((stats.n_safety_overrides > overrides,
+                      len(stats.unguarded_times) == unguarded))
         start = False
         obs, _, term, trunc, info = env.step(action)
         if term or trunc:
             break
-    safety.fallback = fallback
     unsafe = [i for i, (acted, ok) in enumerate(flags) if acted and not ok]
     return {"seed": seed, "collision": bool(info["collision"]),
             "success": bool(info["is_success"]), "steps": len(flags),
