@@ -212,7 +212,7 @@ class PathSpeedConfig:
     stall_time: float = 1.0
     off_path: float = 0.3
     plan_sweep: float = 0.0
-    nominal_sweep: float = 2.0
+    nominal_sweep: float = 1.0
     detour: float = 1.0
     step_budget: float = 0.04
 
