@@ -29,13 +29,14 @@ from redarm_gym.collision.distance import (
     segment_segment_distance,
 )
 from redarm_gym.collision.views import cut, cut1
-from redarm_gym.robot.kinematics import IDENTITY, compose
+from redarm_gym.robot.dh_step import IDENTITY, compose
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 # The kernels compile in functions of these sources (paths relative to this directory): the
 # cache directory is named by a hash of all of them (``numba_cache``).
 _CACHED_SOURCES = ("kernel.py", "flat.py", "views.py", "distance.py", "bvh.py",
-                   "../robot/kinematics.py", "../robot/vec3.py", "../robot/numba_cache.py")
+                   "../robot/dh_step.py", "../robot/trig.py", "../robot/vec3.py",
+                   "../robot/numba_cache.py")
 _CACHE_DIR = cache_dir(Path(__file__).parent, _CACHED_SOURCES)
 _njit = cached_njit(_CACHE_DIR)
 
@@ -78,7 +79,7 @@ def place_capsules(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_loca
                    world: np.ndarray) -> None:
     """World endpoints (C, 6) = (p0, p1) [m] of the capsules for one configuration q (6,).
 
-    Walks the chain with ``robot.kinematics.compose`` (Eq. (1), the robot's DH table).
+    Walks the chain with ``robot.dh_step.compose`` (Eq. (1), the robot's DH table).
     Capsules must be sorted by link.
     """
     f = IDENTITY

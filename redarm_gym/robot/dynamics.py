@@ -19,9 +19,11 @@ centre of mass, inertia about it, in the DH frame of the link) come from ``spec.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from redarm_gym.robot.dh_rows import CHUNK, COS, N_ROWS, SIN, load_chunk
+from redarm_gym.robot.dh_step import joint_d
+from redarm_gym.robot.kernel_cache import njit
 from redarm_gym.robot.kinematics import DH_TABLE
 from redarm_gym.robot.spec import GRAVITY, LINKS, inertial
 from redarm_gym.robot.validation import copy_finite
@@ -32,7 +34,7 @@ COM = np.array([inertial(link)[0] for link in LINKS])  # (6, 3) [m] in the link'
 INERTIA = np.array([inertial(link)[1] for link in LINKS])  # (6, 3, 3) [kg m^2] about the CoM
 
 
-@numba.njit(cache=True, fastmath=False, nogil=True)
+@njit(fastmath=False, nogil=True)
 def _rnea_kernel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: np.ndarray,
                  dh: np.ndarray, mass: np.ndarray, com: np.ndarray, inertia: np.ndarray,
                  out: np.ndarray) -> None:
@@ -42,13 +44,20 @@ def _rnea_kernel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: np.nda
     # (3), F and N at the CoM in the link frame (3 + 3). One allocation, and scalars rather than
     # 3x3 views: a single configuration notices both.
     saved = np.empty((nj, 18))
+    chunk = min(CHUNK, q.shape[0])
+    rows = np.empty((N_ROWS, chunk))  # the joint cosines and sines of a chunk (``dh_rows``)
     for k in range(q.shape[0]):
+        kc = k % chunk
+        if kc == 0:
+            load_chunk(q, k, min(k + chunk, q.shape[0]), dh, rows)
         wx, wy, wz = 0.0, 0.0, 0.0  # angular velocity
         ax, ay, az = 0.0, 0.0, 0.0  # angular acceleration
         vx, vy, vz = -gravity[0], -gravity[1], -gravity[2]  # linear acceleration of the origin
         for i in range(nj):
             s = saved[i]
-            r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = dh_transform(dh[i], q[k, i])
+            r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = dh_transform(
+                dh[i, 0], dh[i, 5], dh[i, 6], joint_d(dh[i], q[k, i]), rows[COS + i, kc],
+                rows[SIN + i, kc])
             s[0], s[1], s[2], s[3], s[4], s[5] = r00, r01, r02, r10, r11, r12
             s[6], s[7], s[8], s[9], s[10], s[11] = r20, r21, r22, px, py, pz
             # R^T (wd_i x P + w_i x (w_i x P) + vd_i)
@@ -122,7 +131,7 @@ def mass_matrix(q: np.ndarray) -> np.ndarray:
 MODEL = np.concatenate([GRAVITY, DH_TABLE.ravel(), MASS, COM.ravel(), INERTIA.ravel()])
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _rnea_one(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, model: np.ndarray,
               out: np.ndarray) -> bool:
     """tau of one (q, qd, qdd), (6,) each, into out (6,); False (out unset) if not all finite."""

@@ -34,10 +34,10 @@ from __future__ import annotations
 import math
 from typing import Literal
 
-import numba
 import numpy as np
 
 from redarm_gym.robot.errors import UnreachableError
+from redarm_gym.robot.kernel_cache import njit
 from redarm_gym.robot.spec import (
     D1,
     D2,
@@ -85,19 +85,19 @@ PARAMS = np.array([D1, D2, L6, S_MIN, S_MAX, S_INITIAL, S_RULE_MIN, S_RULE_MAX, 
 SPLITS: dict[str, int] = {"eq9": 0, "min_change": 1}
 
 
-@numba.njit(cache=True)
+@njit()
 def _clip(x: float, lo: float, hi: float) -> float:
     """numpy.clip of scalars (NaN propagates)."""
     return np.minimum(np.maximum(x, lo), hi)
 
 
-@numba.njit(cache=True)
+@njit()
 def _wrap(a: float) -> float:
     """An angle wrapped to [-pi, pi) [rad]."""
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
-@numba.njit(cache=True)
+@njit()
 def _split_eq9(s: np.ndarray, par: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eq. (9) of S = d3 + d4 [m] (scalars or arrays); see ``split_eq9``."""
     frac = (np.minimum(s, par[_S_RULE_MAX]) - par[_S_INITIAL]) / (par[_S_RULE_MAX]
@@ -107,7 +107,7 @@ def _split_eq9(s: np.ndarray, par: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return d3, d4
 
 
-@numba.njit(cache=True)
+@njit()
 def _split_min_change(s: np.ndarray, d3_prev: np.ndarray, d4_prev: np.ndarray,
                       par: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The ``min_change`` split of S (scalars or arrays); see ``split_min_change``."""
@@ -131,7 +131,7 @@ def split_min_change(s: np.ndarray, d3_prev: np.ndarray, d4_prev: np.ndarray
                              PARAMS)
 
 
-@numba.njit(cache=True)
+@njit()
 def _theta5_interval(r: float, beta: float, par: np.ndarray) -> tuple[float, float, int]:
     """Feasible theta5 interval [lo, hi] [rad] for |w| = r and beta = atan2(-rho, -z); a code."""
     l6, s_min, s_max = par[_L6], par[_S_MIN], par[_S_MAX]
@@ -171,7 +171,7 @@ def _theta5_interval(r: float, beta: float, par: np.ndarray) -> tuple[float, flo
     return lo, np.maximum(hi, lo), code
 
 
-@numba.njit(cache=True)
+@njit()
 def _position_branch(rho: float, z: float, t5_pref: float, par: np.ndarray
                      ) -> tuple[float, float, float, int]:
     """theta2, S, theta5 and a code for an in-plane target (rho, z), theta5 nearest t5_pref."""
@@ -186,7 +186,7 @@ def _position_branch(rho: float, z: float, t5_pref: float, par: np.ndarray
     return t2, s, t5, code
 
 
-@numba.njit(cache=True)
+@njit()
 def _pose_branch(rho: float, z: float, th1: float, t: np.ndarray, par: np.ndarray
                  ) -> tuple[float, float, float, float, int]:
     """theta2, S, theta5, theta6 (principal) and a code for a pose t (16,), row-major."""
@@ -214,7 +214,7 @@ def _pose_branch(rho: float, z: float, th1: float, t: np.ndarray, par: np.ndarra
     return t2, s, t5, t6, code
 
 
-@numba.njit(cache=True)
+@njit()
 def _nearest_branch(t6: float, t6_prev: float, lo: float, hi: float) -> float:
     """theta6 + 2 pi k nearest t6_prev inside [lo, hi] = [-2 pi, 2 pi] [rad]."""
     k = np.round((t6_prev - t6) / (2 * math.pi))
@@ -226,7 +226,7 @@ def _nearest_branch(t6: float, t6_prev: float, lo: float, hi: float) -> float:
     return out
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _solve_kernel(target: np.ndarray, q_prev: np.ndarray, split: int, par: np.ndarray,
                   q: np.ndarray, code: np.ndarray) -> None:
     """IK of each row of target: (N, 3) positions or (N, 16) row-major poses, q_prev (N, 6);
@@ -279,7 +279,7 @@ def solve(target: np.ndarray, q_prev: np.ndarray, split: Split = "eq9"
     return q, code
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _is_rigid(t: np.ndarray) -> bool:
     """The test of ``validation.as_target`` for one pose t (4, 4): R^T R = I to 1e-6, det R > 0,
     last row 0 0 0 1 to 1e-12."""
@@ -297,7 +297,7 @@ def _is_rigid(t: np.ndarray) -> bool:
     return det >= 0.0
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _solve_rows_one(row: np.ndarray, q_prev: np.ndarray, split: int, par: np.ndarray,
                     out: np.ndarray) -> int:
     """``_solve_kernel`` of one target row (1, 3 or 16): its code, -1 if q_prev is not finite."""
@@ -309,7 +309,7 @@ def _solve_rows_one(row: np.ndarray, q_prev: np.ndarray, split: int, par: np.nda
     return code[0]
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _solve_position_one(p: np.ndarray, q_prev: np.ndarray, split: int, par: np.ndarray,
                         out: np.ndarray) -> int:
     """IK of one position p (3,) into out (6,): its reason code, -1 if an input is not finite."""
@@ -317,7 +317,7 @@ def _solve_position_one(p: np.ndarray, q_prev: np.ndarray, split: int, par: np.n
     return _solve_rows_one(row, q_prev, split, par, out) if finite else -1
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _solve_pose_one(t: np.ndarray, q_prev: np.ndarray, split: int, par: np.ndarray,
                     out: np.ndarray) -> int:
     """IK of one pose t (4, 4) into out (6,): its reason code, -1 if an input is not finite or

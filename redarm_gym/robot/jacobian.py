@@ -7,14 +7,14 @@ revolute [z_i x (p_6 - p_i); z_i], prismatic [z_i; 0]. Rows: linear velocity of 
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from redarm_gym.robot.kernel_cache import njit
 from redarm_gym.robot.kinematics import DH_TABLE, FRAMES_CHUNK, _link_frames_one, chunk_frames
 from redarm_gym.robot.vec3 import cross
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _columns(f: np.ndarray, dh: np.ndarray, jac: np.ndarray) -> None:
     """Write J (6, 6) of one configuration from its DH frames f (6, 4, 4)."""
     nj = dh.shape[0]
@@ -30,7 +30,7 @@ def _columns(f: np.ndarray, dh: np.ndarray, jac: np.ndarray) -> None:
             jac[3, i], jac[4, i], jac[5, i] = zx, zy, zz
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _jacobian_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
     """Write J of each row of q (N, 6) into out (N, 6, 6), from the frames of chunks of rows."""
     frames = None
@@ -40,7 +40,7 @@ def _jacobian_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
             _columns(frames[k], dh, out[k0 + k])
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _jacobian_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """J of one configuration q (6,) into out (6, 6); False (out unset) if q is not finite."""
     frames = np.empty((dh.shape[0], 4, 4))

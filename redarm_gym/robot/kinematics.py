@@ -1,23 +1,25 @@
 """Forward kinematics: the modified-DH product of Eq. (1)-(2), batched and compiled.
 
 ``link_frames(q)`` returns ^0_iT for i = 1..6 (the DH frames {1}..{6}); ^0_6T is the tool pose of
-Eq. (2) in metres. The kernel is a numba loop over configurations, one 3x3 product per joint,
-so a batch of configurations costs a few hundred flops each and no temporaries. ``tool_pose``
-keeps only the tool frame of each chunk of configurations; ``tool_pose_one`` and
-``link_frames_one`` take one float64 configuration (6,) straight to the kernel (the fast path of
-``RedArm.fk`` and ``RedArm.link_poses``).
+Eq. (2) in metres. The batch kernels walk the chain over chunks of configurations at once
+(``dh_rows``: vectorised, no temporaries beyond one scratch array); ``tool_pose`` writes only the
+tool frame. ``tool_pose_one`` and ``link_frames_one`` take one float64 configuration (6,)
+straight to the scalar chain (``dh_step``; the fast path of ``RedArm.fk`` and
+``RedArm.link_poses``): the same bits as the batch.
 """
 
 from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from redarm_gym.robot import dh_rows
+from redarm_gym.robot.dh_rows import FRAME, compose_rows, load_chunk, save_frame, saved_row
+from redarm_gym.robot.dh_step import Frame, compose, first_frame
+from redarm_gym.robot.kernel_cache import njit
 from redarm_gym.robot.spec import JOINTS, JointType
 from redarm_gym.robot.validation import finite_row
-from redarm_gym.robot.vec3 import dh_transform
 
 N_JOINTS = len(JOINTS)
 N_FRAMES = N_JOINTS  # frames {1}..{6}; {0} is the identity
@@ -32,33 +34,7 @@ DH_TABLE = np.array(
 )
 
 
-Frame = tuple[float, float, float, float, float, float, float, float, float, float, float, float]
-
-
-@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
-def compose(frame: Frame, dh_row: np.ndarray, qi: float) -> Frame:
-    """One step of Eq. (1) on scalars: ^0_{i-1}T -> ^0_iT, each as R row by row (9) then p [m].
-
-    ``dh_row`` is row i of ``DH_TABLE``, ``qi`` joint variable i [rad or m]. Every kernel that
-    walks the chain (these, the collision kernel's capsule placement) calls this, so the DH
-    product and its table exist once; the frame stays in registers.
-    """
-    r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = frame
-    l00, l01, l02, l10, l11, l12, l20, l21, l22, lx, ly, lz = dh_transform(dh_row, qi)
-    return (r00 * l00 + r01 * l10 + r02 * l20, r00 * l01 + r01 * l11 + r02 * l21,
-            r00 * l02 + r01 * l12 + r02 * l22,
-            r10 * l00 + r11 * l10 + r12 * l20, r10 * l01 + r11 * l11 + r12 * l21,
-            r10 * l02 + r11 * l12 + r12 * l22,
-            r20 * l00 + r21 * l10 + r22 * l20, r20 * l01 + r21 * l11 + r22 * l21,
-            r20 * l02 + r21 * l12 + r22 * l22,
-            px + r00 * lx + r01 * ly + r02 * lz, py + r10 * lx + r11 * ly + r12 * lz,
-            pz + r20 * lx + r21 * ly + r22 * lz)
-
-
-IDENTITY: Frame = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
-
-
-@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
+@njit(fastmath=False, nogil=True, inline="always")
 def _write_frame(f: Frame, o: np.ndarray) -> None:
     """The homogeneous 4x4 matrix of ``f`` into o (4, 4)."""
     o[0, 0], o[0, 1], o[0, 2], o[0, 3] = f[0], f[1], f[2], f[9]
@@ -67,44 +43,59 @@ def _write_frame(f: Frame, o: np.ndarray) -> None:
     o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
-@numba.njit(cache=True, fastmath=False, nogil=True, inline="always")
-def chain(q: np.ndarray, k: int, dh: np.ndarray, out: np.ndarray, every: bool) -> Frame:
-    """^0_6T of row k of q (N, 6); with ``every`` each ^0_iT also into out[i - 1] (6, 4, 4)."""
-    f = IDENTITY
-    for i in range(dh.shape[0]):
-        f = compose(f, dh[i], q[k, i])
-        if every:
-            _write_frame(f, out[i])
-    return f
+@njit(fastmath=False, nogil=True, inline="always")
+def _write_rows(rows: np.ndarray, r: int, k: int, o: np.ndarray) -> None:
+    """The frame in rows r..r+11 of a chunk's scratch (``dh_rows``), configuration k, into
+    o (4, 4)."""
+    o[0, 0], o[0, 1], o[0, 2] = rows[r, k], rows[r + 1, k], rows[r + 2, k]
+    o[1, 0], o[1, 1], o[1, 2] = rows[r + 3, k], rows[r + 4, k], rows[r + 5, k]
+    o[2, 0], o[2, 1], o[2, 2] = rows[r + 6, k], rows[r + 7, k], rows[r + 8, k]
+    o[0, 3], o[1, 3], o[2, 3] = rows[r + 9, k], rows[r + 10, k], rows[r + 11, k]
+    o[3, 0], o[3, 1], o[3, 2], o[3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
 # The batch kernels allocate nothing, so they run without numba's reference counting (each view
-# would otherwise cost two atomic updates, as much as a DH step).
-@numba.njit(cache=True, fastmath=False, nogil=True, _nrt=False)
-def _frames_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
-    """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4)."""
-    for k in range(q.shape[0]):
-        chain(q, k, dh, out[k], True)
+# would otherwise cost two atomic updates).
+@njit(fastmath=False, nogil=True, _nrt=False)
+def _frames_kernel(q: np.ndarray, dh: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
+    """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4); rows is
+    ``dh_rows.scratch()``."""
+    n, chunk = q.shape[0], rows.shape[1]
+    for k0 in range(0, n, chunk):
+        k1 = min(k0 + chunk, n)
+        load_chunk(q, k0, k1, dh, rows)
+        for i in range(dh.shape[0]):
+            compose_rows(rows, i, dh[i], k1 - k0)
+            save_frame(rows, i + 1, k1 - k0)
+        for k in range(k0, k1):
+            for i in range(dh.shape[0]):
+                _write_rows(rows, saved_row(i + 1), k - k0, out[k, i])
 
 
-@numba.njit(cache=True, fastmath=False, nogil=True, _nrt=False)
-def _tool_kernel(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> None:
-    """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4) (only that frame is written)."""
-    for k in range(q.shape[0]):
-        _write_frame(chain(q, k, dh, out, False), out[k])
+@njit(fastmath=False, nogil=True, _nrt=False)
+def _tool_kernel(q: np.ndarray, dh: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
+    """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4); rows as in ``_frames_kernel``."""
+    n, chunk = q.shape[0], rows.shape[1]
+    for k0 in range(0, n, chunk):
+        k1 = min(k0 + chunk, n)
+        load_chunk(q, k0, k1, dh, rows)
+        for i in range(dh.shape[0]):
+            compose_rows(rows, i, dh[i], k1 - k0)
+        for k in range(k0, k1):
+            _write_rows(rows, FRAME, k - k0, out[k])
 
 
 def link_frames(q2d: np.ndarray) -> np.ndarray:
     """^0_iT for i = 1..6 of validated configurations q2d (N, 6) -> (N, 6, 4, 4)."""
     out = np.empty((q2d.shape[0], N_FRAMES, 4, 4))
-    _frames_kernel(q2d, DH_TABLE, out)
+    _frames_kernel(q2d, DH_TABLE, dh_rows.scratch(), out)
     return out
 
 
 def tool_pose(q2d: np.ndarray) -> np.ndarray:
     """^0_6T of validated configurations q2d (N, 6) -> (N, 4, 4)."""
     out = np.empty((q2d.shape[0], 4, 4))
-    _tool_kernel(q2d, DH_TABLE, out)
+    _tool_kernel(q2d, DH_TABLE, dh_rows.scratch(), out)
     return out
 
 
@@ -114,7 +105,7 @@ def tool_pose(q2d: np.ndarray) -> np.ndarray:
 FRAMES_CHUNK = 64
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def chunk_frames(q: np.ndarray, dh: np.ndarray, k0: int, frames: np.ndarray | None
                  ) -> tuple[int, np.ndarray]:
     """The DH frames of rows k0..k1-1 of q (N, 6) in frames[: k1 - k0], k1 = min(k0 + chunk, N).
@@ -126,29 +117,33 @@ def chunk_frames(q: np.ndarray, dh: np.ndarray, k0: int, frames: np.ndarray | No
     if frames is None:
         frames = np.empty((min(n, FRAMES_CHUNK), dh.shape[0], 4, 4))
     k1 = min(k0 + FRAMES_CHUNK, n)
-    _frames_kernel(q[k0:k1], dh, frames)
+    _frames_kernel(q[k0:k1], dh, np.empty((dh_rows.N_ROWS, FRAMES_CHUNK)), frames)
     return k1, frames
 
 
-@numba.njit(cache=True, nogil=True, _nrt=False)
+@njit(nogil=True, _nrt=False)
 def _tool_pose_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """^0_6T of one configuration q (6,) into out (4, 4); False (out unset) if q is not finite."""
     for i in range(q.shape[0]):
         if not math.isfinite(q[i]):
             return False
-    f = IDENTITY
-    for i in range(dh.shape[0]):
+    f = first_frame(dh[0], q[0])
+    for i in range(1, dh.shape[0]):
         f = compose(f, dh[i], q[i])
     _write_frame(f, out)
     return True
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def _link_frames_one(q: np.ndarray, dh: np.ndarray, out: np.ndarray) -> bool:
     """^0_iT (i = 1..6) of one configuration q (6,) into out (6, 4, 4); False if not finite."""
     q2d, finite = finite_row(q)
     if finite:
-        _frames_kernel(q2d, dh, out.reshape((1, *out.shape)))
+        f = first_frame(dh[0], q2d[0, 0])
+        _write_frame(f, out[0])
+        for i in range(1, dh.shape[0]):
+            f = compose(f, dh[i], q2d[0, i])
+            _write_frame(f, out[i])
     return finite
 
 

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from redarm_gym.robot.kernel_cache import njit
 
 _FLOAT64 = np.dtype(np.float64)
 
@@ -28,7 +29,7 @@ def are_float_vectors(a: object, b: object, c: object, n: int) -> bool:
             and c.shape == shape)
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def copy_finite(x: np.ndarray, row: np.ndarray) -> bool:
     """Copy the 1-D array x into row (same size); False if any value is NaN or inf."""
     finite = True
@@ -95,7 +96,7 @@ def broadcast_q(q: object, name: str, n: int) -> np.ndarray:
     return q2d
 
 
-@numba.njit(cache=True, nogil=True)
+@njit(nogil=True)
 def finite_row(x: np.ndarray) -> tuple[np.ndarray, bool]:
     """The 1-D array x as a fresh (1, n) array, and whether all its values are finite."""
     row = np.empty((1, x.shape[0]))

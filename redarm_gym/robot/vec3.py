@@ -1,27 +1,24 @@
 """Scalar 3-vector helpers for the numba kernels (inlined; no temporaries, no allocation).
 
-numba keys a cached kernel by the content of its own file only. The collision kernels are cached
-under a hash that covers this module (``robot.numba_cache``); the robot kernels that inline
-it (``kinematics.py``, ``dynamics.py``) are not: after editing this module, delete the numba
-cache files (``*.nbi``, ``*.nbc``) in ``redarm_gym/robot/__pycache__`` so they recompile.
+The robot and collision kernels that inline these are cached under a hash that covers this
+module (``robot.kernel_cache``, ``robot.numba_cache``).
 """
 
 from __future__ import annotations
 
-import math
-
-import numba
 import numpy as np
 
+from redarm_gym.robot.kernel_cache import njit
 
-@numba.njit(inline="always", cache=True)
+
+@njit(inline="always")
 def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float
           ) -> tuple[float, float, float]:
     """a x b."""
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
 
 
-@numba.njit(inline="always", cache=True)
+@njit(inline="always")
 def mat_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float, float]:
     """m @ (x, y, z) for a 3x3 array m."""
     return (m[0, 0] * x + m[0, 1] * y + m[0, 2] * z,
@@ -29,7 +26,7 @@ def mat_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float, 
             m[2, 0] * x + m[2, 1] * y + m[2, 2] * z)
 
 
-@numba.njit(inline="always", cache=True)
+@njit(inline="always")
 def mat_t_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float, float]:
     """m.T @ (x, y, z) for a 3x3 array m."""
     return (m[0, 0] * x + m[1, 0] * y + m[2, 0] * z,
@@ -37,25 +34,19 @@ def mat_t_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float
             m[0, 2] * x + m[1, 2] * y + m[2, 2] * z)
 
 
-@numba.njit(inline="always", cache=True)
-def dh_transform(dh_row: np.ndarray, qi: float) -> tuple[float, float, float, float, float, float,
-                                                          float, float, float, float, float,
-                                                          float]:
+@njit(inline="always")
+def dh_transform(a: float, ca: float, sa: float, d: float, ct: float, st: float
+                 ) -> tuple[float, float, float, float, float, float, float, float, float, float,
+                            float, float]:
     """^{i-1}_iR = RotX(alpha) RotZ(theta) row by row (9 values), then ^{i-1}P_i [m] (3).
 
-    ``dh_row`` is a row of ``kinematics.DH_TABLE`` (a_{i-1}, alpha_{i-1}, d_i, theta_i,
-    prismatic flag, cos/sin alpha_{i-1}, cos/sin theta_i); ``qi`` is the joint variable.
+    a = a_{i-1} [m], (ca, sa) = cos/sin alpha_{i-1}, d = d_i [m], (ct, st) = cos/sin theta_i
+    (scalars: a loop over configurations keeps them in registers).
     """
-    ca, sa = dh_row[5], dh_row[6]
-    if dh_row[4] > 0.5:
-        d, ct, st = qi, dh_row[7], dh_row[8]
-    else:
-        d, ct, st = dh_row[2], math.cos(qi), math.sin(qi)
-    return (ct, -st, 0.0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca,
-            dh_row[0], -sa * d, ca * d)
+    return (ct, -st, 0.0, st * ca, ct * ca, -sa, st * sa, ct * sa, ca, a, -sa * d, ca * d)
 
 
-@numba.njit(inline="always", cache=True)
+@njit(inline="always")
 def cross_cross(wx: float, wy: float, wz: float, px: float, py: float, pz: float
                 ) -> tuple[float, float, float]:
     """w x (w x p): the centripetal term."""

@@ -6,7 +6,7 @@ import numba
 import pytest
 
 from redarm_gym.collision import flat, kernel
-from redarm_gym.robot import kinematics, vec3
+from redarm_gym.robot import dh_step, kernel_cache, trig, vec3
 from redarm_gym.robot.numba_cache import cache_dir
 
 
@@ -54,4 +54,15 @@ def test_cache_dir_covers_the_robot_kinematics() -> None:
     """The capsule placement compiles in the robot's DH step: its sources key the cache."""
     here = Path(kernel.__file__).parent
     covered = {(here / name).resolve() for name in kernel._CACHED_SOURCES}
-    assert {Path(kinematics.__file__).resolve(), Path(vec3.__file__).resolve()} <= covered
+    assert {Path(m.__file__).resolve() for m in (dh_step, trig, vec3)} <= covered
+
+
+def test_robot_cache_covers_every_robot_kernel_module() -> None:
+    """Every robot module with kernels cached by ``kernel_cache`` is among its sources, and so is
+    everything those kernels inline (``vec3``, ``trig``, ``dh_step``)."""
+    here = Path(kernel_cache.__file__).parent
+    users = {p.name for p in here.glob("*.py")
+             if "from redarm_gym.robot.kernel_cache import njit" in p.read_text()}
+    assert {"kinematics.py", "dynamics.py", "dh_rows.py", "trig.py", "vec3.py"} <= users
+    assert users <= set(kernel_cache.SOURCES)
+    assert all((here / name).is_file() for name in kernel_cache.SOURCES)
