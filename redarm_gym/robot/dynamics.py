@@ -13,107 +13,70 @@ inward   f_i = R^T f_{i+1} + F_i,  n_i = N_i + R^T n_{i+1} + P_c x F_i + P_{i+1}
 
 Gravity enters as the base acceleration vd_0 = -g (``spec.GRAVITY``). Link parameters (mass,
 centre of mass, inertia about it, in the DH frame of the link) come from ``spec.inertial``.
-``rnea_one`` takes one float64 state, (6,) each, straight to the kernel (the fast path of
-``RedArm.inverse_dynamics``).
+Batches go through ``rnea_rows`` (chunks of states as rows, vectorised); ``rnea_one`` takes one
+float64 state, (6,) each, straight to the scalar kernel (the fast path of
+``RedArm.inverse_dynamics``). Both take the steps of ``rnea_step``: the same bits.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from redarm_gym.robot.dh_rows import CHUNK, COS, N_ROWS, SIN, load_chunk
-from redarm_gym.robot.dh_step import joint_d
+from redarm_gym.robot import rnea_rows
+from redarm_gym.robot.dh_step import joint_cos_sin, joint_d
 from redarm_gym.robot.kernel_cache import njit
 from redarm_gym.robot.kinematics import DH_TABLE
+from redarm_gym.robot.rnea_rows import rnea_kernel
+from redarm_gym.robot.rnea_step import add_link_wrench, child_wrench, link_motion, link_wrench
 from redarm_gym.robot.spec import GRAVITY, LINKS, inertial
 from redarm_gym.robot.validation import copy_finite
-from redarm_gym.robot.vec3 import cross, cross_cross, dh_transform, mat_vec
+from redarm_gym.robot.vec3 import dh_transform
 
 MASS = np.array([link.mass for link in LINKS])
 COM = np.array([inertial(link)[0] for link in LINKS])  # (6, 3) [m] in the link's DH frame
 INERTIA = np.array([inertial(link)[1] for link in LINKS])  # (6, 3, 3) [kg m^2] about the CoM
 
 
-@njit(fastmath=False, nogil=True)
-def _rnea_kernel(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: np.ndarray,
-                 dh: np.ndarray, mass: np.ndarray, com: np.ndarray, inertia: np.ndarray,
-                 out: np.ndarray) -> None:
-    """Joint forces/torques tau (N, 6) of (q, qd, qdd) rows; gravity (3,) in the base frame."""
+@njit(fastmath=False, nogil=True, _nrt=False)
+def _rnea_state(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: np.ndarray,
+                dh: np.ndarray, mass: np.ndarray, com: np.ndarray, inertia: np.ndarray,
+                saved: np.ndarray, out: np.ndarray) -> None:
+    """tau (6,) of one state (q, qd, qdd), (6,) each; gravity (3,) in the base frame. saved
+    (6, 18) is scratch: per joint i, ^{i}_{i+1}R row-major (9), ^{i}P_{i+1} (3), F and N at the
+    CoM in the link frame (3 + 3). The steps are ``rnea_step``'s, as in ``rnea_rows``."""
     nj = dh.shape[0]
-    # per joint i: ^{i}_{i+1}R row-major (9; columns = child axes in the parent), ^{i}P_{i+1}
-    # (3), F and N at the CoM in the link frame (3 + 3). One allocation, and scalars rather than
-    # 3x3 views: a single configuration notices both.
-    saved = np.empty((nj, 18))
-    chunk = min(CHUNK, q.shape[0])
-    rows = np.empty((N_ROWS, chunk))  # the joint cosines and sines of a chunk (``dh_rows``)
-    for k in range(q.shape[0]):
-        kc = k % chunk
-        if kc == 0:
-            load_chunk(q, k, min(k + chunk, q.shape[0]), dh, rows)
-        wx, wy, wz = 0.0, 0.0, 0.0  # angular velocity
-        ax, ay, az = 0.0, 0.0, 0.0  # angular acceleration
-        vx, vy, vz = -gravity[0], -gravity[1], -gravity[2]  # linear acceleration of the origin
-        for i in range(nj):
-            s = saved[i]
-            r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz = dh_transform(
-                dh[i, 0], dh[i, 5], dh[i, 6], joint_d(dh[i], q[k, i]), rows[COS + i, kc],
-                rows[SIN + i, kc])
-            s[0], s[1], s[2], s[3], s[4], s[5] = r00, r01, r02, r10, r11, r12
-            s[6], s[7], s[8], s[9], s[10], s[11] = r20, r21, r22, px, py, pz
-            # R^T (wd_i x P + w_i x (w_i x P) + vd_i)
-            cx, cy, cz = cross(ax, ay, az, px, py, pz)
-            ex, ey, ez = cross_cross(wx, wy, wz, px, py, pz)
-            ux, uy, uz = cx + ex + vx, cy + ey + vy, cz + ez + vz
-            vx, vy, vz = (r00 * ux + r10 * uy + r20 * uz, r01 * ux + r11 * uy + r21 * uz,
-                          r02 * ux + r12 * uy + r22 * uz)
-            wx, wy, wz = (r00 * wx + r10 * wy + r20 * wz, r01 * wx + r11 * wy + r21 * wz,
-                          r02 * wx + r12 * wy + r22 * wz)
-            ax, ay, az = (r00 * ax + r10 * ay + r20 * az, r01 * ax + r11 * ay + r21 * az,
-                          r02 * ax + r12 * ay + r22 * az)
-            qdi, qddi = qd[k, i], qdd[k, i]
-            if dh[i, 4] > 0.5:  # prismatic: + 2 w x (qd z) + qdd z
-                vx, vy, vz = vx + 2.0 * wy * qdi, vy - 2.0 * wx * qdi, vz + qddi
-            else:  # revolute: + (R w_i) x (qd z) + qdd z, then w += qd z
-                ax, ay, az = ax + wy * qdi, ay - wx * qdi, az + qddi
-                wz = wz + qdi
-            # acceleration of the CoM and the inertial force / moment
-            gx, gy, gz = com[i, 0], com[i, 1], com[i, 2]
-            cx, cy, cz = cross(ax, ay, az, gx, gy, gz)
-            ex, ey, ez = cross_cross(wx, wy, wz, gx, gy, gz)
-            m = mass[i]
-            s[12] = m * (cx + ex + vx)
-            s[13] = m * (cy + ey + vy)
-            s[14] = m * (cz + ez + vz)
-            ic = inertia[i]
-            iax, iay, iaz = mat_vec(ic, ax, ay, az)
-            iwx, iwy, iwz = mat_vec(ic, wx, wy, wz)
-            gyx, gyy, gyz = cross(wx, wy, wz, iwx, iwy, iwz)
-            s[15], s[16], s[17] = iax + gyx, iay + gyy, iaz + gyz
-        # inward recursion: force f / moment n exerted on link i by link i-1, link frame
-        fx, fy, fz = 0.0, 0.0, 0.0
-        nx, ny, nz = 0.0, 0.0, 0.0
-        for i in range(nj - 1, -1, -1):
-            if i < nj - 1:  # the child's f, n in this frame: R f, R n + P x R f
-                c = saved[i + 1]
-                fx, fy, fz = (c[0] * fx + c[1] * fy + c[2] * fz, c[3] * fx + c[4] * fy + c[5] * fz,
-                              c[6] * fx + c[7] * fy + c[8] * fz)
-                nx, ny, nz = (c[0] * nx + c[1] * ny + c[2] * nz, c[3] * nx + c[4] * ny + c[5] * nz,
-                              c[6] * nx + c[7] * ny + c[8] * nz)
-                tx, ty, tz = cross(c[9], c[10], c[11], fx, fy, fz)
-                nx, ny, nz = nx + tx, ny + ty, nz + tz
-            s = saved[i]
-            tx, ty, tz = cross(com[i, 0], com[i, 1], com[i, 2], s[12], s[13], s[14])
-            nx, ny, nz = nx + s[15] + tx, ny + s[16] + ty, nz + s[17] + tz
-            fx, fy, fz = fx + s[12], fy + s[13], fz + s[14]
-            out[k, i] = fz if dh[i, 4] > 0.5 else nz
+    state = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, -gravity[0], -gravity[1], -gravity[2])
+    for i in range(nj):
+        ct, st = joint_cos_sin(dh[i], q[i])
+        r = dh_transform(dh[i, 0], dh[i, 5], dh[i, 6], joint_d(dh[i], q[i]), ct, st)
+        for j in range(12):
+            saved[i, j] = r[j]
+        state = link_motion(state, (r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]), r[9],
+                            r[10], r[11], qd[i], qdd[i], dh[i, 4] > 0.5)
+        ic = inertia[i]
+        wr = link_wrench(state, com[i, 0], com[i, 1], com[i, 2], mass[i],
+                         (ic[0, 0], ic[0, 1], ic[0, 2], ic[1, 0], ic[1, 1], ic[1, 2], ic[2, 0],
+                          ic[2, 1], ic[2, 2]))
+        for j in range(6):
+            saved[i, 12 + j] = wr[j]
+    fn = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # f, n on link i by link i-1, in frame i
+    for i in range(nj - 1, -1, -1):
+        if i < nj - 1:
+            c = saved[i + 1]
+            fn = child_wrench(fn, (c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8]), c[9],
+                              c[10], c[11])
+        w = saved[i]
+        fn = add_link_wrench(fn, (w[12], w[13], w[14], w[15], w[16], w[17]), com[i, 0],
+                             com[i, 1], com[i, 2])
+        out[i] = fn[2] if dh[i, 4] > 0.5 else fn[5]
 
 
 def rnea(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
          gravity: np.ndarray = GRAVITY) -> np.ndarray:
     """tau (N, 6) [N m or N] of validated (N, 6) arrays, with gravity (3,) [m/s^2]."""
     out = np.empty_like(q)
-    _rnea_kernel(q, qd, qdd, np.asarray(gravity, dtype=np.float64), DH_TABLE, MASS, COM,
-                 INERTIA, out)
+    rnea_kernel(q, qd, qdd, np.asarray(gravity, dtype=np.float64), DH_TABLE, MASS, COM, INERTIA,
+                rnea_rows.scratch(), out)
     return out
 
 
@@ -136,7 +99,7 @@ def _rnea_one(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, model: np.ndarray,
               out: np.ndarray) -> bool:
     """tau of one (q, qd, qdd), (6,) each, into out (6,); False (out unset) if not all finite."""
     nj = q.shape[0]
-    rows = np.empty((3, nj))
+    rows = np.empty((3 + 3 * nj, nj))  # q, qd, qdd, then the scratch of ``_rnea_state``
     if not (copy_finite(q, rows[0]) and copy_finite(qd, rows[1]) and copy_finite(qdd, rows[2])):
         return False
     width = (model.shape[0] - 3) // nj - 13  # columns of DH_TABLE
@@ -144,8 +107,8 @@ def _rnea_one(q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, model: np.ndarray,
     dh = model[3:o].reshape((nj, width))
     com = model[o + nj: o + 4 * nj].reshape((nj, 3))
     inertia = model[o + 4 * nj: o + 13 * nj].reshape((nj, 3, 3))
-    _rnea_kernel(rows[0:1], rows[1:2], rows[2:3], model[:3], dh, model[o: o + nj], com, inertia,
-                 out.reshape((1, nj)))
+    _rnea_state(rows[0], rows[1], rows[2], model[:3], dh, model[o: o + nj], com, inertia,
+                rows[3:].reshape((nj, 18)), out)
     return True
 
 

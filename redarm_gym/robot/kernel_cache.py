@@ -12,5 +12,6 @@ from pathlib import Path
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 SOURCES = ("trig.py", "vec3.py", "dh_step.py", "dh_rows.py", "validation.py", "kinematics.py",
-           "jacobian.py", "dynamics.py", "ik.py", "kernel_cache.py", "numba_cache.py")
+           "jacobian.py", "rnea_step.py", "rnea_rows.py", "dynamics.py", "ik.py",
+           "kernel_cache.py", "numba_cache.py")
 njit = cached_njit(cache_dir(Path(__file__).parent, SOURCES, tag="robot"))
