@@ -29,14 +29,16 @@ from redarm_gym.collision.distance import (
     segment_segment_distance,
 )
 from redarm_gym.collision.views import cut, cut1
-from redarm_gym.robot.dh_step import IDENTITY, compose
+from redarm_gym.robot import dh_rows
+from redarm_gym.robot.dh_rows import FRAME, compose_rows, load_chunk
+from redarm_gym.robot.dh_step import IDENTITY, compose, first_frame
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 # The kernels compile in functions of these sources (paths relative to this directory): the
 # cache directory is named by a hash of all of them (``numba_cache``).
 _CACHED_SOURCES = ("kernel.py", "flat.py", "views.py", "distance.py", "bvh.py",
-                   "../robot/dh_step.py", "../robot/trig.py", "../robot/vec3.py",
-                   "../robot/numba_cache.py")
+                   "../robot/dh_step.py", "../robot/dh_rows.py", "../robot/trig.py",
+                   "../robot/vec3.py", "../robot/kernel_cache.py", "../robot/numba_cache.py")
 _CACHE_DIR = cache_dir(Path(__file__).parent, _CACHED_SOURCES)
 _njit = cached_njit(_CACHE_DIR)
 
@@ -67,6 +69,7 @@ class ObstacleArrays(NamedTuple):
 
 
 REACH_SLACK = 1e-9  # [m] added to the bounding-sphere radii: covers the rounding of placing them
+PLACE_CHUNK_MIN = 8  # configurations from which ``query_kernel`` places them by chunks
 TREE_MIN_OBSTACLES = 8  # below this, a flat loop of per-pair AABB tests beats the traversal
 MODE_ANY = 0
 MODE_MIN = 1
@@ -79,14 +82,16 @@ def place_capsules(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_loca
                    world: np.ndarray) -> None:
     """World endpoints (C, 6) = (p0, p1) [m] of the capsules for one configuration q (6,).
 
-    Walks the chain with ``robot.dh_step.compose`` (Eq. (1), the robot's DH table).
-    Capsules must be sorted by link.
+    Walks the chain with ``robot.dh_step`` (Eq. (1), the robot's DH table); ``place_chunk``
+    gives the same bits for many configurations at once. Capsules must be sorted by link.
     """
     f = IDENTITY
     n_caps = cap_link.shape[0]
     c = 0
     for link in range(dh.shape[0] + 1):
-        if link > 0:
+        if link == 1:
+            f = first_frame(dh[0], q[0])
+        elif link > 1:
             f = compose(f, dh[link - 1], q[link - 1])
         while c < n_caps and cap_link[c] == link:
             for e in range(2):
@@ -103,6 +108,50 @@ def place_capsules_batch(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray,
     """``place_capsules`` for every configuration of q (N, 6) into world (N, C, 6)."""
     for k in range(q.shape[0]):
         place_capsules(q[k], dh, cap_link, cap_local, world[k])
+
+
+@_njit(_nrt=False)
+def _endpoint_rows(chain: np.ndarray, x: float, y: float, z: float, ox: np.ndarray,
+                   oy: np.ndarray, oz: np.ndarray, m: int) -> None:
+    """World point (ox, oy, oz)[k] [m] of the link point (x, y, z) [m] under the frame in the
+    FRAME rows of ``chain`` (``robot.dh_rows``), for the first m configurations."""
+    f0, f1, f2, f3 = chain[FRAME], chain[FRAME + 1], chain[FRAME + 2], chain[FRAME + 3]
+    f4, f5, f6, f7 = chain[FRAME + 4], chain[FRAME + 5], chain[FRAME + 6], chain[FRAME + 7]
+    f8, f9, f10, f11 = chain[FRAME + 8], chain[FRAME + 9], chain[FRAME + 10], chain[FRAME + 11]
+    for k in range(m):
+        ox[k] = f0[k] * x + f1[k] * y + f2[k] * z + f9[k]
+        oy[k] = f3[k] * x + f4[k] * y + f5[k] * z + f10[k]
+        oz[k] = f6[k] * x + f7[k] * y + f8[k] * z + f11[k]
+
+
+@_njit(_nrt=False)
+def place_chunk(q: np.ndarray, k0: int, k1: int, dh: np.ndarray, cap_link: np.ndarray,
+                cap_local: np.ndarray, chain: np.ndarray, placed: np.ndarray) -> None:
+    """``place_capsules`` for rows k0..k1-1 of q (N, 6) at once (vectorised): endpoint
+    coordinate j of capsule c of configuration k into placed[6 c + j, k - k0]. chain is a
+    ``robot.dh_rows.scratch()``."""
+    m = k1 - k0
+    load_chunk(q, k0, k1, dh, chain)
+    n_caps = cap_link.shape[0]
+    c = 0
+    for link in range(dh.shape[0] + 1):
+        if link > 0:
+            compose_rows(chain, link - 1, dh[link - 1], m)
+        while c < n_caps and cap_link[c] == link:
+            for e in range(2):
+                x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
+                r = 6 * c + 3 * e
+                if link == 0:  # the identity frame, as ``place_capsules`` applies it
+                    i0, i1, i2, i9 = IDENTITY[0], IDENTITY[1], IDENTITY[2], IDENTITY[9]
+                    i3, i4, i5, i10 = IDENTITY[3], IDENTITY[4], IDENTITY[5], IDENTITY[10]
+                    i6, i7, i8, i11 = IDENTITY[6], IDENTITY[7], IDENTITY[8], IDENTITY[11]
+                    for k in range(m):
+                        placed[r, k] = i0 * x + i1 * y + i2 * z + i9
+                        placed[r + 1, k] = i3 * x + i4 * y + i5 * z + i10
+                        placed[r + 2, k] = i6 * x + i7 * y + i8 * z + i11
+                else:
+                    _endpoint_rows(chain, x, y, z, placed[r], placed[r + 1], placed[r + 2], m)
+            c += 1
 
 
 @_njit(inline="always")
@@ -178,20 +227,27 @@ class Scratch(NamedTuple):
     prim_hi: np.ndarray
     stack_a: np.ndarray  # (2C + 2M + 7,) int64 dual-tree traversal stack
     stack_o: np.ndarray
+    chain: np.ndarray  # (robot.dh_rows.N_ROWS, P) the DH chain of a chunk of P configurations
+    placed: np.ndarray  # (6C, P) [m] their capsules (``place_chunk``); P = 0: one at a time
 
 
 @_njit(inline="always")
-def scratch_size(n_caps: int, n_arm_nodes: int, n_obs_nodes: int, n_obs: int) -> int:
-    """Floats of the working arrays of ``query_core`` (``cut_scratch``); the int64 stacks take
+def scratch_size(n_caps: int, n_arm_nodes: int, n_obs_nodes: int, n_obs: int,
+                 chunk: int = 0) -> int:
+    """Floats of the working arrays of ``query_core`` (``cut_scratch``) placing ``chunk``
+    configurations at once (0: one at a time); the int64 stacks take
     2 (n_arm_nodes + n_obs_nodes + 8)."""
-    return 16 * n_caps + 6 * (n_arm_nodes + max(n_obs_nodes, 1) + max(n_obs, 1))
+    return (16 * n_caps + 6 * (n_arm_nodes + max(n_obs_nodes, 1) + max(n_obs, 1))
+            + (dh_rows.N_ROWS + 6 * n_caps) * chunk)
 
 
 @_njit(inline="always")
 def cut_scratch(buf: np.ndarray, at: int, stack: np.ndarray, at_stack: int, n_caps: int,
-                n_arm_nodes: int, n_obs_nodes: int, n_obs: int) -> tuple[Scratch, int]:
+                n_arm_nodes: int, n_obs_nodes: int, n_obs: int, chunk: int = 0
+                ) -> tuple[Scratch, int]:
     """The working arrays of ``query_core`` as views of ``buf`` (float64, from ``at``) and
-    ``stack`` (int64, from ``at_stack``), and the offset in ``buf`` after them."""
+    ``stack`` (int64, from ``at_stack``), and the offset in ``buf`` after them; ``chunk`` as in
+    ``scratch_size``."""
     world, at = cut(buf, at, n_caps, 6)
     mid, at = cut(buf, at, n_caps, 3)
     reach, at = cut1(buf, at, n_caps)
@@ -206,18 +262,21 @@ def cut_scratch(buf: np.ndarray, at: int, stack: np.ndarray, at_stack: int, n_ca
     depth = n_arm_nodes + n_obs_nodes + 8
     stack_a, at_stack = cut1(stack, at_stack, depth)
     stack_o, at_stack = cut1(stack, at_stack, depth)
+    chain, at = cut(buf, at, dh_rows.N_ROWS, chunk)
+    placed, at = cut(buf, at, 6 * n_caps, chunk)
     return Scratch(world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi, prim_lo, prim_hi,
-                   stack_a, stack_o), at
+                   stack_a, stack_o, chain, placed), at
 
 
 @_njit()
-def scratch(arm: ArmArrays, obs: ObstacleArrays) -> Scratch:
-    """The working arrays of ``query_core`` (two allocations, cut into views)."""
+def scratch(arm: ArmArrays, obs: ObstacleArrays, chunk: int = 0) -> Scratch:
+    """The working arrays of ``query_core`` (two allocations, cut into views); ``chunk`` as in
+    ``scratch_size``."""
     n_caps, n_obs = arm.cap_link.shape[0], obs.kind.shape[0]
     na, no = arm.tree_child.shape[0], obs.tree_child.shape[0]
-    buf = np.empty(scratch_size(n_caps, na, no, n_obs))
+    buf = np.empty(scratch_size(n_caps, na, no, n_obs, chunk))
     stacks = np.empty(2 * (na + no + 8), dtype=np.int64)
-    return cut_scratch(buf, 0, stacks, 0, n_caps, na, no, n_obs)[0]
+    return cut_scratch(buf, 0, stacks, 0, n_caps, na, no, n_obs, chunk)[0]
 
 
 @_njit()
@@ -230,7 +289,9 @@ def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: 
     configuration). counters[0] += exact capsule-obstacle tests, counters[1] += box tests
     (counted locally, written once per call).
     """
-    query_core(q, arm, obs, ob_center, margin, mode, use_tree, out, counters, scratch(arm, obs))
+    chunk = min(dh_rows.CHUNK, q.shape[0]) if q.shape[0] >= PLACE_CHUNK_MIN else 0
+    query_core(q, arm, obs, ob_center, margin, mode, use_tree, out, counters,
+               scratch(arm, obs, chunk))
 
 
 @_njit(_nrt=False)
@@ -264,8 +325,19 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
         hy = 0.5 * (local[c, 4] - local[c, 1])
         hz = 0.5 * (local[c, 5] - local[c, 2])
         reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c] + REACH_SLACK
+    placed = work.placed
+    chunk = placed.shape[1]
     for k in range(n):
-        place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world)
+        if chunk > 0:
+            kc = k % chunk
+            if kc == 0:
+                place_chunk(q, k, min(k + chunk, n), arm.dh, cap_link, arm.cap_local, work.chain,
+                            placed)
+            for c in range(n_caps):
+                for j in range(6):
+                    world[c, j] = placed[6 * c + j, kc]
+        else:
+            place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world)
         best = np.inf
         # floor z = 0
         for i in range(floor_caps.shape[0]):
