@@ -58,31 +58,22 @@ def _write_rows(rows: np.ndarray, r: int, k: int, o: np.ndarray) -> None:
 # would otherwise cost two atomic updates).
 @njit(fastmath=False, nogil=True, _nrt=False)
 def _frames_kernel(q: np.ndarray, dh: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
-    """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4); rows is
-    ``dh_rows.scratch()``."""
-    n, chunk = q.shape[0], rows.shape[1]
+    """Write ^0_iT (i = 1..6) of each row of q (N, 6) into out (N, 6, 4, 4), or only ^0_6T if
+    out is (N, 1, 4, 4); rows is ``dh_rows.scratch()``."""
+    n, chunk, every = q.shape[0], rows.shape[1], out.shape[1] > 1
     for k0 in range(0, n, chunk):
         k1 = min(k0 + chunk, n)
         load_chunk(q, k0, k1, dh, rows)
         for i in range(dh.shape[0]):
             compose_rows(rows, i, dh[i], k1 - k0)
-            save_frame(rows, i + 1, k1 - k0)
+            if every:
+                save_frame(rows, i + 1, k1 - k0)
         for k in range(k0, k1):
-            for i in range(dh.shape[0]):
-                _write_rows(rows, saved_row(i + 1), k - k0, out[k, i])
-
-
-@njit(fastmath=False, nogil=True, _nrt=False)
-def _tool_kernel(q: np.ndarray, dh: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
-    """Write ^0_6T of each row of q (N, 6) into out (N, 4, 4); rows as in ``_frames_kernel``."""
-    n, chunk = q.shape[0], rows.shape[1]
-    for k0 in range(0, n, chunk):
-        k1 = min(k0 + chunk, n)
-        load_chunk(q, k0, k1, dh, rows)
-        for i in range(dh.shape[0]):
-            compose_rows(rows, i, dh[i], k1 - k0)
-        for k in range(k0, k1):
-            _write_rows(rows, FRAME, k - k0, out[k])
+            if every:
+                for i in range(dh.shape[0]):
+                    _write_rows(rows, saved_row(i + 1), k - k0, out[k, i])
+            else:
+                _write_rows(rows, FRAME, k - k0, out[k, 0])
 
 
 def link_frames(q2d: np.ndarray) -> np.ndarray:
@@ -94,9 +85,9 @@ def link_frames(q2d: np.ndarray) -> np.ndarray:
 
 def tool_pose(q2d: np.ndarray) -> np.ndarray:
     """^0_6T of validated configurations q2d (N, 6) -> (N, 4, 4)."""
-    out = np.empty((q2d.shape[0], 4, 4))
-    _tool_kernel(q2d, DH_TABLE, dh_rows.scratch(), out)
-    return out
+    out = np.empty((q2d.shape[0], 1, 4, 4))
+    _frames_kernel(q2d, DH_TABLE, dh_rows.scratch(), out)
+    return out.reshape((q2d.shape[0], 4, 4))
 
 
 # --- kernels that keep some of the frames, and one-configuration entry points ----------------

@@ -8,7 +8,7 @@ by row (``vec3.dh_transform``), all in the frame named in each function.
 from __future__ import annotations
 
 from redarm_gym.robot.kernel_cache import njit
-from redarm_gym.robot.vec3 import cross, cross_cross
+from redarm_gym.robot.vec3 import cross, cross_cross, mat9_vec
 
 Vec9 = tuple[float, float, float, float, float, float, float, float, float]
 
@@ -45,14 +45,11 @@ def link_wrench(state: Vec9, gx: float, gy: float, gz: float, mass: float, inert
     """Inertial force F [N] and moment N [N m] at the centre of mass (gx, gy, gz) [m] of a link
     of ``mass`` [kg] and ``inertia`` about the CoM [kg m^2] (row by row), in its frame."""
     wx, wy, wz, ax, ay, az, vx, vy, vz = state
-    i00, i01, i02, i10, i11, i12, i20, i21, i22 = inertia
     cx, cy, cz = cross(ax, ay, az, gx, gy, gz)
     ex, ey, ez = cross_cross(wx, wy, wz, gx, gy, gz)
     fx, fy, fz = mass * (cx + ex + vx), mass * (cy + ey + vy), mass * (cz + ez + vz)
-    iax, iay, iaz = (i00 * ax + i01 * ay + i02 * az, i10 * ax + i11 * ay + i12 * az,
-                     i20 * ax + i21 * ay + i22 * az)
-    iwx, iwy, iwz = (i00 * wx + i01 * wy + i02 * wz, i10 * wx + i11 * wy + i12 * wz,
-                     i20 * wx + i21 * wy + i22 * wz)
+    iax, iay, iaz = mat9_vec(inertia, ax, ay, az)
+    iwx, iwy, iwz = mat9_vec(inertia, wx, wy, wz)
     gyx, gyy, gyz = cross(wx, wy, wz, iwx, iwy, iwz)
     return fx, fy, fz, iax + gyx, iay + gyy, iaz + gyz
 
@@ -61,12 +58,8 @@ def link_wrench(state: Vec9, gx: float, gy: float, gz: float, mass: float, inert
 def child_wrench(fn: tuple[float, float, float, float, float, float], rot: Vec9, px: float,
                  py: float, pz: float) -> tuple[float, float, float, float, float, float]:
     """(f, n) exerted on link i+1 by link i, in frame i+1 -> in frame i: R f, R n + P x R f."""
-    fx, fy, fz, nx, ny, nz = fn
-    c0, c1, c2, c3, c4, c5, c6, c7, c8 = rot
-    fx, fy, fz = (c0 * fx + c1 * fy + c2 * fz, c3 * fx + c4 * fy + c5 * fz,
-                  c6 * fx + c7 * fy + c8 * fz)
-    nx, ny, nz = (c0 * nx + c1 * ny + c2 * nz, c3 * nx + c4 * ny + c5 * nz,
-                  c6 * nx + c7 * ny + c8 * nz)
+    fx, fy, fz = mat9_vec(rot, fn[0], fn[1], fn[2])
+    nx, ny, nz = mat9_vec(rot, fn[3], fn[4], fn[5])
     tx, ty, tz = cross(px, py, pz, fx, fy, fz)
     return fx, fy, fz, nx + tx, ny + ty, nz + tz
 

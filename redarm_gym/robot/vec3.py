@@ -6,8 +6,6 @@ module (``robot.kernel_cache``, ``robot.numba_cache``).
 
 from __future__ import annotations
 
-import numpy as np
-
 from redarm_gym.robot.kernel_cache import njit
 
 
@@ -16,22 +14,6 @@ def cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float
           ) -> tuple[float, float, float]:
     """a x b."""
     return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-
-
-@njit(inline="always")
-def mat_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float, float]:
-    """m @ (x, y, z) for a 3x3 array m."""
-    return (m[0, 0] * x + m[0, 1] * y + m[0, 2] * z,
-            m[1, 0] * x + m[1, 1] * y + m[1, 2] * z,
-            m[2, 0] * x + m[2, 1] * y + m[2, 2] * z)
-
-
-@njit(inline="always")
-def mat_t_vec(m: np.ndarray, x: float, y: float, z: float) -> tuple[float, float, float]:
-    """m.T @ (x, y, z) for a 3x3 array m."""
-    return (m[0, 0] * x + m[1, 0] * y + m[2, 0] * z,
-            m[0, 1] * x + m[1, 1] * y + m[2, 1] * z,
-            m[0, 2] * x + m[1, 2] * y + m[2, 2] * z)
 
 
 @njit(inline="always")
@@ -52,3 +34,11 @@ def cross_cross(wx: float, wy: float, wz: float, px: float, py: float, pz: float
     """w x (w x p): the centripetal term."""
     tx, ty, tz = wy * pz - wz * py, wz * px - wx * pz, wx * py - wy * px
     return wy * tz - wz * ty, wz * tx - wx * tz, wx * ty - wy * tx
+
+
+@njit(inline="always")
+def mat9_vec(m: tuple[float, float, float, float, float, float, float, float, float], x: float,
+             y: float, z: float) -> tuple[float, float, float]:
+    """M @ (x, y, z) for a 3x3 matrix M given row by row as 9 scalars."""
+    return (m[0] * x + m[1] * y + m[2] * z, m[3] * x + m[4] * y + m[5] * z,
+            m[6] * x + m[7] * y + m[8] * z)
