@@ -6,8 +6,9 @@ array (``scratch``): the joint variables, their cosines and sines (``load_chunk`
 frame ^0_iT, 12 values per configuration (R row by row, then p [m]), with room to keep each
 ^0_iT (``save_frame``). Each step (``compose_rows``: ^0_{i-1}T -> ^0_iT in place) is then one
 loop over the configurations of the chunk with no branch and no call, which the compiler
-vectorises. Every step is ``dh_step.compose_cs`` on the same numbers, and the sines
-and cosines are ``trig.sin_cos``'s, so the results are the bits of the one-configuration chain.
+vectorises. Every step is ``dh_step.compose_kind`` (as ``compose_cs``) on the same numbers,
+and the sines and cosines are ``trig.sin_cos``'s, so the results are the bits of the
+one-configuration chain.
 
 The loops live in functions of their own (not inlined): inlined into a larger kernel, numba's
 loops over rows of one array are left scalar.
@@ -19,7 +20,7 @@ import math
 
 import numpy as np
 
-from redarm_gym.robot.dh_step import compose_cs
+from redarm_gym.robot.dh_step import ALPHA_OTHER, ALPHA_RIGHT, ALPHA_ZERO, alpha_kind, compose_kind
 from redarm_gym.robot.kernel_cache import njit
 from redarm_gym.robot.trig import POLY_RANGE, sin_cos_poly
 from redarm_gym.robot.vec3 import dh_transform
@@ -79,8 +80,8 @@ def load_chunk(q: np.ndarray, k0: int, k1: int, dh: np.ndarray, rows: np.ndarray
 
 
 @njit(fastmath=False, nogil=True, _nrt=False)
-def _compose_rows(rows: np.ndarray, i: int, a: float, ca: float, sa: float, d_i: float,
-                  prismatic: bool, m: int) -> None:
+def _compose_rows(rows: np.ndarray, i: int, kind: int, a: float, ca: float, sa: float,
+                  d_i: float, prismatic: bool, m: int) -> None:
     """``compose_rows`` with the table's values as scalars (loads from the table inside the
     loop could alias the stores: the loop would stay scalar)."""
     f0, f1, f2, f3 = rows[FRAME], rows[FRAME + 1], rows[FRAME + 2], rows[FRAME + 3]
@@ -92,8 +93,8 @@ def _compose_rows(rows: np.ndarray, i: int, a: float, ca: float, sa: float, d_i:
         if i == 0:  # ^0_1T itself (``dh_step.first_frame``)
             g = dh_transform(a, ca, sa, d, c[k], s[k])
         else:
-            g = compose_cs((f0[k], f1[k], f2[k], f3[k], f4[k], f5[k], f6[k], f7[k], f8[k],
-                            f9[k], f10[k], f11[k]), a, ca, sa, d, c[k], s[k])
+            g = compose_kind((f0[k], f1[k], f2[k], f3[k], f4[k], f5[k], f6[k], f7[k], f8[k],
+                              f9[k], f10[k], f11[k]), kind, a, ca, sa, d, c[k], s[k])
         f0[k], f1[k], f2[k], f3[k] = g[0], g[1], g[2], g[3]
         f4[k], f5[k], f6[k], f7[k] = g[4], g[5], g[6], g[7]
         f8[k], f9[k], f10[k], f11[k] = g[8], g[9], g[10], g[11]
@@ -103,7 +104,14 @@ def _compose_rows(rows: np.ndarray, i: int, a: float, ca: float, sa: float, d_i:
 def compose_rows(rows: np.ndarray, i: int, dh_row: np.ndarray, m: int) -> None:
     """The FRAME rows ^0_iT -> ^0_{i+1}T for the first m configurations of the chunk; joint i
     is 0-based, dh_row its row of ``kinematics.DH_TABLE``."""
-    _compose_rows(rows, i, dh_row[0], dh_row[5], dh_row[6], dh_row[2], dh_row[4] > 0.5, m)
+    a, ca, sa, d, prismatic = dh_row[0], dh_row[5], dh_row[6], dh_row[2], dh_row[4] > 0.5
+    kind = alpha_kind(ca, sa)  # a constant per loop: one loop each, no branch inside
+    if kind == ALPHA_ZERO:
+        _compose_rows(rows, i, ALPHA_ZERO, a, ca, sa, d, prismatic, m)
+    elif kind == ALPHA_RIGHT:
+        _compose_rows(rows, i, ALPHA_RIGHT, a, ca, sa, d, prismatic, m)
+    else:
+        _compose_rows(rows, i, ALPHA_OTHER, a, ca, sa, d, prismatic, m)
 
 
 @njit(fastmath=False, nogil=True, _nrt=False)

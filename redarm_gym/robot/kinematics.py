@@ -24,13 +24,23 @@ from redarm_gym.robot.validation import finite_row
 N_JOINTS = len(JOINTS)
 N_FRAMES = N_JOINTS  # frames {1}..{6}; {0} is the identity
 
+
+
+def exact_cos_sin(angle: float) -> tuple[float, float]:
+    """(cos, sin) of a constant angle [rad]; exactly 0 and +-1 at multiples of 90 deg (where
+    ``math`` leaves ~6e-17 for the rounding of pi / 2), so the DH step can skip those terms."""
+    quarter = round(angle / (math.pi / 2))
+    if abs(angle - quarter * (math.pi / 2)) <= 4.0 * math.ulp(max(abs(angle), 1.0)):
+        return ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))[quarter % 4]
+    return math.cos(angle), math.sin(angle)
+
+
 # Per joint: a_{i-1}, alpha_{i-1}, constant d_i, constant theta_i, 1.0 if prismatic, then the
 # precomputed cos/sin of alpha_{i-1} and of the constant theta_i (so the kernels only evaluate
 # trigonometry for the revolute joint variables).
 DH_TABLE = np.array(
     [[j.a_prev, j.alpha_prev, j.d, j.theta, float(j.type is JointType.PRISMATIC),
-      math.cos(j.alpha_prev), math.sin(j.alpha_prev), math.cos(j.theta), math.sin(j.theta)]
-     for j in JOINTS]
+      *exact_cos_sin(j.alpha_prev), *exact_cos_sin(j.theta)] for j in JOINTS]
 )
 
 

@@ -7,6 +7,8 @@ import pytest
 
 from redarm_gym.robot import RedArm
 from redarm_gym.robot.dh_rows import CHUNK
+from redarm_gym.robot.dh_step import ALPHA_OTHER, ALPHA_RIGHT, ALPHA_ZERO, alpha_kind, compose_kind
+from redarm_gym.robot.kinematics import DH_TABLE, exact_cos_sin
 from redarm_gym.robot.spec import JOINTS, JointType
 
 
@@ -58,3 +60,33 @@ def test_batched_frames_equal_one_configuration_at_a_time(arm: RedArm, n: int) -
     q = configurations(n, seed=100 + n)
     np.testing.assert_array_equal(arm.link_poses(q), np.array([arm.link_poses(r) for r in q]))
     np.testing.assert_array_equal(arm.fk(q), np.array([arm.fk(r) for r in q]))
+
+
+def test_the_specialised_dh_steps_equal_the_general_product() -> None:
+    """alpha = 0 and +-90 deg skip the exact-zero terms of Eq. (1): the same values (edge cases
+    included: zero angles, a zero frame entry, negative d)."""
+    rng = np.random.default_rng(21)
+    arm = RedArm()
+    frames = arm.link_poses(rng.uniform(arm.lower, arm.upper, (200, 6)))[:, 2]
+    theta = np.concatenate([rng.uniform(-7.0, 7.0, 197), [0.0, np.pi / 2, -np.pi]])
+    d = np.concatenate([rng.uniform(-6.0, 6.0, 199), [0.0]])
+    a = rng.uniform(-1.0, 1.0, 200)
+    frames[0, 0, 1] = 0.0
+    for kind, (ca, sa) in ((ALPHA_ZERO, (1.0, 0.0)), (ALPHA_RIGHT, (0.0, 1.0)),
+                           (ALPHA_RIGHT, (0.0, -1.0))):
+        for f, t, dk, ak in zip(frames, theta, d, a, strict=True):
+            frame = (*f[:3, :3].ravel(), *f[:3, 3])
+            ct, st = np.cos(t), np.sin(t)
+            special = compose_kind(frame, kind, ak, ca, sa, dk, ct, st)
+            general = compose_kind(frame, ALPHA_OTHER, ak, ca, sa, dk, ct, st)
+            np.testing.assert_array_equal(special, general)
+            assert alpha_kind(ca, sa) == kind
+
+
+def test_right_angles_of_the_table_are_exact() -> None:
+    assert exact_cos_sin(np.pi / 2) == (0.0, 1.0) and exact_cos_sin(-np.pi / 2) == (0.0, -1.0)
+    assert exact_cos_sin(np.pi) == (-1.0, 0.0) and exact_cos_sin(0.0) == (1.0, 0.0)
+    assert exact_cos_sin(0.3) == (np.cos(0.3), np.sin(0.3))
+    table_angles = np.array([[j.alpha_prev, j.theta] for j in JOINTS])
+    np.testing.assert_allclose(DH_TABLE[:, [5, 7]], np.cos(table_angles), atol=1e-16)
+    np.testing.assert_allclose(DH_TABLE[:, [6, 8]], np.sin(table_angles), atol=1e-16)
