@@ -46,6 +46,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the networks' feature extractor (planners.rl.algorithms.FEATURES)")
     parser.add_argument("--init-actor", default=None,
                         help="start from the actor of this SB3 model (e.g. an --imitate run's)")
+    parser.add_argument("--init-model", default=None,
+                        help="start from all networks of this SB3 model (fresh replay buffer)")
+    parser.add_argument("--demo-replay-episodes", type=int, default=0,
+                        help="expert (hs, --expert-options) episodes put in the replay buffer "
+                        "before RL (off-policy, --n-envs 1)")
+    parser.add_argument("--demo-replay-seed", type=int, default=0,
+                        help="first seed of those episodes")
     parser.add_argument("--eval-freq", type=int, default=5000, help="env steps between evals")
     parser.add_argument("--eval-episodes", type=int, default=20)
     parser.add_argument("--eval-seed", type=int, default=None,
@@ -158,6 +165,9 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed, net_arch=args.net_arch, hyperparams=args.hyperparams,
         features=args.features,
         init_actor=None if args.init_actor is None else Path(args.init_actor),
+        init_model=None if args.init_model is None else Path(args.init_model),
+        demo_episodes=args.demo_replay_episodes, demo_seed=args.demo_replay_seed,
+        expert_options=args.expert_options,
         eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
         eval_seed=RL_EVAL_SEED if args.eval_seed is None else args.eval_seed,
         checkpoint_freq=args.checkpoint_freq, resume=args.resume,

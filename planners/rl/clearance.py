@@ -18,6 +18,12 @@ observation does not matter):
 - ``tanh(clearance / CLEARANCE_SCALES[0])`` of every capsule.
 
 An empty slot is all zeros except a clearance of ``EMPTY_CLEARANCE`` [m] (far away).
+
+The block depends on ``observation`` only (not on the goals HER relabels), so ``forward``
+memoises it per observation row (exact bytes of the float32 row as key, at most
+``CACHE_ROWS`` rows, cleared when full; one cache shared by all extractors of a process,
+valid because every extractor models the same arm): replay batches revisit the same stored
+observations many times, and the actor and both critics see the same batch.
 """
 
 from __future__ import annotations
@@ -34,6 +40,8 @@ CLEARANCE_SCALES = (0.5, 2.0)  # [m]
 LOOKAHEAD = (0.5, 1.0)  # [s]
 FD_STEP = 1e-3  # fraction of each joint's range
 EMPTY_CLEARANCE = 20.0  # [m]
+CACHE_ROWS = 400_000  # memoised obstacle blocks (all extractors of the process)
+_BLOCK_CACHE: dict[bytes, np.ndarray] = {}
 
 
 def _nearest_on_segments(p0: np.ndarray, p1: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -67,6 +75,23 @@ class ClearanceFeatures(IKGoalFeatures):
         self.n_slots = (n_obs - layout.N_ROBOT) // layout.SLOT_SIZE
         self.per_obstacle = self.PER_OBSTACLE_FIXED + self.geometry.n_capsules
         self._features_dim += self.n_slots * self.per_obstacle
+
+    def cached_obstacle_block(self, obs: np.ndarray) -> np.ndarray:
+        """:meth:`obstacle_block` of float32 rows (B, n), memoised per row (module docstring)."""
+        rows = np.ascontiguousarray(obs, dtype=np.float32)
+        keys = [r.tobytes() for r in rows]
+        cache = _BLOCK_CACHE
+        missing = [i for i, k in enumerate(keys) if k not in cache]
+        if missing:
+            if len(cache) + len(missing) > CACHE_ROWS:
+                cache.clear()
+            fresh = self.obstacle_block(rows[missing].astype(np.float64))
+            for i, block in zip(missing, fresh, strict=True):
+                cache[keys[i]] = block
+        width = self.n_slots * self.per_obstacle
+        if not keys:
+            return np.zeros((0, width))
+        return np.stack([cache[k] for k in keys])
 
     def obstacle_block(self, obs: np.ndarray) -> np.ndarray:
         """(B, n_slots * per_obstacle) float64 features of flat observations (B, n)."""
@@ -118,6 +143,6 @@ class ClearanceFeatures(IKGoalFeatures):
     def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
         base = super().forward(observations)
         obs = observations["observation"].flatten(1)
-        block = self.obstacle_block(obs.detach().cpu().numpy().astype(np.float64))
+        block = self.cached_obstacle_block(obs.detach().cpu().numpy())
         return torch.cat([base, torch.as_tensor(block, dtype=base.dtype, device=base.device)],
                          dim=1)

@@ -23,6 +23,7 @@ from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.callbacks import CheckpointEvery, StopOnSigint, SuccessEval
 from planners.rl.checkpoints import REPLAY_BUFFER, latest_checkpoint, save_checkpoint, save_model
+from planners.rl.demo_replay import DemoReplayStats, add_expert_episodes
 from planners.rl.envs import make_vec_env
 from planners.rl.errors import EnvMismatchError, RLError
 from planners.rl.metadata import ModelMetadata, command_line, jsonable
@@ -47,6 +48,10 @@ class TrainConfig:
     net_arch: tuple[int, ...] = (256, 256)
     features: str = "goal"  # algorithms.FEATURES key: the networks' feature extractor
     init_actor: Path | None = None  # a SAC/TD3 model whose actor weights start the run's
+    init_model: Path | None = None  # a model of the same algo whose networks all start the run's
+    demo_episodes: int = 0  # expert episodes added to the replay buffer before RL (demo_replay)
+    demo_seed: int = 0  # their seeds: demo_seed, demo_seed + 1, ...
+    expert_options: dict[str, Any] = field(default_factory=dict)  # make_expert options
     hyperparams: dict[str, Any] = field(default_factory=dict)
     eval_freq: int = 5_000  # env steps between evaluations (0: none)
     eval_episodes: int = 20
@@ -65,6 +70,12 @@ class TrainConfig:
             raise RLError(f"n_envs must be >= 1, got {self.n_envs}")
         if self.her and not self.algo.off_policy:
             raise RLError(f"--her needs an off-policy algorithm (sac, td3), not {self.algo.value}")
+        if self.init_actor is not None and self.init_model is not None:
+            raise RLError("--init-actor and --init-model exclude each other")
+        if self.demo_episodes < 0:
+            raise RLError(f"demo_episodes must be >= 0, got {self.demo_episodes}")
+        if self.demo_episodes > 0 and (not self.algo.off_policy or self.n_envs != 1):
+            raise RLError("--demo-episodes needs an off-policy algorithm and --n-envs 1")
         if self.eval_freq > 0 and self.eval_episodes < 1:
             raise RLError(f"eval_episodes must be >= 1, got {self.eval_episodes}")
 
@@ -108,6 +119,11 @@ def _write_run_json(config: TrainConfig, updates: dict[str, Any]) -> None:
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
 
 
+def _write_demo_json(config: TrainConfig, stats: DemoReplayStats) -> None:
+    path = Path(config.out_dir) / "demo_replay.json"
+    path.write_text(json.dumps(jsonable(asdict(stats)), indent=2, sort_keys=True) + "\n")
+
+
 def start_from_actor(model: BaseAlgorithm, path: Path) -> None:
     """Copy the actor (and TD3's target actor) of the SB3 model at ``path`` into ``model``
     (same algorithm, spaces, features and net_arch; e.g. a behaviour-cloned one), so RL
@@ -120,6 +136,24 @@ def start_from_actor(model: BaseAlgorithm, path: Path) -> None:
         raise RLError(f"the actor of {path} does not fit this model: {err}") from None
     if hasattr(model, "actor_target"):
         model.actor_target.load_state_dict(source.actor.state_dict())
+
+
+def start_from_model(model: BaseAlgorithm, path: Path) -> None:
+    """Copy every network of the SB3 model at ``path`` (actor, critics and their targets; SAC's
+    entropy coefficient) into ``model`` (same algorithm, spaces, features and net_arch), so RL
+    continues from it with a new buffer, reward or settings. Raises ``RLError`` when the
+    networks differ."""
+    source = type(model).load(path, device="cpu", custom_objects={
+        "buffer_size": 1, "replay_buffer_class": None, "replay_buffer_kwargs": {}})
+    try:
+        model.policy.load_state_dict(source.policy.state_dict())
+    except RuntimeError as err:
+        raise RLError(f"the networks of {path} do not fit this model: {err}") from None
+    source_coef = getattr(source, "log_ent_coef", None)
+    target_coef = getattr(model, "log_ent_coef", None)
+    if source_coef is not None and target_coef is not None:
+        with torch.no_grad():
+            target_coef.copy_(source_coef)
 
 
 def train(config: TrainConfig) -> TrainResult:
@@ -158,6 +192,15 @@ def train(config: TrainConfig) -> TrainResult:
             )
             if config.init_actor is not None:
                 start_from_actor(model, Path(config.init_actor))
+            if config.init_model is not None:
+                start_from_model(model, Path(config.init_model))
+            if config.demo_episodes > 0:
+                stats = add_expert_episodes(
+                    model, config.env_id, config.env_kwargs,
+                    range(config.demo_seed, config.demo_seed + config.demo_episodes),
+                    config.reward, config.reward_kwargs, expert_options=config.expert_options,
+                    expert_seed=config.seed)
+                _write_demo_json(config, stats)
         start_steps = int(model.num_timesteps)
         remaining = max(config.total_timesteps - start_steps, 0)
         stopper = StopOnSigint()
