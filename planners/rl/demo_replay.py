@@ -19,7 +19,7 @@ import numpy as np
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from planners.evaluation import make_env
-from planners.rl.demonstrations import make_expert
+from planners.rl.demonstrations import Demonstrations, make_expert
 from planners.rl.errors import RLError
 from planners.rl.rewards import ProgressReward, RewardChoice
 
@@ -32,6 +32,12 @@ class DemoReplayStats:
     transitions: int
     successes: int
     collisions: int
+
+    @classmethod
+    def of(cls, demos: Demonstrations) -> DemoReplayStats:
+        return cls(len(demos.episodes), len(demos),
+                   int(sum(e["success"] for e in demos.episodes)),
+                   int(sum(e["collision"] for e in demos.episodes)))
 
 
 def _batched(obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -48,9 +54,10 @@ def add_expert_episodes(
     privileged: bool = True,
     expert_options: dict[str, Any] | None = None,
     expert_seed: int = 0,
-) -> DemoReplayStats:
+) -> Demonstrations:
     """One expert episode per seed of ``env_id``, each transition added to ``model``'s buffer
-    (single-env models only). ``reward``/``reward_kwargs``: the run's training reward."""
+    (single-env models only). ``reward``/``reward_kwargs``: the run's training reward.
+    Returns the same states with the expert's actions (and per-episode outcomes)."""
     if getattr(model, "n_envs", 1) != 1:
         raise RLError(f"expert episodes go into single-env buffers only, got {model.n_envs} envs")
     env = make_env(env_id, env_kwargs)
@@ -58,11 +65,13 @@ def add_expert_episodes(
         env = ProgressReward(env, **(reward_kwargs or {}))
     expert = make_expert(env, seed=expert_seed, privileged=privileged, options=expert_options)
     buffer = model.replay_buffer
-    transitions = successes = collisions = 0
+    rows: list[dict[str, np.ndarray]] = []
+    actions: list[np.ndarray] = []
+    episodes: list[dict[str, float]] = []
     try:
         for seed in seeds:
             obs, _ = env.reset(seed=int(seed))
-            start, done = True, False
+            start, done, steps = True, False, 0
             while not done:
                 action, _ = expert.predict(obs, episode_start=np.array([start]))
                 start = False
@@ -72,10 +81,16 @@ def add_expert_episodes(
                 info = {**info, "TimeLimit.truncated": bool(truncated and not terminated)}
                 buffer.add(_batched(obs), _batched(next_obs), action[None],
                            np.array([r], dtype=np.float32), np.array([done]), [info])
-                transitions += 1
+                rows.append({k: np.asarray(v, dtype=np.float32) for k, v in obs.items()})
+                actions.append(action)
+                steps += 1
                 obs = next_obs
-            successes += int(bool(info.get("is_success", False)))
-            collisions += int(bool(info.get("collision", False)))
+            episodes.append({"seed": float(seed), "steps": float(steps),
+                             "success": float(bool(info.get("is_success", False))),
+                             "collision": float(bool(info.get("collision", False)))})
     finally:
         env.close()
-    return DemoReplayStats(len(seeds), transitions, successes, collisions)
+    if not rows:
+        return Demonstrations.empty()
+    obs_arrays = {k: np.stack([r[k] for r in rows]) for k in rows[0]}
+    return Demonstrations(obs_arrays, np.stack(actions), episodes)

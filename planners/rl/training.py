@@ -23,6 +23,7 @@ from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.callbacks import CheckpointEvery, StopOnSigint, SuccessEval
 from planners.rl.checkpoints import REPLAY_BUFFER, latest_checkpoint, save_checkpoint, save_model
+from planners.rl.demo_bc import QFilteredBC
 from planners.rl.demo_replay import DemoReplayStats, add_expert_episodes
 from planners.rl.envs import make_vec_env
 from planners.rl.errors import EnvMismatchError, RLError
@@ -52,6 +53,7 @@ class TrainConfig:
     demo_episodes: int = 0  # expert episodes added to the replay buffer before RL (demo_replay)
     demo_seed: int = 0  # their seeds: demo_seed, demo_seed + 1, ...
     expert_options: dict[str, Any] = field(default_factory=dict)  # make_expert options
+    demo_bc_lr: float = 0.0  # > 0: Q-filtered BC on those episodes at this rate (demo_bc)
     hyperparams: dict[str, Any] = field(default_factory=dict)
     eval_freq: int = 5_000  # env steps between evaluations (0: none)
     eval_episodes: int = 20
@@ -76,6 +78,10 @@ class TrainConfig:
             raise RLError(f"demo_episodes must be >= 0, got {self.demo_episodes}")
         if self.demo_episodes > 0 and (not self.algo.off_policy or self.n_envs != 1):
             raise RLError("--demo-episodes needs an off-policy algorithm and --n-envs 1")
+        if self.demo_bc_lr < 0 or (self.demo_bc_lr > 0 and (
+                self.demo_episodes == 0 or self.resume or self.algo is not Algorithm.SAC)):
+            raise RLError("--demo-bc-lr needs SAC, --demo-episodes > 0 and a fresh run (no "
+                          f"--resume), and a rate >= 0; got {self.demo_bc_lr}")
         if self.eval_freq > 0 and self.eval_episodes < 1:
             raise RLError(f"eval_episodes must be >= 1, got {self.eval_episodes}")
 
@@ -195,12 +201,12 @@ def train(config: TrainConfig) -> TrainResult:
             if config.init_model is not None:
                 start_from_model(model, Path(config.init_model))
             if config.demo_episodes > 0:
-                stats = add_expert_episodes(
+                demos = add_expert_episodes(
                     model, config.env_id, config.env_kwargs,
                     range(config.demo_seed, config.demo_seed + config.demo_episodes),
                     config.reward, config.reward_kwargs, expert_options=config.expert_options,
                     expert_seed=config.seed)
-                _write_demo_json(config, stats)
+                _write_demo_json(config, DemoReplayStats.of(demos))
         start_steps = int(model.num_timesteps)
         remaining = max(config.total_timesteps - start_steps, 0)
         stopper = StopOnSigint()
@@ -209,6 +215,10 @@ def train(config: TrainConfig) -> TrainResult:
             config.eval_episodes, config.eval_seed, out, template,
         )
         callbacks = [stopper, CheckpointEvery(config.checkpoint_freq, out, template), evaluator]
+        if config.demo_bc_lr > 0:
+            callbacks.append(QFilteredBC(demos, every=model.train_freq.frequency,
+                                         learning_starts=model.learning_starts,
+                                         learning_rate=config.demo_bc_lr, seed=config.seed))
         t0 = time.perf_counter()
         if remaining > 0:
             model.learn(

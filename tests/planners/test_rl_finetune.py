@@ -19,8 +19,11 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 import planners.rl.clearance as clearance
 from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
+from planners.rl.bc import deterministic_actions
 from planners.rl.clearance import ClearanceFeatures
-from planners.rl.demo_replay import add_expert_episodes
+from planners.rl.demo_bc import QFilteredBC
+from planners.rl.demo_replay import DemoReplayStats, add_expert_episodes
+from planners.rl.demonstrations import DemonstrationError, Demonstrations
 from planners.rl.errors import RLError
 from planners.rl.rewards import ProgressReward, RewardChoice
 from planners.rl.training import TrainConfig, start_from_model, train
@@ -115,7 +118,8 @@ def _tiny_her_model(seed: int = 0, reward: RewardChoice = RewardChoice.PROGRESS)
 
 def test_expert_episodes_enter_the_replay_buffer() -> None:
     model = _tiny_her_model()
-    stats = add_expert_episodes(model, REACH, {}, [0, 1], RewardChoice.PROGRESS)
+    demos = add_expert_episodes(model, REACH, {}, [0, 1], RewardChoice.PROGRESS)
+    stats = DemoReplayStats.of(demos)
     buffer = model.replay_buffer
     assert stats.episodes == 2 and stats.successes == 2 and stats.collisions == 0
     assert buffer.size() == stats.transitions > 2
@@ -125,6 +129,10 @@ def test_expert_episodes_enter_the_replay_buffer() -> None:
     assert int(buffer.ep_length[first, 0]) == stats.transitions - first
     # the stored rewards are the training reward of the stored goals and infos
     n = stats.transitions
+    # what was stored is what is returned: the states and the expert's actions
+    np.testing.assert_array_equal(buffer.observations["observation"][:n, 0],
+                                  demos.observations["observation"])
+    np.testing.assert_array_equal(buffer.actions[:n, 0], demos.actions)
     relabel = model.env.envs[0].compute_reward(buffer.next_observations["achieved_goal"][:n, 0],
                                                buffer.next_observations["desired_goal"][:n, 0],
                                                buffer.infos[:n, 0])
@@ -163,7 +171,7 @@ def test_a_run_from_a_model_with_expert_episodes(tmp_path: Path) -> None:
     config = TrainConfig(
         algo=Algorithm.SAC, out_dir=tmp_path / "run", total_timesteps=40, env_id=REACH,
         her=True, reward=RewardChoice.PROGRESS, net_arch=(16, 16),
-        init_model=tmp_path / "source.zip", demo_episodes=1, demo_seed=5,
+        init_model=tmp_path / "source.zip", demo_episodes=1, demo_seed=5, demo_bc_lr=1e-3,
         hyperparams={"buffer_size": 2_000, "learning_starts": 0}, eval_freq=0,
         checkpoint_freq=0, progress_bar=False, tensorboard=False)
     result = train(config)
@@ -171,6 +179,36 @@ def test_a_run_from_a_model_with_expert_episodes(tmp_path: Path) -> None:
     assert (tmp_path / "run" / "demo_replay.json").is_file()
     assert result.model.replay_buffer.size() > 40  # the expert's transitions and the run's
     for bad, match in (({"init_actor": tmp_path / "source.zip"}, "exclude each other"),
-                       ({"n_envs": 2}, "--n-envs 1"), ({"demo_episodes": -1}, ">= 0")):
+                       ({"n_envs": 2}, "--n-envs 1"), ({"demo_episodes": -1}, ">= 0"),
+                       ({"demo_episodes": 0}, "--demo-bc-lr needs")):
         with pytest.raises(RLError, match=match):
             train(TrainConfig(**{**config.__dict__, **bad}))
+
+
+def test_q_filtered_bc_moves_the_actor_towards_the_better_expert_actions() -> None:
+    model = _tiny_her_model(seed=3)
+    demos = add_expert_episodes(model, REACH, {}, [0], RewardChoice.PROGRESS)
+    bc = QFilteredBC(demos, every=1, batch_size=64, learning_rate=1e-2, seed=0)
+    bc.init_callback(model)
+    bc.on_training_start({}, {})
+    obs = {k: torch.as_tensor(v) for k, v in demos.observations.items()}
+    target = torch.as_tensor(demos.actions)
+
+    def error() -> float:
+        with torch.no_grad():
+            return float(torch.mean((deterministic_actions(model, obs) - target) ** 2))
+
+    before = error()
+    kept = [bc.step_once()[1] for _ in range(30)]
+    assert error() < before  # the kept rows pull the actor towards the expert
+    assert all(0.0 <= k <= 1.0 for k in kept)
+    # a critic that prefers the actor's own actions everywhere keeps no row: no change
+    model.critic.forward = lambda o, a: (-(a - deterministic_actions(model, o).detach()).pow(
+        2).sum(1, keepdim=True),) * 2
+    weights = [p.detach().clone() for p in model.actor.parameters()]
+    loss, kept_none = bc.step_once()
+    assert kept_none == 0.0 and loss == 0.0
+    for a, b in zip(weights, model.actor.parameters(), strict=True):
+        torch.testing.assert_close(a, b.detach())
+    with pytest.raises(DemonstrationError, match="no demonstrations"):
+        QFilteredBC(Demonstrations.empty(), every=1)
