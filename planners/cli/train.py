@@ -53,6 +53,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "before RL (off-policy, --n-envs 1)")
     parser.add_argument("--demo-replay-seed", type=int, default=0,
                         help="first seed of those episodes")
+    parser.add_argument("--actor-warmup", type=int, default=0,
+                        help="env steps with the actor frozen while the critics learn")
     parser.add_argument("--demo-bc-lr", type=float, default=0.0,
                         help="> 0: Q-filtered behaviour cloning of those episodes during SAC, "
                         "at this Adam rate (planners.rl.demo_bc)")
@@ -171,6 +173,7 @@ def run(args: argparse.Namespace) -> int:
         init_model=None if args.init_model is None else Path(args.init_model),
         demo_episodes=args.demo_replay_episodes, demo_seed=args.demo_replay_seed,
         expert_options=args.expert_options, demo_bc_lr=args.demo_bc_lr,
+        actor_warmup=args.actor_warmup,
         eval_freq=args.eval_freq, eval_episodes=args.eval_episodes,
         eval_seed=RL_EVAL_SEED if args.eval_seed is None else args.eval_seed,
         checkpoint_freq=args.checkpoint_freq, resume=args.resume,

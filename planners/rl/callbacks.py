@@ -124,6 +124,39 @@ class SuccessEval(BaseCallback):
             self._env = None
 
 
+class FrozenActorWarmup(BaseCallback):
+    """The actor's weights stay fixed until ``steps`` env steps of this run: SB3 trains only the
+    critics (and SAC's entropy coefficient) meanwhile, so a critic that starts untrained, or
+    trained for another reward, learns the values of the actor's behaviour before the actor
+    follows its gradients. (The actor's parameters stop requiring gradients; SB3's optimizer
+    then skips them.)"""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = int(steps)
+        self._start = 0
+        self.frozen = False
+
+    def _set(self, frozen: bool) -> None:
+        for p in self.model.actor.parameters():
+            p.requires_grad_(not frozen)
+        self.frozen = frozen
+
+    def _on_training_start(self) -> None:
+        self._start = self.num_timesteps
+        if self.steps > 0:
+            self._set(True)
+
+    def _on_step(self) -> bool:
+        if self.frozen and self.num_timesteps - self._start >= self.steps:
+            self._set(False)
+        return True
+
+    def _on_training_end(self) -> None:
+        if self.frozen:
+            self._set(False)
+
+
 class StopOnSigint(BaseCallback):
     """Ctrl-C sets a flag; training stops at the next step (a second Ctrl-C aborts)."""
 

@@ -47,8 +47,9 @@ class QFilteredBC(BaseCallback):
         if not isinstance(self.model, SAC):
             raise DemonstrationError(
                 f"Q-filtered BC needs a SAC model, got {type(self.model).__name__}")
-        params = [p for p in self.model.actor.parameters() if p.requires_grad]
-        self.optimizer = torch.optim.Adam(params, lr=self.learning_rate)
+        # every actor weight, also while a warm-up has frozen them (it starts after that)
+        self.optimizer = torch.optim.Adam(list(self.model.actor.parameters()),
+                                          lr=self.learning_rate)
 
     def step_once(self) -> tuple[float, float]:
         """One Q-filtered BC step on a random expert batch: (loss, fraction of rows kept)."""

@@ -21,7 +21,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 import redarm_gym
 from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
-from planners.rl.callbacks import CheckpointEvery, StopOnSigint, SuccessEval
+from planners.rl.callbacks import CheckpointEvery, FrozenActorWarmup, StopOnSigint, SuccessEval
 from planners.rl.checkpoints import REPLAY_BUFFER, latest_checkpoint, save_checkpoint, save_model
 from planners.rl.demo_bc import QFilteredBC
 from planners.rl.demo_replay import DemoReplayStats, add_expert_episodes
@@ -54,6 +54,7 @@ class TrainConfig:
     demo_seed: int = 0  # their seeds: demo_seed, demo_seed + 1, ...
     expert_options: dict[str, Any] = field(default_factory=dict)  # make_expert options
     demo_bc_lr: float = 0.0  # > 0: Q-filtered BC on those episodes at this rate (demo_bc)
+    actor_warmup: int = 0  # env steps of this run with the actor frozen (critic warm-up)
     hyperparams: dict[str, Any] = field(default_factory=dict)
     eval_freq: int = 5_000  # env steps between evaluations (0: none)
     eval_episodes: int = 20
@@ -74,6 +75,8 @@ class TrainConfig:
             raise RLError(f"--her needs an off-policy algorithm (sac, td3), not {self.algo.value}")
         if self.init_actor is not None and self.init_model is not None:
             raise RLError("--init-actor and --init-model exclude each other")
+        if self.actor_warmup < 0:
+            raise RLError(f"actor_warmup must be >= 0, got {self.actor_warmup}")
         if self.demo_episodes < 0:
             raise RLError(f"demo_episodes must be >= 0, got {self.demo_episodes}")
         if self.demo_episodes > 0 and (not self.algo.off_policy or self.n_envs != 1):
@@ -215,9 +218,12 @@ def train(config: TrainConfig) -> TrainResult:
             config.eval_episodes, config.eval_seed, out, template,
         )
         callbacks = [stopper, CheckpointEvery(config.checkpoint_freq, out, template), evaluator]
+        if config.actor_warmup > 0:
+            callbacks.insert(0, FrozenActorWarmup(config.actor_warmup))
         if config.demo_bc_lr > 0:
             callbacks.append(QFilteredBC(demos, every=model.train_freq.frequency,
-                                         learning_starts=model.learning_starts,
+                                         learning_starts=max(model.learning_starts,
+                                                             config.actor_warmup),
                                          learning_rate=config.demo_bc_lr, seed=config.seed))
         t0 = time.perf_counter()
         if remaining > 0:

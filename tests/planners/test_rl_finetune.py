@@ -212,3 +212,24 @@ def test_q_filtered_bc_moves_the_actor_towards_the_better_expert_actions() -> No
         torch.testing.assert_close(a, b.detach())
     with pytest.raises(DemonstrationError, match="no demonstrations"):
         QFilteredBC(Demonstrations.empty(), every=1)
+
+
+def test_frozen_actor_warmup_trains_only_the_critics(tmp_path: Path) -> None:
+    source = _tiny_her_model(seed=1)
+    source.save(tmp_path / "source.zip")
+    base = dict(algo=Algorithm.SAC, total_timesteps=60, env_id=REACH, her=True,
+                reward=RewardChoice.PROGRESS, net_arch=(16, 16),
+                init_model=tmp_path / "source.zip", demo_episodes=1, demo_seed=5,
+                hyperparams={"buffer_size": 2_000, "learning_starts": 0}, eval_freq=0,
+                checkpoint_freq=0, progress_bar=False, tensorboard=False)
+    frozen = train(TrainConfig(out_dir=tmp_path / "frozen", actor_warmup=1_000, **base)).model
+    free = train(TrainConfig(out_dir=tmp_path / "free", actor_warmup=30, **base)).model
+    for a, b in zip(source.actor.parameters(), frozen.actor.parameters(), strict=True):
+        torch.testing.assert_close(a, b)
+        assert b.requires_grad  # released at the end of the run
+    assert any(not torch.equal(a, b) for a, b in zip(
+        source.critic.parameters(), frozen.critic.parameters(), strict=True))
+    assert any(not torch.equal(a, b) for a, b in zip(
+        source.actor.parameters(), free.actor.parameters(), strict=True))
+    with pytest.raises(RLError, match="actor_warmup must be >= 0"):
+        TrainConfig(out_dir=tmp_path / "bad", actor_warmup=-1, **base).validate()
