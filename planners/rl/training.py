@@ -133,12 +133,17 @@ def _write_demo_json(config: TrainConfig, stats: DemoReplayStats) -> None:
     path.write_text(json.dumps(jsonable(asdict(stats)), indent=2, sort_keys=True) + "\n")
 
 
+def _weights_of(model: BaseAlgorithm, path: Path) -> BaseAlgorithm:
+    """The model at ``path``, of ``model``'s algorithm, loaded for its weights (no buffer)."""
+    return type(model).load(path, device="cpu", custom_objects={
+        "buffer_size": 1, "replay_buffer_class": None, "replay_buffer_kwargs": {}})
+
+
 def start_from_actor(model: BaseAlgorithm, path: Path) -> None:
     """Copy the actor (and TD3's target actor) of the SB3 model at ``path`` into ``model``
     (same algorithm, spaces, features and net_arch; e.g. a behaviour-cloned one), so RL
     fine-tunes it. Raises ``RLError`` when the networks differ."""
-    source = type(model).load(path, device="cpu", custom_objects={
-        "buffer_size": 1, "replay_buffer_class": None, "replay_buffer_kwargs": {}})
+    source = _weights_of(model, path)
     try:
         model.actor.load_state_dict(source.actor.state_dict())
     except RuntimeError as err:
@@ -152,8 +157,7 @@ def start_from_model(model: BaseAlgorithm, path: Path) -> None:
     entropy coefficient) into ``model`` (same algorithm, spaces, features and net_arch), so RL
     continues from it with a new buffer, reward or settings. Raises ``RLError`` when the
     networks differ."""
-    source = type(model).load(path, device="cpu", custom_objects={
-        "buffer_size": 1, "replay_buffer_class": None, "replay_buffer_kwargs": {}})
+    source = _weights_of(model, path)
     try:
         model.policy.load_state_dict(source.policy.state_dict())
     except RuntimeError as err:
