@@ -125,7 +125,8 @@ class SuccessEval(BaseCallback):
 
 
 class FrozenActorWarmup(BaseCallback):
-    """The actor's weights stay fixed until ``steps`` env steps of this run: SB3 trains only the
+    """The actor's weights stay fixed until the model has ``steps`` env steps in total (a
+    resumed run past them is not frozen again): SB3 trains only the
     critics (and SAC's entropy coefficient) meanwhile, so a critic that starts untrained, or
     trained for another reward, learns the values of the actor's behaviour before the actor
     follows its gradients. (The actor's parameters stop requiring gradients; SB3's optimizer
@@ -134,7 +135,6 @@ class FrozenActorWarmup(BaseCallback):
     def __init__(self, steps: int) -> None:
         super().__init__()
         self.steps = int(steps)
-        self._start = 0
         self.frozen = False
 
     def _set(self, frozen: bool) -> None:
@@ -143,12 +143,11 @@ class FrozenActorWarmup(BaseCallback):
         self.frozen = frozen
 
     def _on_training_start(self) -> None:
-        self._start = self.num_timesteps
-        if self.steps > 0:
+        if self.num_timesteps < self.steps:
             self._set(True)
 
     def _on_step(self) -> bool:
-        if self.frozen and self.num_timesteps - self._start >= self.steps:
+        if self.frozen and self.num_timesteps >= self.steps:
             self._set(False)
         return True
 

@@ -20,6 +20,7 @@ import planners.rl.clearance as clearance
 from planners.evaluation import make_env
 from planners.rl.algorithms import Algorithm, build_model
 from planners.rl.bc import deterministic_actions
+from planners.rl.callbacks import FrozenActorWarmup
 from planners.rl.clearance import ClearanceFeatures
 from planners.rl.demo_bc import QFilteredBC
 from planners.rl.demo_replay import DemoReplayStats, add_expert_episodes
@@ -231,5 +232,14 @@ def test_frozen_actor_warmup_trains_only_the_critics(tmp_path: Path) -> None:
         source.critic.parameters(), frozen.critic.parameters(), strict=True))
     assert any(not torch.equal(a, b) for a, b in zip(
         source.actor.parameters(), free.actor.parameters(), strict=True))
+    # counted in the model's total steps: a run resumed past the warm-up is not frozen again
+    warm = FrozenActorWarmup(50)
+    free.num_timesteps = 100
+    warm.init_callback(free)
+    warm.on_training_start({}, {})
+    assert not warm.frozen and all(p.requires_grad for p in free.actor.parameters())
+    free.num_timesteps = 10
+    warm.on_training_start({}, {})
+    assert warm.frozen and not any(p.requires_grad for p in free.actor.parameters())
     with pytest.raises(RLError, match="actor_warmup must be >= 0"):
         TrainConfig(out_dir=tmp_path / "bad", actor_warmup=-1, **base).validate()
