@@ -185,12 +185,19 @@ class SpeedFollower(FollowerBase):
         qs, qds, sigmas, targets = track_rollouts(
             self.track, state.q, state.qd, self.sigma, self.rates, 1, self.n_brake, s.arm,
             s.control_dt, s.physics_substeps, sp.lead_max, self.stop_rate)
-        worst = rollout_clearance(s, state, qs, qds, self.between_substeps,
-                                  self._until_rested(qds))
-        safe = np.flatnonzero(worst >= self.config.safety.min_clearance)
-        if len(safe) == 0:
+        samples = self._until_rested(qds)
+        c = None
+        for rows in (slice(0, 1), slice(1, len(qs))):  # the first rate alone: mostly it is safe
+            if rows.start >= len(qs):
+                break
+            worst = rollout_clearance(s, state, qs[rows], qds[rows], self.between_substeps,
+                                      samples[rows])
+            safe = np.flatnonzero(worst >= self.config.safety.min_clearance)
+            if len(safe):
+                c = int(safe[0]) + rows.start
+                break
+        if c is None:
             return None
-        c = int(safe[0])
         target = targets[c]
         if sigmas[c] > self.sigma + 1e-12 or self.track.length - self.sigma <= 1e-9:
             self.progress_time = state.time
