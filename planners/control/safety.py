@@ -104,17 +104,25 @@ class SafetyFilter:
         self.between_substeps = bool(between_substeps)
         self.last_predicted_safe = True  # whether the last fallback action was predicted safe
 
+    def rollout(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
+                n_brake: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """The servo's positions and velocities (n, substeps, 6) for actions (n, 6) from
+        ``state``: held ``n_first`` periods, then braking ``n_brake`` periods (default
+        ``safety_steps``; ``hold_then_brake``)."""
+        s, arm = self.setup, self.setup.arm
+        n_brake = self.config.safety_steps if n_brake is None else n_brake
+        v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
+                                 arm.upper, arm.max_velocity)
+        return hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
+
     def clearances(self, state: WorldState, actions: np.ndarray, n_first: int = 1,
                    n_brake: int | None = None, per_period: bool = False) -> np.ndarray:
         """Predicted clearance [m] (n, samples) of each action (n, 6) from ``state``: held
         ``n_first`` periods, then braking ``n_brake`` periods (default ``safety_steps``),
         after each substep (or, ``per_period``, after each control period: a cheaper score,
         see ``rollout_clearances``' ``stride``)."""
-        s, arm = self.setup, self.setup.arm
-        n_brake = self.config.safety_steps if n_brake is None else n_brake
-        v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
-                                 arm.upper, arm.max_velocity)
-        qs, qds = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, n_brake)
+        s = self.setup
+        qs, qds = self.rollout(state, actions, n_first, n_brake)
         stride = s.physics_substeps if per_period else 1
         return rollout_clearances(s, state, qs, qds, self.between_substeps, stride)
 
@@ -123,11 +131,8 @@ class SafetyFilter:
         """Most likely clearance [m] (n, periods) of each action (n, 6) held ``n_first``
         periods, then braking ``safety_steps``, after each control period
         (``obstacles.likely_clearance``: the obstacles moving on as observed)."""
-        s, arm = self.setup, self.setup.arm
-        v_cmd = command_velocity(actions, state.q, s.velocity_mode, s.control_dt, arm.lower,
-                                 arm.upper, arm.max_velocity)
-        qs, _ = hold_then_brake(s, state.q, state.qd, v_cmd, n_first, self.config.safety_steps)
-        qs = qs[:, s.physics_substeps - 1::s.physics_substeps]
+        s = self.setup
+        qs = self.rollout(state, actions, n_first)[0][:, s.physics_substeps - 1::s.physics_substeps]
         times = state.time + s.control_dt * np.arange(1, qs.shape[1] + 1)
         return state.obstacles.likely_clearance(s.checker, qs.reshape(-1, 6),
                                                 np.tile(times, len(qs))).reshape(qs.shape[:2])

@@ -46,12 +46,12 @@ from planners.control.config import FollowerConfig
 from planners.control.follower import FollowerBase, StepStats
 from planners.control.path_track import PathTrack, track_rollouts
 from planners.control.prediction import ObstacleBounds, ReachableSets, slice_edges
-from planners.control.safety import hold_then_brake, rollout_clearance
+from planners.control.safety import rollout_clearance
 from planners.control.timed_plan import time_path
 from planners.control.world import ControlSetup, WorldState
 from planners.problem import Problem
 from redarm_gym.collision import CollisionChecker, Sphere
-from redarm_gym.envs.servo import action_for_target, command_velocity
+from redarm_gym.envs.servo import action_for_target
 
 AHEAD_SAMPLES = 24  # path samples checked ahead for a blocking obstacle
 NOMINAL_STEP = 0.25  # [s] between the obstacles' nominal future positions planned around
@@ -150,10 +150,7 @@ class SpeedFollower(FollowerBase):
 
     def _after(self, state: WorldState, action: np.ndarray) -> np.ndarray:
         """The configuration (6,) the env's servo reaches one period after ``action``."""
-        s, arm = self.setup, self.setup.arm
-        v_cmd = command_velocity(action[None], state.q, s.velocity_mode, s.control_dt,
-                                 arm.lower, arm.upper, arm.max_velocity)
-        return hold_then_brake(s, state.q, state.qd, v_cmd)[0][0, -1]
+        return self.safety.rollout(state, action[None], 1, 0)[0][0, -1]
 
     def _lead(self, q: np.ndarray) -> float:
         """[s] of full-speed motion between the path point and ``q``."""
