@@ -12,9 +12,11 @@ obstacle sets for the planners (``snapshots``, ``dense_sweep``).
   does not say boxes are axis-aligned, since the observation carries no orientation; else the
   box itself) plus ``tolerance``, moving with speed at most
   ``v_max`` and acceleration at most ``a_max`` (``ObstacleBounds``). At tau = t - t_o >= 0 such
-  an obstacle lies inside both balls B(p + v tau, r + a_max tau^2 / 2) and B(p, r + v_max tau);
-  over an interval [tau_a, tau_b] inside both B(p + v (tau_a + tau_b) / 2, r + a_max tau_b^2 / 2
-  + |v| (tau_b - tau_a) / 2) and B(p, r + v_max tau_b). ``ReachableSets`` covers each slice of
+  an obstacle lies inside both balls B(p + v tau, r + a_max tau^2 / 2) and B(p, r + d(tau)),
+  where d(tau) = integral over [0, tau] of min(|v| + a_max s, v_max) ds bounds the distance
+  travelled (its speed grows by at most a_max per second and never exceeds v_max); over an
+  interval [tau_a, tau_b] inside both B(p + v (tau_a + tau_b) / 2, r + a_max tau_b^2 / 2
+  + |v| (tau_b - tau_a) / 2) and B(p, r + d(tau_b)). ``ReachableSets`` covers each slice of
   time [e_j - ``substep``, e_(j+1)] (edges e_j from the observation time, ``slice_edges``) by
   both balls for each obstacle: its observed shape moved to each ball's centre and grown by the
   ball's radius (their Minkowski sum: clearance = the shape's clearance minus the growth,
@@ -62,6 +64,20 @@ class ObstacleBounds:
     def bounded(self) -> bool:
         """Whether either bound is finite (else nothing is known of the future)."""
         return math.isfinite(self.max_speed) or math.isfinite(self.max_acceleration)
+
+
+def travel_bound(speed: np.ndarray, tau: np.ndarray, bounds: ObstacleBounds) -> np.ndarray:
+    """The farthest [m] an obstacle moving at ``speed`` [m/s] now can be from here ``tau``
+    [s] later (arrays, broadcast): the integral over [0, tau] of min(speed + a_max s, v_max)
+    ds (inf where unbounded)."""
+    a, v_max = bounds.max_acceleration, bounds.max_speed
+    speed, tau = np.broadcast_arrays(np.minimum(np.asarray(speed, dtype=np.float64), v_max),
+                                     np.maximum(np.asarray(tau, dtype=np.float64), 0.0))
+    if math.isinf(a):
+        return v_max * tau if math.isfinite(v_max) else np.where(tau > 0.0, np.inf, 0.0)
+    # speeding up at a_max for ``ramp`` seconds, then at the reached speed
+    ramp = np.minimum(tau, (v_max - speed) / a) if a > 0.0 else np.zeros_like(tau)
+    return speed * ramp + a * ramp * ramp / 2.0 + (speed + a * ramp) * (tau - ramp)
 
 
 def slice_edges(fine_step: float, fine_until: float, coarse_step: float, until: float
@@ -166,9 +182,9 @@ class ReachableSets:
         unbounded)."""
         if tau_b <= 0.0:
             return self.centers, np.zeros(len(self.radii))
-        a, v_max = self.bounds.max_acceleration, self.bounds.max_speed
+        a = self.bounds.max_acceleration
         drift = a * tau_b * tau_b / 2.0 + self.speeds * (tau_b - tau_a) / 2.0
-        still = np.full_like(drift, v_max * tau_b)
+        still = travel_bound(self.speeds, tau_b, self.bounds)
         use_drift = drift <= still
         centers = np.where(use_drift[:, None],
                            self.centers + self.velocities * (0.5 * (tau_a + tau_b)),
@@ -198,12 +214,12 @@ class ReachableSets:
         if self._table is None or len(self._table[1]) != s:
             lo = np.maximum(self.edges[:-1] - self.substep, 0.0)[:, None]
             hi = self.edges[1:, None]
-            a, v_max = self.bounds.max_acceleration, self.bounds.max_speed
+            a = self.bounds.max_acceleration
             drift = a * hi * hi / 2.0 + self.speeds[None] * (hi - lo) / 2.0
             moved = self.centers[None] + self.velocities[None] * (0.5 * (lo + hi))[..., None]
             still = np.broadcast_to(self.centers[None], moved.shape)
             centers = np.stack([moved, still], axis=2)
-            growth = np.stack([drift, np.broadcast_to(v_max * hi, drift.shape)], axis=2)
+            growth = np.stack([drift, travel_bound(self.speeds[None], hi, self.bounds)], axis=2)
             self._table = (np.ascontiguousarray(centers), np.ascontiguousarray(growth))
         return self._table
 

@@ -14,7 +14,12 @@ import redarm_gym
 from planners.control import ControlSetup
 from planners.control.config import PredictionConfig
 from planners.control.observer import Observer, boxes_axis_aligned, tier_bounds
-from planners.control.prediction import KnownMotion, ObstacleBounds, ReachableSets
+from planners.control.prediction import (
+    KnownMotion,
+    ObstacleBounds,
+    ReachableSets,
+    travel_bound,
+)
 from redarm_gym.collision import Box, Sphere
 from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 
@@ -88,13 +93,44 @@ def test_reach_takes_the_smaller_ball():
     center, growth = sets.reach(1.0, 1.0)  # drift ball: a/2 = 0.5 < v_max = 2
     np.testing.assert_allclose(center[0], [1.0, 0.0, 0.0])
     assert growth[0] == pytest.approx(0.5)
-    center, growth = sets.reach(5.0, 5.0)  # speed ball: 10 < 12.5
+    center, growth = sets.reach(5.0, 5.0)  # speed ball: 1 + 1/2 + 2 * 4 = 9.5 < 12.5
     np.testing.assert_allclose(center[0], [0.0, 0.0, 0.0])
-    assert growth[0] == pytest.approx(10.0)
+    assert growth[0] == pytest.approx(9.5)
     center, growth = sets.reach(1.0, 1.2)  # an interval: its midpoint and its spread
     np.testing.assert_allclose(center[0], [1.1, 0.0, 0.0])
     assert growth[0] == pytest.approx(0.5 * 1.2**2 + 0.1)
     assert sets._cover(1.0, 1.0)[0].radius == pytest.approx(1.0)
+
+
+def test_travel_bound_is_the_distance_of_flooring_it():
+    """The bound is reached by speeding up straight at a_max until v_max (integrated finely
+    here), and no random motion within the bounds gets farther."""
+    bounds = ObstacleBounds(max_speed=1.2, max_acceleration=2.0)
+    dt, n = 1e-4, 15_000  # 1.5 s
+    rng = np.random.default_rng(3)
+    for v0 in (0.0, 0.5, 1.2):
+        v = np.minimum(v0 + bounds.max_acceleration * dt * np.arange(1, n + 1), bounds.max_speed)
+        extreme = np.cumsum(v) * dt
+        taus = np.array([0.1, 0.35, 0.6, 1.0, 1.5])
+        bound = travel_bound(np.full(len(taus), v0), taus, bounds)
+        np.testing.assert_allclose(bound, extreme[np.round(taus / dt).astype(int) - 1], atol=1e-3)
+        # 64 random motions: accelerations redrawn every 0.1 s, speeds clipped to v_max
+        vel, pos = np.tile([v0, 0.0, 0.0], (64, 1)), np.zeros((64, 3))
+        far = np.zeros((64, len(taus)))
+        steps = np.round(taus / 1e-3).astype(int)
+        for k in range(1, 1501):
+            if k % 100 == 1:
+                acc = rng.normal(size=(64, 3))
+                acc *= bounds.max_acceleration / np.linalg.norm(acc, axis=1, keepdims=True)
+            new = vel + acc * 1e-3
+            new *= np.minimum(1.0, bounds.max_speed / np.linalg.norm(new, axis=1))[:, None]
+            pos, vel = pos + 0.5 * (vel + new) * 1e-3, new  # exact for piecewise-linear speeds
+            far[:, steps == k] = np.linalg.norm(pos, axis=1)[:, None]
+        assert np.all(far <= bound + 1e-9)
+        assert np.max(far[:, -1]) > 0.5 * bound[-1]  # the motions do go somewhere
+    assert travel_bound(np.array([0.5]), np.array([1.0]), ObstacleBounds(1.0, math.inf))[0] == 1.0
+    assert travel_bound(np.array([0.5]), np.array([1.0]), ObstacleBounds(1.0, 0.0))[0] == 0.5
+    assert travel_bound(np.array([0.5]), np.array([1.0]), ObstacleBounds(math.inf, 2.0))[0] == 1.5
 
 
 def test_unbounded_motion_may_be_anywhere(arm, checker):
