@@ -11,11 +11,14 @@ are checked when a config is built; a bad one raises ``PlannerParameterError``.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field, fields
 from typing import Any
 
 from planners.base import check_non_negative, check_positive
 from planners.errors import PlannerParameterError
+
+MIN_BUDGET_SHARE = 0.25  # a planning call starts only with this share of plan_budget left
 
 
 def _times(name: str, values: Any, at_least: float = 0.0) -> tuple[float, ...]:
@@ -40,6 +43,10 @@ class ReplanningConfig:
     """How the follower plans, times and checks its plans.
 
     - ``plan_budget`` [s]: wall-clock budget of each planning call.
+    - ``step_budget`` [s]: wall-clock budget of a step's planning: the planning calls of one
+      step share it (each gets at most ``plan_budget``, and none starts with less than a
+      quarter of ``plan_budget`` left; the rest waits for the next step). Not
+      applied with a ``max_iterations`` bound (then each call has its whole ``plan_budget``).
     - ``max_iterations``: iteration budget of each planning call (None: ``plan_budget`` alone
       bounds it). With an iteration budget and a ``plan_budget`` the calls never reach, the
       actions depend only on the seed and the episode, not on the machine's speed.
@@ -68,6 +75,7 @@ class ReplanningConfig:
     """
 
     plan_budget: float = 0.1
+    step_budget: float = 0.04
     max_iterations: int | None = None
     sweep_times: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0)
     long_sweep: float = 6.0
@@ -83,6 +91,7 @@ class ReplanningConfig:
 
     def __post_init__(self) -> None:
         _set(self, "plan_budget", check_positive("plan_budget", self.plan_budget))
+        _set(self, "step_budget", check_positive("step_budget", self.step_budget))
         if self.max_iterations is not None:
             _set(self, "max_iterations",
                  int(check_positive("max_iterations", self.max_iterations, integer=True)))
@@ -97,6 +106,15 @@ class ReplanningConfig:
         if not isinstance(self.keep_valid_partial, bool):
             raise PlannerParameterError(
                 f"keep_valid_partial must be True or False, got {self.keep_valid_partial!r}")
+
+    def call_budget(self, deadline: float) -> float | None:
+        """[s] of wall-clock time for the next planning call of a step that ends at
+        ``deadline`` (a ``time.perf_counter`` instant), or None when too little is left; the
+        whole ``plan_budget`` with a ``max_iterations`` bound."""
+        if self.max_iterations is not None:
+            return self.plan_budget
+        left = deadline - time.perf_counter()
+        return min(self.plan_budget, left) if left >= MIN_BUDGET_SHARE * self.plan_budget else None
 
 
 @dataclass(frozen=True)
@@ -200,10 +218,6 @@ class PathSpeedConfig:
       this long if they kept their observed velocities (a guess, not a bound; 0: not).
     - ``detour`` [s]: a path re-planned because an obstacle blocks the current one replaces it
       only if it is at most this much longer (full-speed time) than what remains of it.
-    - ``step_budget`` [s]: a step's wall-clock compute: a replan runs after the step's action
-      is chosen, from where that action takes the arm, within what is left of this (at most
-      ``plan_budget``; with less than a quarter of ``plan_budget`` left it waits for the next
-      step). Without an ``max_iterations`` bound only.
     """
 
     rates: tuple[float, ...] = (1.0, 0.6, 0.3, 0.0, -0.3, -0.6)
@@ -214,7 +228,6 @@ class PathSpeedConfig:
     plan_sweep: float = 0.0
     nominal_sweep: float = 1.0
     detour: float = 1.0
-    step_budget: float = 0.04
 
     def __post_init__(self) -> None:
         for name in ("plan_sweep", "nominal_sweep"):
@@ -228,7 +241,7 @@ class PathSpeedConfig:
             raise PlannerParameterError(f"rates must lie in [-1, 1], got {self.rates!r}")
         _set(self, "rates", tuple(float(r) for r in self.rates))
         _set(self, "rest_time", check_non_negative("rest_time", self.rest_time))
-        for name in ("lead_max", "stall_time", "off_path", "step_budget"):
+        for name in ("lead_max", "stall_time", "off_path"):
             _set(self, name, check_positive(name, getattr(self, name)))
 
 

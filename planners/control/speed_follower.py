@@ -25,11 +25,11 @@ evasive action took the arm off it, or when it is blocked: an obstacle where it 
 the part of the path ahead (then the new path replaces the old one only if it is not longer
 than what remains of the old one by more than ``detour``; else the arm keeps its path and
 waits for the obstacle to pass). A replan runs after the step's action is chosen, from the
-configuration that action takes the arm to, with what is left of the step's ``step_budget``,
-so that a step's compute stays bounded (a replan that finds too little time left waits for the
-next step); the new path is followed from the next step. Guessed obstacle positions that
-already touch the arm at the start or at the goal are left out of the planning problem (an
-obstacle heading for the arm would otherwise leave no path to plan).
+configuration that action takes the arm to, with what is left of the step's ``step_budget``
+(``ReplanningConfig``), so that a step's compute stays bounded (a replan that finds too little
+time left waits for the next step); the new path is followed from the next step. Guessed
+obstacle positions that already touch the arm at the start or at the goal are left out of the
+planning problem (an obstacle heading for the arm would otherwise leave no path to plan).
 """
 
 from __future__ import annotations
@@ -55,7 +55,6 @@ from redarm_gym.envs.servo import action_for_target
 
 AHEAD_SAMPLES = 24  # path samples checked ahead for a blocking obstacle
 NOMINAL_STEP = 0.25  # [s] between the obstacles' nominal future positions planned around
-MIN_BUDGET_SHARE = 0.25  # a planning call runs only with this share of plan_budget left
 
 
 class SpeedFollower(FollowerBase):
@@ -127,7 +126,7 @@ class SpeedFollower(FollowerBase):
         self.last_time = t
         rep = self.config.replanning
         if self.track is None and t >= self.next_replan_time:  # nothing to follow: plan first
-            self._replan(state, state.q, rep.plan_budget)
+            self._replan(state, state.q, time.perf_counter() + rep.plan_budget)
         action = None
         if self.track is not None:
             action = self._path_action(state)
@@ -137,14 +136,13 @@ class SpeedFollower(FollowerBase):
             if not self.safety.last_predicted_safe:
                 self.stats.unguarded_times.append(state.time)
         self.last_action = action
-        if t >= self.next_replan_time:
-            # with what is left of the step's budget, from where this action takes the arm
-            left = self.config.path_speed.step_budget - (time.perf_counter() - t_start)
-            if rep.max_iterations is not None or left >= MIN_BUDGET_SHARE * rep.plan_budget:
-                reason = self._replan_reason(state)
-                if reason is not None:
-                    self._replan(state, self._after(state, action), min(rep.plan_budget, left),
-                                 keep_shorter=reason == "blocked")
+        # with what is left of the step's budget, from where this action takes the arm
+        deadline = t_start + rep.step_budget
+        if t >= self.next_replan_time and rep.call_budget(deadline) is not None:
+            reason = self._replan_reason(state)
+            if reason is not None:
+                self._replan(state, self._after(state, action), deadline,
+                             keep_shorter=reason == "blocked")
         self.stats.step_times.append(time.perf_counter() - t_start)
         return action
 
@@ -195,11 +193,10 @@ class SpeedFollower(FollowerBase):
                 break
         if c is None:
             return None
-        target = targets[c]
         if sigmas[c] > self.sigma + 1e-12 or self.track.length - self.sigma <= 1e-9:
             self.progress_time = state.time
         self.sigma = float(sigmas[c])
-        return action_for_target(target, state.q, s.control_dt, s.arm.max_velocity)
+        return action_for_target(targets[c], state.q, s.control_dt, s.arm.max_velocity)
 
     def _until_rested(self, qds: np.ndarray) -> np.ndarray:
         """Substeps (n,) of each rollout that count: until ``rest_time`` after the arm rests
@@ -230,15 +227,14 @@ class SpeedFollower(FollowerBase):
         keep = np.all(gap > cap_r[None] + radii[:, None], axis=1)
         return tuple(sh for sh, k in zip(shapes, keep, strict=True) if k)
 
-    def _replan(self, state: WorldState, start: np.ndarray, budget: float,
+    def _replan(self, state: WorldState, start: np.ndarray, deadline: float,
                 keep_shorter: bool = False) -> None:
         """A new path from ``start`` (6,) to the goal, around the obstacles of ``state`` (kept:
         the old one, or a straight line, when every planning call fails; with
         ``keep_shorter``, the old one when the new one is longer than what remains of it by
         more than ``detour``). The planning calls (arm inflated by ``safety_margin``, then
-        not) share ``budget`` [s] of wall-clock time, unless ``max_iterations`` bounds them
-        (then each has the whole ``plan_budget``, so that the outcome does not depend on the
-        machine's speed)."""
+        not) share the wall-clock time until ``deadline`` (a ``time.perf_counter`` instant),
+        unless ``max_iterations`` bounds them (``ReplanningConfig.call_budget``)."""
         t_start = time.perf_counter()
         self.stats.n_replans += 1
         rep, arm, t = self.config.replanning, self.setup.arm, state.time
@@ -252,13 +248,10 @@ class SpeedFollower(FollowerBase):
             guesses = state.obstacles.nominal(t, offsets)
             obstacles = obstacles + self._apart_from(guesses, np.stack([start, state.q_goal]))
         waypoints = None
-        deadline = t_start + budget
         for checker in self.checkers:
-            call_budget = rep.plan_budget
-            if rep.max_iterations is None:
-                call_budget = deadline - time.perf_counter()
-                if call_budget < MIN_BUDGET_SHARE * rep.plan_budget:
-                    break  # the first call spent the planning budget
+            call_budget = rep.call_budget(deadline)
+            if call_budget is None:
+                break  # the first call spent the planning budget
             problem = Problem(arm.lower, arm.upper, start, state.q_goal, checker, obstacles, t)
             result = self.planner.plan(problem, time_budget=call_budget,
                                        max_iterations=rep.max_iterations,
