@@ -43,10 +43,11 @@ class ReplanningConfig:
     """How the follower plans, times and checks its plans.
 
     - ``plan_budget`` [s]: wall-clock budget of each planning call.
-    - ``step_budget`` [s]: wall-clock budget of a step's planning: the planning calls of one
-      step share it (each gets at most ``plan_budget``, and none starts with less than a
-      quarter of ``plan_budget`` left; the rest waits for the next step). Not
-      applied with a ``max_iterations`` bound (then each call has its whole ``plan_budget``).
+    - ``step_budget`` [s]: wall-clock budget of a step's planning in the speed follower
+      (``planners.control.speed_follower``): the planning calls of one step share it (each
+      gets at most ``plan_budget``, and none starts with less than a quarter of
+      ``plan_budget`` left; the rest waits for the next step). Not applied with a
+      ``max_iterations`` bound (then each call has its whole ``plan_budget``).
     - ``max_iterations``: iteration budget of each planning call (None: ``plan_budget`` alone
       bounds it). With an iteration budget and a ``plan_budget`` the calls never reach, the
       actions depend only on the seed and the episode, not on the machine's speed.
@@ -221,7 +222,7 @@ class PathSpeedConfig:
     """
 
     rates: tuple[float, ...] = (1.0, 0.6, 0.3, 0.0, -0.3, -0.6)
-    rest_time: float = 0.25
+    rest_time: float = 0.1
     lead_max: float = 0.1
     stall_time: float = 1.0
     off_path: float = 0.3

@@ -144,13 +144,11 @@ class PlanFollower(FollowerBase):
         partial = self.active is not None and self._is_partial(self.active)
         if (self.active is None or partial) and t >= self.next_replan_time:
             kept = self.active
-            deadline = t_start + rep.step_budget
-            self.active = self._replan(state, deadline)
+            self.active = self._replan(state)
             if self.active is None:  # failed: keep a partial plan, retry a little later
                 if partial:
                     self.active = kept
-                out_of_time = rep.call_budget(deadline) is None
-                self.next_replan_time = t + (0 if out_of_time else rep.retry_steps) * dt - 1e-9
+                self.next_replan_time = t + rep.retry_steps * dt - 1e-9
             elif (partial and rep.keep_valid_partial and self._is_partial(self.active)
                   and self.active.horizon <= kept.horizon):
                 self.active = kept  # a valid partial plan stays unless a better one is found
@@ -186,16 +184,15 @@ class PlanFollower(FollowerBase):
                          state.obstacles, self.setup.control_dt) == np.inf
 
     # -- replanning ------------------------------------------------------------------------
-    def _replan(self, state: WorldState, deadline: float) -> ActivePlan | None:
+    def _replan(self, state: WorldState) -> ActivePlan | None:
         """A plan to the goal (complete, or partial if it moves free ``min_horizon``), else an
-        evasion, else None; planned until ``deadline`` (a ``time.perf_counter`` instant; no
-        evasion is sought once too little time is left, the search goes on next step)."""
+        evasion, else None."""
         t_start = time.perf_counter()
         self.stats.n_replans += 1
         rep, arm, t = self.config.replanning, self.setup.arm, state.time
         start = np.clip(state.q, arm.lower, arm.upper)
         full, best = search(self.planner, self.setup, state, start, self.checkers, rep,
-                            self.rng, deadline)
+                            self.rng)
         retry_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
         chosen: ActivePlan | None = None
         if full is not None:
@@ -205,7 +202,7 @@ class PlanFollower(FollowerBase):
             horizon = 0.8 * (best.moving_free + best.plan.t0 - t)
             chosen = ActivePlan(best.plan, best.checker, horizon)
             self.next_replan_time = retry_time
-        elif rep.call_budget(deadline) is not None:
+        else:
             checker = self.checkers[-1]
             plan = evasion_plan(self.setup, state, start, checker, self.config.evasion,
                                 self.rng)

@@ -8,7 +8,6 @@ first and the partial one that moves free the longest.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -83,27 +82,22 @@ def obstacle_sets(obstacles: Obstacles, now: float, config: ReplanningConfig) ->
 
 def search(planner: Planner, setup: ControlSetup, state: WorldState, start: np.ndarray,
            checkers: Sequence[CollisionChecker], config: ReplanningConfig,
-           rng: np.random.Generator, deadline: float = math.inf
-           ) -> tuple[Candidate | None, Candidate | None]:
+           rng: np.random.Generator) -> tuple[Candidate | None, Candidate | None]:
     """The complete candidate arriving first and the partial one moving free the longest.
 
     Paths are planned for each checker and obstacle set in turn (one seed from ``rng`` per
     planning call), each timed and scored at every slow-down x delay; the search stops early
-    once a path runs free right away at full speed, or when too little time is left until
-    ``deadline`` (a ``time.perf_counter`` instant; ``ReplanningConfig.call_budget``).
+    once a path runs free right away at full speed.
     """
     arm, now, dt = setup.arm, state.time, setup.control_dt
     full: Candidate | None = None
     best: Candidate | None = None
     for checker in checkers:
         for obstacles in obstacle_sets(state.obstacles, now, config):
-            budget = config.call_budget(deadline)
-            if budget is None:
-                return full, best
             problem = Problem(arm.lower, arm.upper, start, state.q_goal, checker, obstacles,
                               now)
             seed = int(rng.integers(2**31))
-            result = planner.plan(problem, time_budget=budget,
+            result = planner.plan(problem, time_budget=config.plan_budget,
                                   max_iterations=config.max_iterations, seed=seed)
             if not result.success:
                 continue

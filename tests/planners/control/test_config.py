@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import pytest
 
@@ -58,6 +59,7 @@ def test_unknown_option_names_the_valid_ones():
     (ReplanningConfig, {"slowdowns": (1.0, 0.9)}, "slowdowns"),
     (ReplanningConfig, {"sweep_times": "ab"}, "sweep_times"),
     (ReplanningConfig, {"retry_steps": 0}, "retry_steps"),
+    (ReplanningConfig, {"step_budget": 0.0}, "step_budget"),
     (ReplanningConfig, {"check_horizon": float("inf")}, "check_horizon"),
     (SafetyConfig, {"safety_steps": -1}, "safety_steps"),
     (EvasionConfig, {"evade_reach": (-1.0,)}, "evade_reach"),
@@ -66,3 +68,14 @@ def test_bad_values_raise(cls, kwargs, match):
     with pytest.raises(planners.PlannerParameterError, match=match):
         cls(**kwargs)
 
+
+
+def test_call_budget_shares_the_step_budget_unless_iterations_bound_it():
+    """A planning call gets what is left before the deadline, at most ``plan_budget``, and
+    nothing with less than a quarter of ``plan_budget`` left; with ``max_iterations`` it
+    always gets its whole ``plan_budget``."""
+    config = ReplanningConfig(plan_budget=0.1)
+    assert config.call_budget(time.perf_counter() + 1.0) == 0.1
+    assert 0.025 <= config.call_budget(time.perf_counter() + 0.05) <= 0.05
+    assert config.call_budget(time.perf_counter() + 0.02) is None
+    assert ReplanningConfig(max_iterations=5).call_budget(time.perf_counter() - 1.0) == 0.1

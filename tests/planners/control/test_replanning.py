@@ -2,16 +2,12 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
-from planners import make as make_planner
-from planners.control import ControlSetup
 from planners.control.config import ReplanningConfig
 from planners.control.prediction import KnownMotion
-from planners.control.replanning import free_time, obstacle_sets, score, search
+from planners.control.replanning import free_time, obstacle_sets, score
 from planners.control.timed_plan import TimedPlan, time_path
 from planners.control.world import WorldState
 from redarm_gym.collision import CollisionChecker, Sphere
@@ -91,38 +87,3 @@ def test_obstacle_sets_sweep_moving_obstacles_only(arm):
     xs = sorted(s.center[0] for s in long[1:])
     assert xs[0] == pytest.approx(5.5) and xs[-1] == pytest.approx(5.5 + 2.0)
     assert max(np.diff(xs)) <= 0.4 + 1e-9  # consecutive copies (radius 0.4) overlap
-
-
-class _CountingPlanner:
-    """A real planner that counts its calls."""
-
-    def __init__(self) -> None:
-        self.inner, self.calls = make_planner("hs"), 0
-
-    def plan(self, *args, **kwargs):
-        self.calls += 1
-        return self.inner.plan(*args, **kwargs)
-
-
-def test_search_stops_at_its_deadline_unless_iterations_bound_it(arm, swing):
-    """A step's planning stops once too little is left before the deadline (nothing planned
-    from a passed one); with an iteration budget the deadline is ignored, so the outcome does
-    not depend on the machine's speed."""
-    _, start, goal, _ = swing
-    setup = ControlSetup(arm, DT, 10, True, CollisionChecker(arm))
-    state = WorldState(0.0, start, np.zeros(6), goal, KnownMotion([]))
-    checkers = (CollisionChecker(arm, margin=0.1),)
-    for config, calls in ((ReplanningConfig(), 0), (ReplanningConfig(max_iterations=50), 1)):
-        planner = _CountingPlanner()
-        full, _ = search(planner, setup, state, start, checkers, config,
-                         np.random.default_rng(0), deadline=time.perf_counter() - 1.0)
-        assert planner.calls == calls
-        assert (full is not None) == (calls > 0)  # no obstacle: the first path runs free
-    planner = _CountingPlanner()
-    full, _ = search(planner, setup, state, start, checkers, ReplanningConfig(),
-                     np.random.default_rng(0))
-    assert planner.calls == 1 and full is not None
-    config = ReplanningConfig(plan_budget=0.1)
-    assert config.call_budget(time.perf_counter() + 1.0) == 0.1
-    assert 0.025 <= config.call_budget(time.perf_counter() + 0.05) <= 0.05
-    assert config.call_budget(time.perf_counter() + 0.02) is None
