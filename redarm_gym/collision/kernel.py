@@ -1,15 +1,17 @@
-"""The compiled queries: capsule placement, floor, self, obstacles (BVH), segment bisection.
+"""The compiled queries: floor, walls, self, obstacles (BVH), segment bisection.
 
-For each configuration ``query_kernel`` places the arm's capsules (``place_capsules``), checks the
+For each configuration ``query_kernel`` places the arm's capsules (``placement``), checks the
 floor, the optional workspace walls and the self-collision pairs (with a bounding-sphere
-pre-test), then the obstacles. With the hierarchy (``use_tree``) and at least
-``TREE_MIN_OBSTACLES`` obstacles it refits the arm tree (and the obstacle tree when obstacles
-move per configuration) and descends both trees together,
-skipping node pairs whose boxes are farther apart than what can still matter (preliminary
-detection) and running the exact primitive test at leaf pairs (accurate intersection). With
-fewer obstacles one AABB test per capsule-obstacle pair replaces the descent; without the
-hierarchy every pair gets the exact test (brute force, for comparison).
-``edge_kernel`` is the depth-first version of the conservative segment check of ``edge``.
+pre-test), then the obstacles (``obstacle_tests``). With the hierarchy (``use_tree``) and at
+least ``TREE_MIN_OBSTACLES`` obstacles it refits the arm tree (and the obstacle tree when
+obstacles move per configuration) and descends both trees together, skipping node pairs whose
+boxes are farther apart than what can still matter (preliminary detection) and running the
+exact primitive test at leaf pairs (accurate intersection). With fewer obstacles one AABB test
+per capsule-obstacle pair replaces the descent; without the hierarchy every pair gets the exact
+test (brute force, for comparison). From ``PLACE_CHUNK_MIN`` configurations on, chunks of them
+are answered together (``chunked``: the same answers, each cheap test vectorised over the
+chunk). ``edge_kernel`` is the depth-first version of the conservative segment check of
+``edge``.
 
 Modes: ``MODE_ANY`` stops at the first pair closer than ``margin`` and writes 1.0/0.0;
 ``MODE_MIN`` writes the minimum pair distance minus ``margin`` [m].
@@ -17,218 +19,35 @@ Modes: ``MODE_ANY`` stops at the first pair closer than ``margin`` and writes 1.
 from __future__ import annotations
 
 import math
-from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
-from redarm_gym.collision.bvh import box_gap_sq, box_size, gap_at_least, refit
-from redarm_gym.collision.distance import (
-    segment_box_signed_distance,
-    segment_point_distance,
-    segment_segment_distance,
-)
+from redarm_gym.collision.chunked import lane_rows, query_chunk
+from redarm_gym.collision.distance import segment_segment_distance
+from redarm_gym.collision.kernel_base import BOX as BOX
+from redarm_gym.collision.kernel_base import CACHE_DIR, CACHED_SOURCES
+from redarm_gym.collision.kernel_base import MODE_ANY as MODE_ANY
+from redarm_gym.collision.kernel_base import MODE_MIN as MODE_MIN
+from redarm_gym.collision.kernel_base import PLACE_CHUNK_MIN as PLACE_CHUNK_MIN
+from redarm_gym.collision.kernel_base import REACH_SLACK as REACH_SLACK
+from redarm_gym.collision.kernel_base import SPHERE as SPHERE
+from redarm_gym.collision.kernel_base import TREE_MIN_OBSTACLES as TREE_MIN_OBSTACLES
+from redarm_gym.collision.kernel_base import ArmArrays as ArmArrays
+from redarm_gym.collision.kernel_base import ObstacleArrays as ObstacleArrays
+from redarm_gym.collision.kernel_base import Scratch as Scratch
+from redarm_gym.collision.kernel_base import njit as _njit
+from redarm_gym.collision.obstacle_tests import _capsule_obstacle as _capsule_obstacle
+from redarm_gym.collision.obstacle_tests import obstacles_one, refit_obstacles
+from redarm_gym.collision.placement import _endpoint_rows as _endpoint_rows
+from redarm_gym.collision.placement import capsule_midpoint as capsule_midpoint
+from redarm_gym.collision.placement import place_capsules as place_capsules
+from redarm_gym.collision.placement import place_capsules_batch as place_capsules_batch
+from redarm_gym.collision.placement import place_chunk as place_chunk
 from redarm_gym.collision.views import cut, cut1
 from redarm_gym.robot import dh_rows
-from redarm_gym.robot.dh_rows import FRAME, compose_rows, load_chunk
-from redarm_gym.robot.dh_step import IDENTITY, compose, first_frame
-from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
-# The kernels compile in functions of these sources (paths relative to this directory): the
-# cache directory is named by a hash of all of them (``numba_cache``).
-_CACHED_SOURCES = ("kernel.py", "flat.py", "views.py", "distance.py", "bvh.py",
-                   "../robot/dh_step.py", "../robot/dh_rows.py", "../robot/trig.py",
-                   "../robot/vec3.py", "../robot/kernel_cache.py", "../robot/numba_cache.py")
-_CACHE_DIR = cache_dir(Path(__file__).parent, _CACHED_SOURCES)
-_njit = cached_njit(_CACHE_DIR)
-
-
-class ArmArrays(NamedTuple):
-    """The arm as the kernels read it (all C-contiguous; C capsules sorted by link)."""
-
-    dh: np.ndarray  # (6, 9) ``robot.kinematics.DH_TABLE``
-    cap_link: np.ndarray  # (C,) int64 link of each capsule (0 = base, i = DH frame {i})
-    cap_local: np.ndarray  # (C, 6) [m] segment (p0, p1) in the link frame
-    cap_r: np.ndarray  # (C,) [m] radius
-    floor_caps: np.ndarray  # (F,) int64 capsules checked against the floor z = 0
-    self_pairs: np.ndarray  # (P, 2) int64 capsule pairs checked for self-collision
-    tree_child: np.ndarray  # (2C - 1, 2) int64 AABB tree over the capsules (``bvh``)
-    tree_prim: np.ndarray  # (2C - 1,) int64
-    walls: np.ndarray  # (2, 3) [m] workspace (low, high), +-inf where there is no wall
-
-
-class ObstacleArrays(NamedTuple):
-    """The geometry of M obstacles that does not move (their centres are passed apart)."""
-
-    kind: np.ndarray  # (M,) int64 ``SPHERE`` or ``BOX``
-    rot: np.ndarray  # (M, 3, 3) box rotation (identity for spheres)
-    half: np.ndarray  # (M, 3) [m] box half extents; a sphere's radius in [m, 0]
-    ext: np.ndarray  # (M, 3) [m] half extents of the axis-aligned box around the obstacle
-    tree_child: np.ndarray  # (2M - 1, 2) int64 AABB tree over the obstacles (``bvh``)
-    tree_prim: np.ndarray  # (2M - 1,) int64
-
-
-REACH_SLACK = 1e-9  # [m] added to the bounding-sphere radii: covers the rounding of placing them
-PLACE_CHUNK_MIN = 8  # configurations from which ``query_kernel`` places them by chunks
-TREE_MIN_OBSTACLES = 8  # below this, a flat loop of per-pair AABB tests beats the traversal
-MODE_ANY = 0
-MODE_MIN = 1
-SPHERE = 0
-BOX = 1
-
-
-@_njit(inline="always")
-def place_capsules(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
-                   world: np.ndarray) -> None:
-    """World endpoints (C, 6) = (p0, p1) [m] of the capsules for one configuration q (6,).
-
-    Walks the chain with ``robot.dh_step`` (Eq. (1), the robot's DH table); ``place_chunk``
-    gives the same bits for many configurations at once. Capsules must be sorted by link.
-    """
-    f = IDENTITY
-    n_caps = cap_link.shape[0]
-    c = 0
-    for link in range(dh.shape[0] + 1):
-        if link == 1:
-            f = first_frame(dh[0], q[0])
-        elif link > 1:
-            f = compose(f, dh[link - 1], q[link - 1])
-        while c < n_caps and cap_link[c] == link:
-            for e in range(2):
-                x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
-                world[c, 3 * e] = f[0] * x + f[1] * y + f[2] * z + f[9]
-                world[c, 3 * e + 1] = f[3] * x + f[4] * y + f[5] * z + f[10]
-                world[c, 3 * e + 2] = f[6] * x + f[7] * y + f[8] * z + f[11]
-            c += 1
-
-
-@_njit()
-def place_capsules_batch(q: np.ndarray, dh: np.ndarray, cap_link: np.ndarray,
-                         cap_local: np.ndarray, world: np.ndarray) -> None:
-    """``place_capsules`` for every configuration of q (N, 6) into world (N, C, 6)."""
-    for k in range(q.shape[0]):
-        place_capsules(q[k], dh, cap_link, cap_local, world[k])
-
-
-@_njit(_nrt=False)
-def _endpoint_rows(chain: np.ndarray, x: float, y: float, z: float, ox: np.ndarray,
-                   oy: np.ndarray, oz: np.ndarray, m: int) -> None:
-    """World point (ox, oy, oz)[k] [m] of the link point (x, y, z) [m] under the frame in the
-    FRAME rows of ``chain`` (``robot.dh_rows``), for the first m configurations."""
-    f0, f1, f2, f3 = chain[FRAME], chain[FRAME + 1], chain[FRAME + 2], chain[FRAME + 3]
-    f4, f5, f6, f7 = chain[FRAME + 4], chain[FRAME + 5], chain[FRAME + 6], chain[FRAME + 7]
-    f8, f9, f10, f11 = chain[FRAME + 8], chain[FRAME + 9], chain[FRAME + 10], chain[FRAME + 11]
-    for k in range(m):
-        ox[k] = f0[k] * x + f1[k] * y + f2[k] * z + f9[k]
-        oy[k] = f3[k] * x + f4[k] * y + f5[k] * z + f10[k]
-        oz[k] = f6[k] * x + f7[k] * y + f8[k] * z + f11[k]
-
-
-@_njit(_nrt=False)
-def place_chunk(q: np.ndarray, k0: int, k1: int, dh: np.ndarray, cap_link: np.ndarray,
-                cap_local: np.ndarray, chain: np.ndarray, placed: np.ndarray) -> None:
-    """``place_capsules`` for rows k0..k1-1 of q (N, 6) at once (vectorised): endpoint
-    coordinate j of capsule c of configuration k into placed[6 c + j, k - k0]. chain is a
-    ``robot.dh_rows.scratch()``."""
-    m = k1 - k0
-    load_chunk(q, k0, k1, dh, chain)
-    n_caps = cap_link.shape[0]
-    c = 0
-    for link in range(dh.shape[0] + 1):
-        if link > 0:
-            compose_rows(chain, link - 1, dh[link - 1], m)
-        while c < n_caps and cap_link[c] == link:
-            for e in range(2):
-                x, y, z = cap_local[c, 3 * e], cap_local[c, 3 * e + 1], cap_local[c, 3 * e + 2]
-                r = 6 * c + 3 * e
-                if link == 0:  # the identity frame, as ``place_capsules`` applies it
-                    i0, i1, i2, i9 = IDENTITY[0], IDENTITY[1], IDENTITY[2], IDENTITY[9]
-                    i3, i4, i5, i10 = IDENTITY[3], IDENTITY[4], IDENTITY[5], IDENTITY[10]
-                    i6, i7, i8, i11 = IDENTITY[6], IDENTITY[7], IDENTITY[8], IDENTITY[11]
-                    for k in range(m):
-                        placed[r, k] = i0 * x + i1 * y + i2 * z + i9
-                        placed[r + 1, k] = i3 * x + i4 * y + i5 * z + i10
-                        placed[r + 2, k] = i6 * x + i7 * y + i8 * z + i11
-                else:
-                    _endpoint_rows(chain, x, y, z, placed[r], placed[r + 1], placed[r + 2], m)
-            c += 1
-
-
-@_njit(inline="always")
-def capsule_midpoint(world: np.ndarray, c: int, mid: np.ndarray) -> float:
-    """Write capsule c's segment midpoint into ``mid[c]`` [m]; return its half length squared
-    [m^2]."""
-    hx = 0.5 * (world[c, 3] - world[c, 0])
-    hy = 0.5 * (world[c, 4] - world[c, 1])
-    hz = 0.5 * (world[c, 5] - world[c, 2])
-    mid[c, 0] = world[c, 0] + hx
-    mid[c, 1] = world[c, 1] + hy
-    mid[c, 2] = world[c, 2] + hz
-    return hx * hx + hy * hy + hz * hz
-
-
-@_njit(inline="always")
-def _capsule_obstacle(world: np.ndarray, c: int, r: float, kind: int, center: np.ndarray,
-                      rot: np.ndarray, half: np.ndarray, stop_below: float,
-                      skip_above: float) -> float:
-    """Signed distance of capsule c and an obstacle; thresholds as in the capsule-box search."""
-    a0 = world[c, 0:3]
-    a1 = world[c, 3:6]
-    if kind == SPHERE:
-        return segment_point_distance(a0, a1, center) - r - half[0]
-    return segment_box_signed_distance(a0, a1, center, rot, half, stop_below + r,
-                                       skip_above + r) - r
-
-
-@_njit(inline="always")
-def _exact_pair(world: np.ndarray, c: int, r: float, obs: ObstacleArrays, m: int,
-                centers: np.ndarray,
-                margin: float, any_mode: bool, best: float) -> float:
-    """min(best, exact distance of capsule c and obstacle m)."""
-    stop = margin if any_mode else -np.inf  # early exit of the capsule-box search
-    skip = margin if any_mode else best  # values above this cannot change the answer
-    return min(best, _capsule_obstacle(world, c, r, obs.kind[m], centers[m], obs.rot[m],
-                                       obs.half[m], stop, skip))
-
-
-@_njit(inline="always")
-def _refit_obstacles(centers: np.ndarray, ext: np.ndarray, child: np.ndarray, prim: np.ndarray,
-                     prim_lo: np.ndarray, prim_hi: np.ndarray, lo: np.ndarray,
-                     hi: np.ndarray) -> None:
-    for m in range(centers.shape[0]):
-        for ax in range(3):
-            prim_lo[m, ax] = centers[m, ax] - ext[m, ax]
-            prim_hi[m, ax] = centers[m, ax] + ext[m, ax]
-    refit(child, prim, prim_lo, prim_hi, lo, hi)
-
-
-@_njit(inline="always")
-def _capsule_boxes(world: np.ndarray, cap_r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
-    """AABBs (C, 3) of the placed capsules."""
-    for c in range(world.shape[0]):
-        for ax in range(3):
-            lo[c, ax] = min(world[c, ax], world[c, 3 + ax]) - cap_r[c]
-            hi[c, ax] = max(world[c, ax], world[c, 3 + ax]) + cap_r[c]
-
-
-class Scratch(NamedTuple):
-    """Working arrays of ``query_core`` for one arm and M obstacles (``scratch``)."""
-
-    world: np.ndarray  # (C, 6) [m] placed capsules
-    mid: np.ndarray  # (C, 3) [m] capsule midpoints
-    reach: np.ndarray  # (C,) [m] bounding-sphere radii
-    cap_lo: np.ndarray  # (C, 3) [m] capsule AABBs
-    cap_hi: np.ndarray
-    a_lo: np.ndarray  # (2C - 1, 3) [m] arm tree node boxes
-    a_hi: np.ndarray
-    o_lo: np.ndarray  # (max(2M - 1, 1), 3) [m] obstacle tree node boxes
-    o_hi: np.ndarray
-    prim_lo: np.ndarray  # (max(M, 1), 3) [m] obstacle AABBs
-    prim_hi: np.ndarray
-    stack_a: np.ndarray  # (2C + 2M + 7,) int64 dual-tree traversal stack
-    stack_o: np.ndarray
-    chain: np.ndarray  # (robot.dh_rows.N_ROWS, P) the DH chain of a chunk of P configurations
-    placed: np.ndarray  # (6C, P) [m] their capsules (``place_chunk``); P = 0: one at a time
+_CACHED_SOURCES = CACHED_SOURCES  # read by ``grown`` and ``planners.hs_kernels``
+_CACHE_DIR = CACHE_DIR
 
 
 @_njit(inline="always")
@@ -238,7 +57,7 @@ def scratch_size(n_caps: int, n_arm_nodes: int, n_obs_nodes: int, n_obs: int,
     configurations at once (0: one at a time); the int64 stacks take
     2 (n_arm_nodes + n_obs_nodes + 8)."""
     return (16 * n_caps + 6 * (n_arm_nodes + max(n_obs_nodes, 1) + max(n_obs, 1))
-            + (dh_rows.N_ROWS + 6 * n_caps) * chunk)
+            + (dh_rows.N_ROWS + 6 * n_caps + lane_rows(n_caps)) * chunk)
 
 
 @_njit(inline="always")
@@ -264,8 +83,9 @@ def cut_scratch(buf: np.ndarray, at: int, stack: np.ndarray, at_stack: int, n_ca
     stack_o, at_stack = cut1(stack, at_stack, depth)
     chain, at = cut(buf, at, dh_rows.N_ROWS, chunk)
     placed, at = cut(buf, at, 6 * n_caps, chunk)
+    lanes, at = cut(buf, at, lane_rows(n_caps), chunk)
     return Scratch(world, mid, reach, cap_lo, cap_hi, a_lo, a_hi, o_lo, o_hi, prim_lo, prim_hi,
-                   stack_a, stack_o, chain, placed), at
+                   stack_a, stack_o, chain, placed, lanes), at
 
 
 @_njit()
@@ -298,46 +118,45 @@ def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: 
 def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
                margin: float, mode: int, use_tree: bool, out: np.ndarray, counters: np.ndarray,
                work: Scratch) -> None:
-    """``query_kernel`` with its working arrays given (``scratch``). Compiled without numba's
-    reference counting: it allocates nothing, so its views of the arrays cost no atomic
-    counter updates (the bulk of a one-configuration call otherwise)."""
+    """``query_kernel`` with its working arrays given (``scratch``); by chunks
+    (``chunked.query_chunk``) when they have room for chunks of configurations. Compiled
+    without numba's reference counting: it allocates nothing, so its views of the arrays cost
+    no atomic counter updates (the bulk of a one-configuration call otherwise)."""
     cap_link, cap_r, floor_caps = arm.cap_link, arm.cap_r, arm.floor_caps
-    self_pairs, a_child, a_prim, walls = arm.self_pairs, arm.tree_child, arm.tree_prim, arm.walls
+    self_pairs, walls = arm.self_pairs, arm.walls
     has_walls = False
     for ax in range(3):
         has_walls = has_walls or math.isfinite(walls[0, ax]) or math.isfinite(walls[1, ax])
-    ob_kind, o_child, o_prim = obs.kind, obs.tree_child, obs.tree_prim
     n = q.shape[0]
     n_caps = cap_link.shape[0]
-    n_obs = ob_kind.shape[0]
+    n_obs = obs.kind.shape[0]
     world, mid, reach = work.world, work.mid, work.reach
-    cap_lo, cap_hi, a_lo, a_hi = work.cap_lo, work.cap_hi, work.a_lo, work.a_hi
-    o_lo, o_hi, prim_lo, prim_hi = work.o_lo, work.o_hi, work.prim_lo, work.prim_hi
-    stack_a, stack_o = work.stack_a, work.stack_o
+    tests = (work.cap_lo, work.cap_hi, work.a_lo, work.a_hi, work.o_lo, work.o_hi, work.prim_lo,
+             work.prim_hi, work.stack_a, work.stack_o)
     n_exact = 0
     n_boxes = 0
     any_mode = mode == MODE_ANY
     if use_tree and n_obs > 0 and ob_center.shape[0] == 1:
-        _refit_obstacles(ob_center[0], obs.ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
+        refit_obstacles(ob_center[0], obs.ext, obs.tree_child, obs.tree_prim, work.prim_lo,
+                        work.prim_hi, work.o_lo, work.o_hi)
     local = arm.cap_local
     for c in range(n_caps):  # bounding sphere about the midpoint: a rigid motion keeps it
         hx = 0.5 * (local[c, 3] - local[c, 0])
         hy = 0.5 * (local[c, 4] - local[c, 1])
         hz = 0.5 * (local[c, 5] - local[c, 2])
         reach[c] = math.sqrt(hx * hx + hy * hy + hz * hz) + cap_r[c] + REACH_SLACK
-    placed = work.placed
-    chunk = placed.shape[1]
+    chunk = work.placed.shape[1]
+    if chunk > 0:
+        for k0 in range(0, n, chunk):
+            n_e, n_b = query_chunk(q, k0, min(k0 + chunk, n), arm, obs, ob_center, margin, mode,
+                                   use_tree, out, work)
+            n_exact += n_e
+            n_boxes += n_b
+        counters[0] += n_exact
+        counters[1] += n_boxes
+        return
     for k in range(n):
-        if chunk > 0:
-            kc = k % chunk
-            if kc == 0:
-                place_chunk(q, k, min(k + chunk, n), arm.dh, cap_link, arm.cap_local, work.chain,
-                            placed)
-            for c in range(n_caps):
-                for j in range(6):
-                    world[c, j] = placed[6 * c + j, kc]
-        else:
-            place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world)
+        place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world)
         best = np.inf
         # floor z = 0
         for i in range(floor_caps.shape[0]):
@@ -378,71 +197,17 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
                     else:
                         bound = best
         # obstacles
-        kk = k if ob_center.shape[0] > 1 else 0
         if not hit and n_obs > 0:
-            centers = ob_center[kk]
+            kk = k if ob_center.shape[0] > 1 else 0
             if use_tree and ob_center.shape[0] > 1:
-                _refit_obstacles(centers, obs.ext, o_child, o_prim, prim_lo, prim_hi, o_lo, o_hi)
-            if not use_tree or n_obs < TREE_MIN_OBSTACLES:
-                flat = use_tree  # few obstacles: one AABB test per pair, then the exact test
-                if flat:
-                    _capsule_boxes(world, cap_r, cap_lo, cap_hi)
-                for c in range(n_caps):
-                    for m in range(n_obs):
-                        if flat:
-                            n_boxes += 1
-                            if gap_at_least(box_gap_sq(cap_lo[c], cap_hi[c], prim_lo[m],
-                                                       prim_hi[m]), margin if any_mode else best):
-                                continue
-                        n_exact += 1
-                        best = _exact_pair(world, c, cap_r[c], obs, m, centers, margin, any_mode,
-                                           best)
-                        hit = any_mode and best < margin
-                        if hit:
-                            break
-                    if hit:
-                        break
-            else:
-                _capsule_boxes(world, cap_r, cap_lo, cap_hi)
-                refit(a_child, a_prim, cap_lo, cap_hi, a_lo, a_hi)
-                top = 0
-                stack_a[0] = 0
-                stack_o[0] = 0
-                while top >= 0:
-                    i = stack_a[top]
-                    j = stack_o[top]
-                    top -= 1
-                    n_boxes += 1
-                    if gap_at_least(box_gap_sq(a_lo[i], a_hi[i], o_lo[j], o_hi[j]),
-                                    margin if any_mode else best):
-                        continue
-                    leaf_a = a_child[i, 0] < 0
-                    leaf_o = o_child[j, 0] < 0
-                    if leaf_a and leaf_o:
-                        c, m = a_prim[i], o_prim[j]
-                        n_exact += 1
-                        best = _exact_pair(world, c, cap_r[c], obs, m, centers, margin, any_mode,
-                                           best)
-                        if any_mode and best < margin:
-                            hit = True
-                            break
-                    elif leaf_o or (not leaf_a and box_size(a_lo[i], a_hi[i])
-                                    >= box_size(o_lo[j], o_hi[j])):
-                        top += 1
-                        stack_a[top] = a_child[i, 1]
-                        stack_o[top] = j
-                        top += 1
-                        stack_a[top] = a_child[i, 0]
-                        stack_o[top] = j
-                    else:
-                        top += 1
-                        stack_a[top] = i
-                        stack_o[top] = o_child[j, 1]
-                        top += 1
-                        stack_a[top] = i
-                        stack_o[top] = o_child[j, 0]
+                refit_obstacles(ob_center[kk], obs.ext, obs.tree_child, obs.tree_prim,
+                                work.prim_lo, work.prim_hi, work.o_lo, work.o_hi)
+            best, n_e, n_b = obstacles_one(world, cap_r, arm.tree_child, arm.tree_prim, obs,
+                                           ob_center[kk], margin, any_mode, use_tree, best, tests)
+            n_exact += n_e
+            n_boxes += n_b
         if any_mode:
-            out[k] = 1.0 if (hit or best < margin) else 0.0
+            out[k] = 1.0 if best < margin else 0.0
         else:
             out[k] = best - margin
     counters[0] += n_exact
