@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from redarm_gym.collision import kernel
+from redarm_gym.robot import dh_rows
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
 _HERE = Path(__file__).parent
@@ -37,6 +38,8 @@ _njit = cached_njit(cache_dir(_HERE, _CACHED_SOURCES, tag="hs"))
 EDGE_FREE = kernel.EDGE_FREE
 EDGE_HIT = kernel.EDGE_HIT
 EDGE_BEYOND_LIMITS = kernel.EDGE_BEYOND_LIMITS
+_EDGE_CHUNK = 32  # configurations per chunk of the edge checks' queries (levels are small)
+_CEILING_SLACK = 1e-9  # [m] above the clearance that still decides anything (``query_below``)
 
 
 @_njit()
@@ -79,8 +82,11 @@ def score_kernel(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndar
                 pts[k, c] = paths[h, v + 1, c]
             k += 1
     clear = np.empty(n_pts)
-    kernel.query_kernel(pts, arm, obs, centers, ck_margin, kernel.MODE_MIN, use_tree, clear,
-                        counters)
+    # a clearance above the objective's margin counts as margin: capped just above it
+    ceiling = np.full(n_pts, max(margin, 0.0) + _CEILING_SLACK)
+    kernel.query_below(pts, arm, obs, centers, ck_margin, use_tree, ceiling, clear, counters,
+                       kernel.scratch(arm, obs, min(n_pts, dh_rows.CHUNK)),
+                       kernel.scratch(arm, obs, 0))
     k = 0
     kv = n_samples
     for r in range(n):
@@ -170,6 +176,7 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
     order = np.argsort(cost, kind="mergesort")
     left = np.ones(n, dtype=np.bool_)
     no_skip = np.zeros(paths.shape[1] - 1, dtype=np.bool_)
+    works = _scratches(edge)
     done = 0
     evaluated = 0
     while True:
@@ -181,7 +188,7 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
             bound = cost[order[done]] if done < n else np.inf
             if f[best] < bound:
                 left[best] = False
-                _, status, samples = path_first_blocked(paths[best], no_skip, 0, edge)
+                _, status, samples = _first_blocked_in(paths[best], no_skip, 0, edge, works)
                 evaluated += samples
                 if status == EDGE_FREE:
                     return best, status, evaluated
@@ -200,20 +207,50 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
 
 
 @_njit()
+def _scratches(edge: tuple) -> tuple:
+    """The working arrays of ``kernel.query_below`` for the world of ``edge``: (by chunks of
+    ``_EDGE_CHUNK``, one configuration at a time), allocated once per compiled call."""
+    arm, obs = edge[5], edge[6]
+    return kernel.scratch(arm, obs, _EDGE_CHUNK), kernel.scratch(arm, obs, 0)
+
+
+@_njit()
+def _grow(a: np.ndarray, size: int) -> np.ndarray:
+    """``a`` with room for ``size`` rows (its first rows kept), or ``a`` itself if it has."""
+    if a.shape[0] >= size:
+        return a
+    out = np.empty((2 * size,) + a.shape[1:], dtype=a.dtype)  # noqa: RUF005 (numba)
+    out[:a.shape[0]] = a
+    return out
+
+
+@_njit()
 def _edges(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[np.ndarray, int]:
+    """``_edges_in`` with working arrays of its own."""
+    return _edges_in(qa, qb, edge, _scratches(edge))
+
+
+@_njit()
+def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
+              ) -> tuple[np.ndarray, int]:
     """``kernel.edge_one``'s verdicts on the segments qa[e] -> qb[e] (E, 6) (``edge`` = its
-    arguments before the ends): (status (E,), configurations evaluated).
+    arguments before the ends): (status (E,), configurations evaluated); ``works`` from
+    ``_scratches``.
 
     The same bisection (``redarm_gym.collision.edge``) for each segment, breadth first and all
-    segments together: each level's midpoints in one ``query_kernel`` call instead of one call
-    per sample. An interval is split when its end clearances do not prove it free, whatever
-    the order, so each segment's intervals and samples are those of the depth-first kernel
-    and so is its verdict (the kernel's depth limit of 64 is never reached within the joint
-    limits: 1 mm resolution takes < 30 halvings); only a blocked segment may be found after
-    another number of samples.
+    segments together: each level's midpoints in one query instead of one call per sample. An
+    interval is split when its end clearances do not prove it free, whatever the order, so
+    each segment's intervals and samples are those of the depth-first kernel and so is its
+    verdict (the kernel's depth limit of 64 is never reached within the joint limits: 1 mm
+    resolution takes < 30 halvings); only a blocked segment may be found after another number
+    of samples. A clearance only decides intervals of width <= w below it, where
+    clearances above 2 L w (L: the segment's Lipschitz constant) all prove them free: each
+    sample's clearance is asked capped just above that (``kernel.query_below``, which then
+    skips the pairs farther away), which decides every interval as the exact value would.
     """
     (weights, lower, upper, resolution, max_samples, arm, obs, centers, margin, use_tree,
      counters) = edge
+    work, work_one = works
     n_edges = qa.shape[0]
     status = np.full(n_edges, EDGE_FREE, dtype=np.int64)
     lipschitz = np.zeros(n_edges)
@@ -236,29 +273,34 @@ def _edges(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[np.ndarray, int
                 lipschitz[e] += weights[j] * abs(qb[e, j] - qa[e, j])
     centers3 = centers.reshape((1, centers.shape[0], 3))
     rows = np.flatnonzero(live)
-    qs = np.empty((2 * rows.shape[0], 6))
-    for r in range(rows.shape[0]):
+    n_rows = rows.shape[0]
+    size = max(2 * n_rows, 16)
+    # open intervals: segment, [s0, s1], end clearances c0, c1; and the next level's
+    owner, nxt_owner = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
+    iv, nxt = np.empty((size, 4)), np.empty((size, 4))  # s0, s1, c0, c1
+    qs = np.empty((size, 6))
+    value = np.empty(size)
+    ceiling = np.empty(size)
+    for r in range(n_rows):
         e = rows[r]
         for j in range(6):
             qs[2 * r, j] = qa[e, j]
             qs[2 * r + 1, j] = qa[e, j] + 1.0 * (qb[e, j] - qa[e, j])  # as the kernel's end
-    ends = np.empty(2 * rows.shape[0])
-    kernel.query_kernel(qs, arm, obs, centers3, margin, kernel.MODE_MIN, use_tree, ends,
-                        counters)
-    # open intervals: segment, [s0, s1], end clearances c0, c1
-    owner = np.empty(rows.shape[0], dtype=np.int64)
-    s0, s1 = np.zeros(rows.shape[0]), np.ones(rows.shape[0])
-    c0, c1 = np.empty(rows.shape[0]), np.empty(rows.shape[0])
+        ceiling[2 * r] = ceiling[2 * r + 1] = 2.0 * lipschitz[e] + _CEILING_SLACK
+    kernel.query_below(qs[:2 * n_rows], arm, obs, centers3, margin, use_tree,
+                       ceiling[:2 * n_rows], value[:2 * n_rows], counters, work, work_one)
     n_open = 0
-    for r in range(rows.shape[0]):
+    for r in range(n_rows):
         e = rows[r]
-        if ends[2 * r] < 0.0:  # the kernel stops at the first end in collision
+        if value[2 * r] < 0.0:  # the kernel stops at the first end in collision
             status[e], used[e] = EDGE_HIT, 1
-        elif ends[2 * r + 1] < 0.0:
+        elif value[2 * r + 1] < 0.0:
             status[e], used[e] = EDGE_HIT, 2
         else:
             used[e] = 2
-            owner[n_open], c0[n_open], c1[n_open] = e, ends[2 * r], ends[2 * r + 1]
+            owner[n_open] = e
+            iv[n_open, 0], iv[n_open, 1] = 0.0, 1.0
+            iv[n_open, 2], iv[n_open, 3] = value[2 * r], value[2 * r + 1]
             n_open += 1
     want = np.zeros(n_edges, dtype=np.int64)  # midpoints each segment asks for this level
     while n_open:
@@ -268,13 +310,15 @@ def _edges(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[np.ndarray, int
             e = owner[k]
             if status[e] != EDGE_FREE:
                 continue
-            width = s1[k] - s0[k]
-            if 0.5 * (c0[k] + c1[k] - lipschitz[e] * width) > 0.0:
+            width = iv[k, 1] - iv[k, 0]
+            if 0.5 * (iv[k, 2] + iv[k, 3] - lipschitz[e] * width) > 0.0:
                 continue  # proven free
             if lipschitz[e] * width < resolution:
                 status[e] = EDGE_HIT
                 continue
-            owner[kept], s0[kept], s1[kept], c0[kept], c1[kept] = e, s0[k], s1[k], c0[k], c1[k]
+            owner[kept] = e
+            for j in range(4):
+                iv[kept, j] = iv[k, j]
             want[e] += 1
             kept += 1
         n_mid = 0
@@ -284,47 +328,55 @@ def _edges(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[np.ndarray, int
                 status[e] = EDGE_HIT
         for k in range(kept):
             if status[owner[k]] == EDGE_FREE:
-                owner[n_mid], s0[n_mid], s1[n_mid], c0[n_mid], c1[n_mid] = \
-                    owner[k], s0[k], s1[k], c0[k], c1[k]
+                owner[n_mid] = owner[k]
+                for j in range(4):
+                    iv[n_mid, j] = iv[k, j]
                 n_mid += 1
         if n_mid == 0:
             break
-        qs = np.empty((n_mid, 6))
-        sm = np.empty(n_mid)
+        nxt_owner, nxt = _grow(nxt_owner, 2 * n_mid), _grow(nxt, 2 * n_mid)
         for k in range(n_mid):
             e = owner[k]
-            sm[k] = 0.5 * (s0[k] + s1[k])
+            sm = 0.5 * (iv[k, 0] + iv[k, 1])
             for j in range(6):
-                qs[k, j] = qa[e, j] + sm[k] * (qb[e, j] - qa[e, j])
-        cm = np.empty(n_mid)
-        kernel.query_kernel(qs, arm, obs, centers3, margin, kernel.MODE_MIN, use_tree, cm,
-                            counters)
+                qs[k, j] = qa[e, j] + sm * (qb[e, j] - qa[e, j])
+            # its clearance decides intervals of half this width and less
+            ceiling[k] = lipschitz[e] * (iv[k, 1] - iv[k, 0]) + _CEILING_SLACK
+        kernel.query_below(qs[:n_mid], arm, obs, centers3, margin, use_tree, ceiling[:n_mid],
+                           value[:n_mid], counters, work, work_one)
         for k in range(n_mid):
             used[owner[k]] += 1
         for k in range(n_mid):
-            if cm[k] < 0.0:
+            if value[k] < 0.0:
                 status[owner[k]] = EDGE_HIT
-        n_owner, n0, n1 = np.empty(2 * n_mid, dtype=np.int64), np.empty(2 * n_mid), \
-            np.empty(2 * n_mid)
-        d0, d1 = np.empty(2 * n_mid), np.empty(2 * n_mid)
-        n_open = 0
+        n_next = 0
         for k in range(n_mid):
             e = owner[k]
             if status[e] != EDGE_FREE:
                 continue
-            n_owner[n_open], n0[n_open], n1[n_open], d0[n_open], d1[n_open] = \
-                e, s0[k], sm[k], c0[k], cm[k]
-            n_owner[n_open + 1], n0[n_open + 1], n1[n_open + 1] = e, sm[k], s1[k]
-            d0[n_open + 1], d1[n_open + 1] = cm[k], c1[k]
-            n_open += 2
-        owner, s0, s1, c0, c1 = n_owner, n0, n1, d0, d1
+            sm, cm = 0.5 * (iv[k, 0] + iv[k, 1]), value[k]
+            nxt_owner[n_next], nxt_owner[n_next + 1] = e, e
+            nxt[n_next, 0], nxt[n_next, 1], nxt[n_next, 2], nxt[n_next, 3] = \
+                iv[k, 0], sm, iv[k, 2], cm
+            nxt[n_next + 1, 0], nxt[n_next + 1, 1], nxt[n_next + 1, 2], nxt[n_next + 1, 3] = \
+                sm, iv[k, 1], cm, iv[k, 3]
+            n_next += 2
+        owner, nxt_owner, iv, nxt = nxt_owner, owner, nxt, iv
+        n_open = n_next
+        qs, value, ceiling = _grow(qs, n_open), _grow(value, n_open), _grow(ceiling, n_open)
     return status, int(used.sum())
 
 
 @_njit()
 def _edge(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[int, int]:
     """``_edges`` of the one segment qa -> qb (6,): (status, configurations evaluated)."""
-    status, samples = _edges(qa.reshape((1, 6)), qb.reshape((1, 6)), edge)
+    return _edge_in(qa, qb, edge, _scratches(edge))
+
+
+@_njit()
+def _edge_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple) -> tuple[int, int]:
+    """``_edge`` with the working arrays ``works`` (``_scratches``)."""
+    status, samples = _edges_in(qa.reshape((1, 6)), qb.reshape((1, 6)), edge, works)
     return status[0], samples
 
 
@@ -335,9 +387,23 @@ def path_first_blocked(path: np.ndarray, skip: np.ndarray, first: int,
     (K, 6) with skip[k] False that is not proven free, and its ``kernel.edge_one`` status
     (``EDGE_HIT`` or ``EDGE_BEYOND_LIMITS``); index K - 1 and ``EDGE_FREE`` if none. The
     segments are checked together (``_edges``): those after a blocked one are checked too."""
-    todo = np.array([k for k in range(first, path.shape[0] - 1) if not skip[k]],
-                    dtype=np.int64)
-    status, samples = _edges(path[todo], path[todo + 1], edge)
+    return _first_blocked_in(path, skip, first, edge, _scratches(edge))
+
+
+@_njit()
+def _first_blocked_in(path: np.ndarray, skip: np.ndarray, first: int, edge: tuple,
+                      works: tuple) -> tuple[int, int, int]:
+    """``path_first_blocked`` with the working arrays ``works`` (``_scratches``)."""
+    n = 0
+    for k in range(first, path.shape[0] - 1):
+        n += 0 if skip[k] else 1
+    todo = np.empty(n, dtype=np.int64)
+    n = 0
+    for k in range(first, path.shape[0] - 1):
+        if not skip[k]:
+            todo[n] = k
+            n += 1
+    status, samples = _edges_in(path[todo], path[todo + 1], edge, works)
     for r in range(todo.shape[0]):
         if status[r] != EDGE_FREE:
             return todo[r], status[r], samples
@@ -373,6 +439,7 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
     blocked (not checked again). Not interrupted by a time budget: its work is bounded.
     """
     samples = 0
+    works = _scratches(edge)
     n_in = path.shape[0]
     keep = np.empty(n_in, dtype=np.int64)
     keep[0] = 0
@@ -382,7 +449,7 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
         j = n_in - 1
         while j > i + 1:
             if not (ends_blocked and i == 0 and j == n_in - 1):
-                status, n = _edge(path[i], path[j], edge)
+                status, n = _edge_in(path[i], path[j], edge, works)
                 samples += n
                 if status == EDGE_BEYOND_LIMITS:
                     return path, np.zeros(0, dtype=np.bool_), status, samples
@@ -414,7 +481,7 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
             acc += d[c] * d[c]
         if math.sqrt(acc) >= old - 1e-9:
             continue
-        status, n_eval = _edge(a, b, edge)
+        status, n_eval = _edge_in(a, b, edge, works)
         samples += n_eval
         if status == EDGE_BEYOND_LIMITS:
             return path, proven, status, samples

@@ -142,10 +142,11 @@ def _load_capsule(placed: np.ndarray, c: int, k: int, world: np.ndarray) -> None
 @_njit(_nrt=False)
 def query_chunk(q: np.ndarray, k0: int, k1: int, arm: ArmArrays, obs: ObstacleArrays,
                 ob_center: np.ndarray, margin: float, mode: int, use_tree: bool,
-                out: np.ndarray, work: Scratch) -> tuple[int, int]:
+                out: np.ndarray, work: Scratch, ceiling: np.ndarray) -> tuple[int, int]:
     """``kernel.query_core`` of configurations k0..k1-1 of q (N, 6) into out[k0:k1], with the
     obstacle boxes of ``work`` fitted when centres are shared (K = 1); (exact tests, box
-    tests). ``work`` holds chunk rows (``kernel.scratch`` with chunk >= k1 - k0)."""
+    tests). ``work`` holds chunk rows (``kernel.scratch`` with chunk >= k1 - k0); ``ceiling``
+    as in ``kernel.query_core``."""
     cap_link, cap_r, floor_caps, self_pairs = arm.cap_link, arm.cap_r, arm.floor_caps, \
         arm.self_pairs
     walls = arm.walls
@@ -159,8 +160,12 @@ def query_chunk(q: np.ndarray, k0: int, k1: int, arm: ArmArrays, obs: ObstacleAr
     n_exact = 0
     n_boxes = 0
     place_chunk(q, k0, k1, arm.dh, cap_link, arm.cap_local, work.chain, placed)
-    for k in range(m):
-        best[k] = np.inf
+    if ceiling.shape[0] > 0 and not any_mode:
+        for k in range(m):
+            best[k] = ceiling[k0 + k] + margin
+    else:
+        for k in range(m):
+            best[k] = np.inf
     for i in range(floor_caps.shape[0]):
         c = floor_caps[i]
         _floor_rows(placed[6 * c + 2], placed[6 * c + 5], cap_r[c], best, m)

@@ -85,5 +85,5 @@ def query_flat(floats: np.ndarray, ints: np.ndarray, mode: int, counters: np.nda
     arm = ArmArrays(dh, cap_link, cap_local, cap_r, floor_caps, self_pairs, a_child, a_prim,
                     walls)
     obs = ObstacleArrays(kind, rot, half, ext, o_child, o_prim)
-    query_core(q2d, arm, obs, centers, margin, mode, use_tree, out, counters, work)
+    query_core(q2d, arm, obs, centers, margin, mode, use_tree, out, counters, work, out[:0])
     return out[0]

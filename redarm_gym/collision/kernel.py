@@ -111,15 +111,32 @@ def query_kernel(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: 
     """
     chunk = min(dh_rows.CHUNK, q.shape[0]) if q.shape[0] >= PLACE_CHUNK_MIN else 0
     query_core(q, arm, obs, ob_center, margin, mode, use_tree, out, counters,
-               scratch(arm, obs, chunk))
+               scratch(arm, obs, chunk), out[:0])
+
+
+@_njit(_nrt=False)
+def query_below(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
+                margin: float, use_tree: bool, ceiling: np.ndarray, out: np.ndarray,
+                counters: np.ndarray, work: Scratch, work_one: Scratch) -> None:
+    """``query_kernel`` in ``MODE_MIN`` answering min(clearance, ceiling[k]) [m] for q (N, 6)
+    into ``out`` (N,): a caller that cannot tell values above ceiling[k] > 0 apart lets the
+    pair tests skip every pair farther than that (the same values below it). ``work`` is a
+    ``scratch`` with room for chunks (used from ``PLACE_CHUNK_MIN`` configurations on, by
+    chunks of its size), ``work_one`` one without. Compiled without reference counting, as
+    ``query_core``: its many array arguments cost no counter updates per call."""
+    use = work if q.shape[0] >= PLACE_CHUNK_MIN else work_one
+    query_core(q, arm, obs, ob_center, margin, MODE_MIN, use_tree, out, counters, use, ceiling)
+
 
 
 @_njit(_nrt=False)
 def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np.ndarray,
                margin: float, mode: int, use_tree: bool, out: np.ndarray, counters: np.ndarray,
-               work: Scratch) -> None:
+               work: Scratch, ceiling: np.ndarray) -> None:
     """``query_kernel`` with its working arrays given (``scratch``); by chunks
-    (``chunked.query_chunk``) when they have room for chunks of configurations. Compiled
+    (``chunked.query_chunk``) when they have room for chunks of configurations. ``ceiling``:
+    empty, or (N,) [m] for ``MODE_MIN`` answers min(clearance, ceiling[k]) (``query_below``).
+    Compiled
     without numba's reference counting: it allocates nothing, so its views of the arrays cost
     no atomic counter updates (the bulk of a one-configuration call otherwise)."""
     cap_link, cap_r, floor_caps = arm.cap_link, arm.cap_r, arm.floor_caps
@@ -149,7 +166,7 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
     if chunk > 0:
         for k0 in range(0, n, chunk):
             n_e, n_b = query_chunk(q, k0, min(k0 + chunk, n), arm, obs, ob_center, margin, mode,
-                                   use_tree, out, work)
+                                   use_tree, out, work, ceiling)
             n_exact += n_e
             n_boxes += n_b
         counters[0] += n_exact
@@ -157,7 +174,7 @@ def query_core(q: np.ndarray, arm: ArmArrays, obs: ObstacleArrays, ob_center: np
         return
     for k in range(n):
         place_capsules(q[k], arm.dh, cap_link, arm.cap_local, world)
-        best = np.inf
+        best = ceiling[k] + margin if ceiling.shape[0] > 0 and not any_mode else np.inf
         # floor z = 0
         for i in range(floor_caps.shape[0]):
             c = floor_caps[i]
@@ -239,7 +256,8 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
     for e in range(2):
         for j in range(6):
             qs[0, j] = qa[j] + e * (qb[j] - qa[j])
-        query_core(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters, work)
+        query_core(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters, work,
+                   value[:0])
         values[e] = value[0]
         if values[e] < 0.0:
             return True, e + 1
@@ -257,7 +275,8 @@ def edge_kernel(qa: np.ndarray, qb: np.ndarray, weights: np.ndarray, resolution:
         sm = 0.5 * (a + b)
         for j in range(6):
             qs[0, j] = qa[j] + sm * (qb[j] - qa[j])
-        query_core(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters, work)
+        query_core(qs, arm, obs, centers3, margin, MODE_MIN, use_tree, value, counters, work,
+                   value[:0])
         cm = value[0]
         samples += 1
         if cm < 0.0:
