@@ -31,14 +31,12 @@ from redarm_gym.collision.kernel_base import MODE_MIN as MODE_MIN
 from redarm_gym.collision.kernel_base import PLACE_CHUNK_MIN as PLACE_CHUNK_MIN
 from redarm_gym.collision.kernel_base import REACH_SLACK as REACH_SLACK
 from redarm_gym.collision.kernel_base import SPHERE as SPHERE
-from redarm_gym.collision.kernel_base import TREE_MIN_OBSTACLES as TREE_MIN_OBSTACLES
 from redarm_gym.collision.kernel_base import ArmArrays as ArmArrays
 from redarm_gym.collision.kernel_base import ObstacleArrays as ObstacleArrays
 from redarm_gym.collision.kernel_base import Scratch as Scratch
 from redarm_gym.collision.kernel_base import njit as _njit
 from redarm_gym.collision.obstacle_tests import _capsule_obstacle as _capsule_obstacle
 from redarm_gym.collision.obstacle_tests import obstacles_one, refit_obstacles
-from redarm_gym.collision.placement import _endpoint_rows as _endpoint_rows
 from redarm_gym.collision.placement import capsule_midpoint as capsule_midpoint
 from redarm_gym.collision.placement import place_capsules as place_capsules
 from redarm_gym.collision.placement import place_capsules_batch as place_capsules_batch
