@@ -6,7 +6,7 @@ brute force, the hierarchy, obstacles moving per configuration, a margin)."""
 import numpy as np
 import pytest
 
-from redarm_gym.collision import Box, CollisionChecker, Sphere
+from redarm_gym.collision import Box, CollisionChecker, Sphere, kernel
 from redarm_gym.collision.obstacles import ConstantVelocity, MovingObstacle
 from redarm_gym.robot import RedArm, dh_rows
 
@@ -67,3 +67,30 @@ def test_chunks_answer_as_one_configuration_at_a_time(arm: RedArm, kind: str, op
     assert batch_tests == single_tests
     hit = checker.in_collision(q, obstacles, times=times)
     assert 0 < hit.sum() < n  # both answers occur
+
+
+@pytest.mark.parametrize("n", [5, dh_rows.CHUNK + 9])  # one at a time, and by chunks
+def test_query_below_is_the_clearance_capped_at_the_ceiling(arm: RedArm, n: int) -> None:
+    """``kernel.query_below``: min(clearance, ceiling) [m], the clearance's own bits below the
+    ceiling, with no more exact tests than the uncapped query (fewer over many)."""
+    rng = np.random.default_rng(9)
+    checker = CollisionChecker(arm, margin=0.02)
+    obstacles = scene(arm, "few", rng)
+    q = rng.uniform(arm.lower, arm.upper, (n, 6))
+    clear = checker.clearance(q, obstacles)
+    ceiling = rng.uniform(0.0, 0.5, n)
+    packed = checker._packed(obstacles)
+    a, o = checker.arm_arrays, packed.arrays
+    out = np.empty(n)
+    counters = np.zeros(2, dtype=np.int64)
+    kernel.query_below(q, a, o, packed.center0, checker.margin, True, ceiling, out, counters,
+                       kernel.scratch(a, o, dh_rows.CHUNK), kernel.scratch(a, o, 0))
+    below = clear < ceiling
+    assert 0 < below.sum() < n
+    np.testing.assert_array_equal(out[below], clear[below])
+    np.testing.assert_allclose(out[~below], ceiling[~below], rtol=0, atol=1e-15)
+    before = checker.n_primitive_tests
+    checker.clearance(q, obstacles)
+    uncapped = checker.n_primitive_tests - before
+    assert counters[0] <= uncapped
+    assert n < dh_rows.CHUNK or counters[0] < uncapped
