@@ -7,6 +7,9 @@
 - ``FINETUNED_MODEL``: cloning + one DAgger round from an expert with safety margins, with
   ``ClearanceFeatures``, then SAC + HER fine-tuning of that actor on ``redarm_gym/Avoid-v1``
   (``redarm train --imitate`` then ``redarm train --init-actor``).
+- ``OBSERVATION_DAGGER_MODEL``: behaviour cloning + DAgger with ``ClearanceFeatures``, labelled
+  by the observation-only scripted policy under an iteration budget (``redarm train --imitate
+  --observation-only-expert``).
 
 Each file's SHA-256 is recorded beside it (``<name>.zip.sha256``) and checked whenever it is
 loaded; its training curve is ``<name>_curve.csv`` (``timesteps``, ``success_rate``, ...).
@@ -20,6 +23,7 @@ MODELS_DIR = Path(__file__).resolve().parent / "models"
 SHIPPED_MODEL = MODELS_DIR / "avoid_sac_her.zip"
 IMITATION_MODEL = MODELS_DIR / "avoid_dagger.zip"
 FINETUNED_MODEL = MODELS_DIR / "avoid_clear_sac.zip"
+OBSERVATION_DAGGER_MODEL = MODELS_DIR / "avoid_obs_dagger.zip"
 
 
 def curve_path(model: Path) -> Path:
@@ -30,7 +34,7 @@ def curve_path(model: Path) -> Path:
 def shipped_agents() -> dict[str, Path]:
     """The shipped models present in this checkout, by a short name."""
     named = {"sac_her": SHIPPED_MODEL, "dagger": IMITATION_MODEL,
-             "clear_sac": FINETUNED_MODEL}
+             "clear_sac": FINETUNED_MODEL, "obs_dagger": OBSERVATION_DAGGER_MODEL}
     return {name: path for name, path in named.items() if path.is_file()}
 
 
