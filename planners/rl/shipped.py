@@ -1,7 +1,6 @@
 """The shipped SB3 agents (trained by ``redarm train``; commands in ``models/README.md``).
 
-- ``SHIPPED_MODEL``: pure RL (SAC + HER, no demonstrations) on ``redarm_gym/Avoid-v0``, the
-  agent ``redarm bench`` adds to its policies.
+- ``SHIPPED_MODEL``: pure RL (SAC + HER, no demonstrations) on ``redarm_gym/Avoid-v0``.
 - ``IMITATION_MODEL``: behaviour cloning + DAgger from the scripted expert on
   ``redarm_gym/Avoid-v1`` (``redarm train --imitate``).
 - ``FINETUNED_MODEL``: cloning + one DAgger round from an expert with safety margins, with
@@ -9,7 +8,7 @@
   (``redarm train --imitate`` then ``redarm train --init-actor``).
 - ``OBSERVATION_DAGGER_MODEL``: behaviour cloning + DAgger with ``ClearanceFeatures``, labelled
   by the observation-only scripted policy under an iteration budget (``redarm train --imitate
-  --observation-only-expert``).
+  --observation-only-expert``); the agent ``redarm bench`` adds to its policies.
 
 Each file's SHA-256 is recorded beside it (``<name>.zip.sha256``) and checked whenever it is
 loaded; its training curve is ``<name>_curve.csv`` (``timesteps``, ``success_rate``, ...).
@@ -39,6 +38,10 @@ def shipped_agents() -> dict[str, Path]:
 
 
 def shipped_agent_policy() -> str | None:
-    """``"sb3:<path>"`` of the pure-RL model (``SHIPPED_MODEL``), or None if the checkout has
-    none."""
-    return f"sb3:{SHIPPED_MODEL}" if SHIPPED_MODEL.is_file() else None
+    """``"sb3:<path>"`` of the agent ``redarm bench`` runs beside the scripted policies: the
+    best one trained on a v1 tier (``OBSERVATION_DAGGER_MODEL``), else the pure-RL model
+    (``SHIPPED_MODEL``, trained on v0), or None if the checkout has neither."""
+    for model in (OBSERVATION_DAGGER_MODEL, SHIPPED_MODEL):
+        if model.is_file():
+            return f"sb3:{model}"
+    return None
