@@ -19,13 +19,13 @@ import json
 from collections import Counter
 
 import gymnasium as gym
-import numpy as np
 
 import redarm_gym  # noqa: F401 - registers the env ids
 from planners import make_policy
 from planners.control.path_track import track_rollouts
 from planners.control.safety import rollout_clearance
 from planners.control.world import privileged_state
+from planners.evaluation import run_episode
 
 
 def watch(env: gym.Env, follower, tally: Counter) -> None:
@@ -67,16 +67,9 @@ def main() -> None:
     watch(env, policy.followers[0], tally)
     outcomes: Counter = Counter()
     for seed in range(args.seed, args.seed + args.episodes):
-        obs, _ = env.reset(seed=seed)
-        start, info = True, {}
-        while True:
-            action, _ = policy.predict(obs, episode_start=np.array([start]))
-            start = False
-            obs, _, term, trunc, info = env.step(action)
-            if term or trunc:
-                break
-        outcomes["success" if info["is_success"] else
-                 "collision" if info["collision"] else "timeout"] += 1
+        result = run_episode(env, policy, seed)
+        outcomes["success" if result.success else
+                 "collision" if result.collision else "timeout"] += 1
     waits = max(tally["no_rate_predicted_safe"], 1)
     print(json.dumps({"env": args.env, "seeds": [args.seed, args.seed + args.episodes - 1],
                       "options": json.loads(args.options), "outcomes": dict(outcomes),
