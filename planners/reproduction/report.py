@@ -83,5 +83,6 @@ def markdown_report(results: dict) -> str:
         parts.append("\n(paused: the simulation waits for each predict call; realtime: its "
                      "wall-clock time passes in simulation, the previous command held; "
                      "privileged: the scripted policy reads the obstacles' true motion)")
-    parts.append("\n(sb3 = the shipped SAC + HER agent, observation only)")
+    parts.append("\n(sb3:<file> = a Stable-Baselines3 agent of planners/rl/models, observation "
+                 "only; how each was trained: planners/rl/models/README.md)")
     return "\n".join(parts) + "\n"
