@@ -43,11 +43,6 @@ class ReplanningConfig:
     """How the follower plans, times and checks its plans.
 
     - ``plan_budget`` [s]: wall-clock budget of each planning call.
-    - ``step_budget`` [s]: wall-clock budget of a step's planning in the speed follower
-      (``planners.control.speed_follower``): the planning calls of one step share it (each
-      gets at most ``plan_budget``, and none starts with less than a quarter of
-      ``plan_budget`` left; the rest waits for the next step). Not applied with a
-      ``max_iterations`` bound (then each call has its whole ``plan_budget``).
     - ``max_iterations``: iteration budget of each planning call (None: ``plan_budget`` alone
       bounds it). With an iteration budget and a ``plan_budget`` the calls never reach, the
       actions depend only on the seed and the episode, not on the machine's speed.
@@ -76,7 +71,6 @@ class ReplanningConfig:
     """
 
     plan_budget: float = 0.1
-    step_budget: float = 0.04
     max_iterations: int | None = None
     sweep_times: tuple[float, ...] = (0.0, 0.5, 1.0, 1.5, 2.0)
     long_sweep: float = 6.0
@@ -92,7 +86,6 @@ class ReplanningConfig:
 
     def __post_init__(self) -> None:
         _set(self, "plan_budget", check_positive("plan_budget", self.plan_budget))
-        _set(self, "step_budget", check_positive("step_budget", self.step_budget))
         if self.max_iterations is not None:
             _set(self, "max_iterations",
                  int(check_positive("max_iterations", self.max_iterations, integer=True)))
@@ -219,6 +212,10 @@ class PathSpeedConfig:
       this long if they kept their observed velocities (a guess, not a bound; 0: not).
     - ``detour`` [s]: a path re-planned because an obstacle blocks the current one replaces it
       only if it is at most this much longer (full-speed time) than what remains of it.
+    - ``step_budget`` [s]: wall-clock budget of a step's planning: the planning calls of one
+      step share it (``ReplanningConfig.call_budget``: each gets at most ``plan_budget``, and
+      none starts with less than a quarter of ``plan_budget`` left; the rest waits for the
+      next step). Not applied with a ``max_iterations`` bound.
     """
 
     rates: tuple[float, ...] = (1.0, 0.6, 0.3, 0.0, -0.3, -0.6)
@@ -229,6 +226,7 @@ class PathSpeedConfig:
     plan_sweep: float = 0.0
     nominal_sweep: float = 1.0
     detour: float = 1.0
+    step_budget: float = 0.04
 
     def __post_init__(self) -> None:
         for name in ("plan_sweep", "nominal_sweep"):
@@ -242,7 +240,7 @@ class PathSpeedConfig:
             raise PlannerParameterError(f"rates must lie in [-1, 1], got {self.rates!r}")
         _set(self, "rates", tuple(float(r) for r in self.rates))
         _set(self, "rest_time", check_non_negative("rest_time", self.rest_time))
-        for name in ("lead_max", "stall_time", "off_path"):
+        for name in ("lead_max", "stall_time", "off_path", "step_budget"):
             _set(self, name, check_positive(name, getattr(self, name)))
 
 

@@ -25,11 +25,11 @@ evasive action took the arm off it, or when it is blocked: an obstacle where it 
 the part of the path ahead (then the new path replaces the old one only if it is not longer
 than what remains of the old one by more than ``detour``; else the arm keeps its path and
 waits for the obstacle to pass). A replan runs after the step's action is chosen, from the
-configuration that action takes the arm to, with what is left of the step's ``step_budget``
-(``ReplanningConfig``), so that a step's compute stays bounded (a replan that finds too little
-time left waits for the next step); the new path is followed from the next step. Guessed
-obstacle positions that already touch the arm at the start or at the goal are left out of the
-planning problem (an obstacle heading for the arm would otherwise leave no path to plan).
+configuration that action takes the arm to, with what is left of the step's ``step_budget``,
+so that a step's compute stays bounded (a replan that finds too little time left waits for the
+next step); the new path is followed from the next step. Guessed obstacle positions that
+already touch the arm at the start or at the goal are left out of the planning problem (an
+obstacle heading for the arm would otherwise leave no path to plan).
 """
 
 from __future__ import annotations
@@ -137,7 +137,7 @@ class SpeedFollower(FollowerBase):
                 self.stats.unguarded_times.append(state.time)
         self.last_action = action
         # with what is left of the step's budget, from where this action takes the arm
-        deadline = t_start + rep.step_budget
+        deadline = t_start + self.config.path_speed.step_budget
         if t >= self.next_replan_time and rep.call_budget(deadline) is not None:
             reason = self._replan_reason(state)
             if reason is not None:

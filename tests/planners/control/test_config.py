@@ -59,7 +59,7 @@ def test_unknown_option_names_the_valid_ones():
     (ReplanningConfig, {"slowdowns": (1.0, 0.9)}, "slowdowns"),
     (ReplanningConfig, {"sweep_times": "ab"}, "sweep_times"),
     (ReplanningConfig, {"retry_steps": 0}, "retry_steps"),
-    (ReplanningConfig, {"step_budget": 0.0}, "step_budget"),
+    (PathSpeedConfig, {"step_budget": 0.0}, "step_budget"),
     (ReplanningConfig, {"check_horizon": float("inf")}, "check_horizon"),
     (SafetyConfig, {"safety_steps": -1}, "safety_steps"),
     (EvasionConfig, {"evade_reach": (-1.0,)}, "evade_reach"),
