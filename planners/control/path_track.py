@@ -25,6 +25,7 @@ SAMPLES_PER_SECOND = 400.0  # path samples per second of full-speed motion (corn
 # by at most one sample: the path is a guide, every rollout is checked itself)
 PROJECTION_WINDOW = 0.5  # [s] of path ahead searched for the point nearest the arm
 ARRIVAL_BRAKING = 0.8  # share of each joint's acceleration used to settle at the path's end
+ARRIVAL_WINDOW = 1.0  # [s] of path before its end within which joints approach it braking
 
 
 class PathTrack:
@@ -99,9 +100,10 @@ def track_target(grid: np.ndarray, h: float, sigma: float, rate: float, q: np.nd
     by more than ``lead_max`` [s] of full-speed motion (the arm catches up first); when the
     arm has run ahead of sigma (it brakes when the rate drops), sigma first moves up to the
     path point nearest the arm (``_nearest_ahead``), so the arm is never pulled back. At the
-    path's end the target is the end itself, approached no faster than each joint can brake
-    for it (sqrt(2 ``ARRIVAL_BRAKING`` a_max distance)), so the arm settles without
-    overshooting.
+    path's end the target is the end itself. Within ``ARRIVAL_WINDOW`` of the end, each joint
+    moves towards the end's value no faster than it can brake for it (sqrt(2
+    ``ARRIVAL_BRAKING`` a_max distance)), so the arm settles without overshooting even when it
+    lags the path (the rate's cap limits the path point, not the arm catching up with it).
     """
     length = h * (grid.shape[0] - 1)
     sigma = max(sigma, _nearest_ahead(grid, h, sigma, q, max_velocity))
@@ -116,10 +118,15 @@ def track_target(grid: np.ndarray, h: float, sigma: float, rate: float, q: np.nd
     if lead > lead_max + abs(r) * dt and new != sigma:
         new = sigma
         target = _at(grid, h, sigma)
-    if new >= length:
+    if length - new <= ARRIVAL_WINDOW:
+        end = grid[grid.shape[0] - 1]
         for j in range(6):
             e = target[j] - q[j]
-            v = min(abs(e) / dt, math.sqrt(2.0 * ARRIVAL_BRAKING * max_acceleration[j] * abs(e)))
+            to_end = end[j] - q[j]
+            if e * to_end <= 0.0:
+                continue  # this joint moves away from the end's value (or not at all)
+            v = min(abs(e) / dt,
+                    math.sqrt(2.0 * ARRIVAL_BRAKING * max_acceleration[j] * abs(to_end)))
             target[j] = q[j] + math.copysign(v * dt, e)
     return target, new
 

@@ -68,6 +68,30 @@ def test_rollout_first_period_is_the_action_the_follower_sends(setup):
     assert sigmas[0] > sigmas[1] > sigmas[2] == sigmas[3] == 0.0  # faster rates advance further
 
 
+def test_an_arm_lagging_its_path_settles_at_the_end_without_overshoot(setup):
+    """Tracking at full rate the last stretch of a path with the arm behind its path point
+    and at full speed (the servo's lag after a fast stretch): every joint brakes for the end's
+    value and comes to rest there, passing it by at most what one period's late braking
+    allows (following the path point alone, the boom joint passed it by 0.08 rad here)."""
+    arm = setup.arm
+    goal = 0.5 * (arm.lower + arm.upper)
+    direction = np.array([0.0, 0.0, 1.0, 0.5, 0.0, 0.0])
+    start = goal - 0.4 * direction
+    track = PathTrack(np.stack([start, goal]), arm.max_velocity)
+    sigma = track.length - 0.5  # the path point 0.5 s of full speed before the end
+    q = track.at(sigma - 0.06)  # the arm 0.06 s behind it
+    qd = direction / np.max(direction / arm.max_velocity)  # moving at full speed
+    n_go = 60
+    qs, qds, _, _ = track_rollouts(track, q, qd, sigma, np.array([1.0]), n_go, 0, arm,
+                                   setup.control_dt, setup.physics_substeps, 0.1,
+                                   1.0)
+    moving = direction != 0.0
+    past = (qs[0][:, moving] - goal[moving]) * np.sign(direction[moving])
+    assert past.max() <= 0.01  # [rad|m]
+    np.testing.assert_allclose(qs[0, -1], goal, atol=1e-6)
+    assert np.abs(qds[0, -1]).max() < 1e-6
+
+
 def test_bad_follower_name_and_rates_are_clear_errors():
     env = gym.make("redarm_gym/Avoid-v1")
     with pytest.raises(PlannerParameterError, match="follower"):
@@ -141,3 +165,4 @@ def test_guesses_on_the_start_or_goal_are_left_out_of_planning(setup):
     inflated = CollisionChecker(arm, margin=follower.config.replanning.safety_margin)
     assert inflated.in_collision(start, [shapes[0]]) and inflated.in_collision(goal, [shapes[1]])
     assert follower._apart_from((), np.stack([start, goal])) == ()
+
