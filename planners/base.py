@@ -88,6 +88,7 @@ class EdgeMemo:
     def __init__(self, checker: object) -> None:
         self._checker = checker
         self._memo: dict[tuple[bytes, bytes, int], bool] = {}
+        self._world: tuple[object, StaticWorld | None] | None = None  # (obstacles, its world)
 
     def __getattr__(self, name: str) -> object:
         return getattr(self._checker, name)
@@ -96,6 +97,12 @@ class EdgeMemo:
     def inner(self) -> object:
         """The checker whose answers are remembered."""
         return self._checker
+
+    def static_world(self, obstacles: object) -> StaticWorld | None:
+        """``StaticWorld.of(inner, obstacles)``, made once for the last obstacle sequence."""
+        if self._world is None or self._world[0] is not obstacles:
+            self._world = (obstacles, StaticWorld.of(self._checker, obstacles))
+        return self._world[1]
 
     def remember_free(self, path: np.ndarray, obstacles: object) -> None:
         """Note the segments of ``path`` (K, 6) float64 as free among ``obstacles``: the caller
@@ -133,6 +140,11 @@ class EdgeMemo:
 
     def _check(self, a: np.ndarray, b: np.ndarray, obstacles: object) -> bool:
         return bool(self._checker.edge_in_collision(a, b, obstacles))
+
+
+class EndsInCollision(Exception):
+    """Raised by the ``_solve`` of a planner that checks start and goal itself
+    (``Planner.checks_ends``) when one of them collides."""
 
 
 def _with_checker(problem: Problem, checker: object) -> Problem:
@@ -177,12 +189,17 @@ class Planner(ABC):
         checker = static.checker
         n0 = checker.n_checks
         clock = Clock(budget, max_iterations)
-        ends = np.array((static.start, static.goal))
-        world = StaticWorld.of(problem.checker, static.obstacles)
-        if (world.any_in_collision(ends) if world is not None
-                else np.any(checker.in_collision(ends, static.obstacles))):
+        world = checker.static_world(static.obstacles)
+        if not self.checks_ends(world):
+            ends = np.array((static.start, static.goal))
+            if (world.any_in_collision(ends) if world is not None
+                    else np.any(checker.in_collision(ends, static.obstacles))):
+                return self._result(False, None, clock, checker, n0,
+                                    "start or goal in collision")
+        try:
+            path = self._solve(static, clock, rng)
+        except EndsInCollision:
             return self._result(False, None, clock, checker, n0, "start or goal in collision")
-        path = self._solve(static, clock, rng)
         if path is None:
             return self._result(False, None, clock, checker, n0, "no path within the budget")
         path = np.asarray(path, dtype=np.float64)
@@ -205,6 +222,12 @@ class Planner(ABC):
         path.setflags(write=False)
         return PlanResult(True, path, cost, tuple(history), t, int(checker.n_checks - n0),
                           self.name, message)
+
+    def checks_ends(self, world: StaticWorld | None) -> bool:
+        """True when ``_solve`` checks start and goal itself (raising ``EndsInCollision``,
+        before anything else is evaluated) among the static obstacles of ``world``, so that
+        ``plan`` does not."""
+        return False
 
     @abstractmethod
     def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator

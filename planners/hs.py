@@ -36,6 +36,7 @@ from planners import hs_kernels
 from planners.base import (
     Clock,
     EdgeMemo,
+    EndsInCollision,
     Planner,
     check_non_negative,
     check_positive,
@@ -99,31 +100,51 @@ class ImprovedHarmonySearch(Planner):
         _load_kernels()
 
     # -- search ----------------------------------------------------------------------------
+    def checks_ends(self, world: StaticWorld | None) -> bool:
+        """True with a world and ``polish=0``: ``_solve`` checks the ends itself, in the
+        compiled call of its common plan."""
+        return world is not None and self.polish == 0
+
     def _solve(self, problem: Problem, clock: Clock, rng: np.random.Generator
                ) -> np.ndarray | None:
         checker, obstacles = problem.checker, problem.obstacles
         memo = checker if isinstance(checker, EdgeMemo) else None
         if memo is not None:  # float64 (6,) rows only, as hs makes them
             edge_free = memo.edge_free_among(obstacles)
+            world = memo.static_world(obstacles)
         else:
             def edge_free(a: np.ndarray, b: np.ndarray) -> bool:
                 return not checker.edge_in_collision(a, b, obstacles)
-        world = StaticWorld.of(checker if memo is None else memo.inner, obstacles)
+            world = StaticWorld.of(checker, obstacles)
 
         def path_free(path: np.ndarray) -> bool:
             if world is None:
                 return all(edge_free(a, b) for a, b in itertools.pairwise(path))
             return world.first_blocked(path, None, edge_free) < 0
 
-        if self.direct_edge and path_free(np.array((problem.start, problem.goal))):
-            return np.array((problem.start, problem.goal))
+        kind, first = "none", None  # the common plan in one compiled call, where it applies
+        if self.checks_ends(world):
+            if clock.done(0):
+                if world.any_in_collision(np.array((problem.start, problem.goal))):
+                    raise EndsInCollision
+            else:
+                kind, first = self._first_plan(problem, clock, rng, world, edge_free)
+            if kind == "path":
+                if memo is not None:  # for the verification of ``plan``
+                    memo.remember_free(first, obstacles)
+                clock.record(path_cost(first))
+                return first
+        if kind == "direct" or (kind == "none" and self.direct_edge and path_free(
+                np.array((problem.start, problem.goal)))):
+            return np.array((problem.start, problem.goal))  # (verified again by ``plan``)
         iteration = 0
         run = 0
         while not clock.done(iteration):  # restarts with more via points until one run succeeds
             n_via = 1 + run % self.max_via
             run += 1
             found, iteration = self._run(problem, clock, rng, n_via, iteration, path_free,
-                                         world)
+                                         world, first)
+            first = None
             if found is not None:
                 path = found
                 if self.do_shortcut:
@@ -133,6 +154,53 @@ class ImprovedHarmonySearch(Planner):
                 clock.record(path_cost(path))  # the cost of the path that is returned
                 return path
         return None
+
+    def _first_plan(self, problem: Problem, clock: Clock, rng: np.random.Generator,
+                    world: StaticWorld, edge_free: Callable[[np.ndarray, np.ndarray], bool]
+                    ) -> tuple[str, object]:
+        """The common plan in one compiled call (``hs_kernels.first_plan``): the direct edge,
+        the first run (one via point, ``polish=0``) up to its first verified path, and its
+        shortcutting, with the draws, values and samples of the steps one by one.
+
+        The ends are checked first (``EndsInCollision``: ``checks_ends``). Returns ("direct",
+        None): the direct edge is free; ("path", path): the plan;
+        ("run", (memory, its _Batch)): the first run found no path, ``_run`` goes on from
+        there (``rng`` as after drawing the memory); ("none", None): the kernel does not apply
+        (only the ends evaluated, ``rng`` untouched)."""
+        state = rng.bit_generator.state
+        n_line = self.hms // 2
+        normal = rng.normal(0.0, 0.25, (n_line, 6))
+        n_draws = self.shortcuts if self.do_shortcut else 0
+        # rng.uniform(lower, upper, (H2, 6)) is lower + (upper - lower) * rng.random((H2, 6)),
+        # and the shortcutting's rng.random((n_draws, 4)) follow: one call, the same numbers
+        uniform = rng.random(6 * (self.hms - n_line) + 4 * n_draws)
+        (outcome, path, found, proven, k, evaluated, init, f, free,
+         scored) = hs_kernels.first_plan(
+            problem.start, problem.goal, problem.lower, problem.upper, normal, uniform, n_draws,
+            self.direct_edge, self.do_shortcut, COST_WEIGHTS, SWEEP_WEIGHTS, self.resolution,
+            self.penalty, self.margin, self.clearance_objective, _CHUNK, world.edge)
+        world.count(evaluated)
+        if outcome == hs_kernels.PLAN_ENDS_BLOCKED:
+            raise EndsInCollision
+        if outcome == hs_kernels.PLAN_FOUND:
+            return "path", path
+        if outcome == hs_kernels.PLAN_DIRECT:
+            return "direct", None
+        rng.bit_generator.state = state
+        if outcome == hs_kernels.PLAN_FALLBACK:
+            return "none", None
+        rng.normal(0.0, 0.25, (n_line, 6))  # the memory's draws again (rng as after them)
+        rng.uniform(problem.lower, problem.upper, (self.hms - n_line, 6))
+        if outcome == hs_kernels.PLAN_NONE:
+            batch = _Batch(self, problem, init, 1, world)
+            batch.f, batch.free, batch._scored = f, free, scored
+            return "run", (init, batch)
+        if outcome == hs_kernels.PLAN_SHORTCUT_BEYOND:
+            return "path", self._shortened_by_checker(found, problem, clock, rng, edge_free)
+        # PLAN_VERIFY_BEYOND: ``world.first_blocked`` from segment k on
+        free_path = edge_free(path[k], path[k + 1]) and world.first_blocked(
+            path, proven, edge_free, first=k + 1) < 0
+        return "path", path if free_path else found
 
     def _shortened(self, found: np.ndarray, problem: Problem, clock: Clock,
                    rng: np.random.Generator, edge_free: Callable[[np.ndarray, np.ndarray], bool],
@@ -150,36 +218,50 @@ class ImprovedHarmonySearch(Planner):
             if status != hs_kernels.EDGE_BEYOND_LIMITS:
                 return path if world.first_blocked(path, proven, edge_free) < 0 else found
             rng.bit_generator.state = state  # the same draws for the checker's own path
+        return self._shortened_by_checker(found, problem, clock, rng, edge_free)
+
+    def _shortened_by_checker(self, found: np.ndarray, problem: Problem, clock: Clock,
+                              rng: np.random.Generator,
+                              edge_free: Callable[[np.ndarray, np.ndarray], bool]
+                              ) -> np.ndarray:
+        """``paths.shortcut`` of ``found`` by the checker's own edge checks (interrupted by
+        ``clock``'s budget), verified; ``found`` when that fails."""
         path = shortcut(found, edge_free, rng, self.shortcuts, clock.out_of_time)
         # (The edge answers are remembered: the final verification of ``plan`` asks the same.)
         return path if path_is_free(problem.checker, path, problem.obstacles) else found
 
     def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
              iteration: int, path_free: Callable[[np.ndarray], bool],
-             world: StaticWorld | None) -> tuple[np.ndarray | None, int]:
+             world: StaticWorld | None, first: tuple[np.ndarray, _Batch] | None = None
+             ) -> tuple[np.ndarray | None, int]:
         """One HS run with ``n_via`` via points; the verified path of its best feasible harmony.
 
         The initial memory is scored lazily: its best feasible harmonies are found (and verified)
         by scoring harmonies in order of path cost, a lower bound of the objective, and the rest
         is scored only when the search goes on past the first iteration. The result is the same
-        as scoring them all first.
+        as scoring them all first. ``first``: (memory, _Batch) of a start that found no
+        verified path (``_first_plan``), to go on from.
         """
         dim = 6 * n_via
         low = np.tile(problem.lower, n_via)
         high = np.tile(problem.upper, n_via)
         span = high - low
         memory = HarmonyMemory(self.hms, dim)
-        # Initial memory: via points scattered around the straight line and uniformly.
-        frac = (np.arange(1, n_via + 1) / (n_via + 1))[:, None]
-        line = (problem.start + frac * (problem.goal - problem.start)).ravel()
-        n_line = self.hms // 2
-        init = np.vstack([
-            line + rng.normal(0.0, 0.25, (n_line, dim)) * span,
-            rng.uniform(low, high, (self.hms - n_line, dim)),
-        ])
-        init = np.clip(init, low, high)
-        batch = _Batch(self, problem, init, n_via, world)
-        verified, verified_cost = batch.first_verified(path_free)
+        if first is not None:
+            init, batch = first
+            verified, verified_cost = None, np.inf
+        else:
+            # Initial memory: via points scattered around the straight line and uniformly.
+            frac = (np.arange(1, n_via + 1) / (n_via + 1))[:, None]
+            line = (problem.start + frac * (problem.goal - problem.start)).ravel()
+            n_line = self.hms // 2
+            init = np.vstack([
+                line + rng.normal(0.0, 0.25, (n_line, dim)) * span,
+                rng.uniform(low, high, (self.hms - n_line, dim)),
+            ])
+            init = np.clip(init, low, high)
+            batch = _Batch(self, problem, init, n_via, world)
+            verified, verified_cost = batch.first_verified(path_free)
         polish_left = None if verified is None else self.polish
         if polish_left == 0:
             return verified, iteration

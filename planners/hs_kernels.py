@@ -172,11 +172,20 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
     ``EDGE_BEYOND_LIMITS``: a segment left the limits (the caller takes over). f, free, scored
     (n,) are ``hs._Batch``'s and are updated in place.
     """
+    return _first_verified_in(paths, seg, m, cost, penalty, margin, clearance_objective, chunk,
+                              query, edge, f, free, scored, _scratches(edge))
+
+
+@_njit()
+def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.ndarray,
+                       penalty: float, margin: float, clearance_objective: bool, chunk: int,
+                       query: tuple, edge: tuple, f: np.ndarray, free: np.ndarray,
+                       scored: np.ndarray, works: tuple) -> tuple[int, int, int]:
+    """``first_verified`` with the working arrays ``works`` (``_scratches``)."""
     n = cost.shape[0]
     order = np.argsort(cost, kind="mergesort")
     left = np.ones(n, dtype=np.bool_)
     no_skip = np.zeros(paths.shape[1] - 1, dtype=np.bool_)
-    works = _scratches(edge)
     done = 0
     evaluated = 0
     while True:
@@ -438,8 +447,14 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
     input count as proven (it is verified); ``ends_blocked``: path[0] -> path[-1] is known to be
     blocked (not checked again). Not interrupted by a time budget: its work is bounded.
     """
+    return _shortcut_in(path, draws, ends_blocked, edge, _scratches(edge))
+
+
+@_njit()
+def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: tuple,
+                 works: tuple) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """``shortcut_kernel`` with the working arrays ``works`` (``_scratches``)."""
     samples = 0
-    works = _scratches(edge)
     n_in = path.shape[0]
     keep = np.empty(n_in, dtype=np.int64)
     keep[0] = 0
@@ -522,3 +537,106 @@ def _drop_duplicates(path: np.ndarray, proven: np.ndarray, lengths: np.ndarray,
     for k in range(rows.shape[0] - 1):
         flags[k] = proven[rows[k]] if rows[k + 1] == rows[k] + 1 else False
     return path[rows].copy(), flags
+
+
+# ``first_plan`` outcomes
+PLAN_ENDS_BLOCKED = 6  # start or goal collides
+PLAN_FALLBACK = 0  # an end or the problem's box leaves the checker's limits: only the ends
+# were checked
+PLAN_DIRECT = 1  # the direct edge start -> goal is free
+PLAN_NONE = 2  # the first run's memory holds no harmony whose path passes the edge check
+PLAN_FOUND = 3  # the first run's path, shortened and verified (or as found)
+PLAN_SHORTCUT_BEYOND = 4  # an edge of the shortcutting left the limits (the caller takes over)
+PLAN_VERIFY_BEYOND = 5  # a segment of the shortened path left the limits (the caller decides)
+
+
+@_njit()
+def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+               normal: np.ndarray, uniform: np.ndarray, n_draws: int, direct_edge: bool,
+               do_shortcut: bool, cost_weights: np.ndarray, sweep_weights: np.ndarray,
+               resolution: float, penalty: float, margin: float, clearance_objective: bool,
+               chunk: int, edge: tuple) -> tuple:
+    """``hs``'s common plan in one call: the check of its ends (``Planner.plan``'s), the direct
+    edge, the first run (one via point) up to its first verified path, its shortcutting and
+    the check of the shortened path, with the values, verdicts and samples of the separate
+    kernels; ``edge`` as in ``_edges_in`` (its world is the query's).
+
+    The first run's memory is ``clip(line + normal * span)`` (``normal`` (H1, 6), the
+    straight line's midpoint) over ``lower + span * u`` (``rng.uniform``'s values), clipped to
+    the problem's box [lower, upper] of span ``upper - lower``; ``uniform`` holds the numbers u
+    in [0, 1) of those H2 rows (H2 x 6, row by row) followed by the ``n_draws`` x 4 draws of
+    the shortcutting. Returns (outcome ``PLAN_*``, path, found, proven, k, configurations
+    evaluated, memory, f, free, scored): ``PLAN_ENDS_BLOCKED``: start or goal collides
+    (``kernel.MODE_ANY``); ``PLAN_FOUND``: ``path`` is the plan;
+    ``PLAN_NONE``: the memory (H1 + H2, 6) with ``hs._Batch``'s f, free and scored, for the
+    run to go on; ``PLAN_SHORTCUT_BEYOND``: ``found``, the run's verified path, is to be
+    shortened by the caller; ``PLAN_VERIFY_BEYOND``: ``path`` (the shortened one, ``proven``
+    its segments proven free) has segment k outside the limits, ``found`` otherwise. Nothing
+    but the ends is evaluated with ``PLAN_FALLBACK``: an end, or the box the memory is clipped
+    to, is not inside the checker's limits (then edges may leave them).
+    """
+    b_lower, b_upper = edge[1], edge[2]
+    arm, obs, centers, ck_margin, use_tree, counters = edge[5:]
+    query = (arm, obs, centers.reshape((1, centers.shape[0], 3)), ck_margin, use_tree, counters)
+    empty2, empty1 = np.empty((0, 6)), np.empty(0)
+    none = np.zeros(0, dtype=np.bool_)
+    works = _scratches(edge)
+    ends = np.empty((2, 6))
+    ends[0], ends[1] = start, goal
+    hit = np.empty(2)
+    kernel.query_core(ends, arm, obs, query[2], ck_margin, kernel.MODE_ANY, use_tree, hit,
+                      counters, works[1], empty1)
+    evaluated = 2
+    if hit[0] > 0.5 or hit[1] > 0.5:
+        return (PLAN_ENDS_BLOCKED, empty2, empty2, none, 0, evaluated, empty2, empty1, none,
+                none)
+    for j in range(6):
+        if not (b_lower[j] <= lower[j] and upper[j] <= b_upper[j]
+                and lower[j] <= start[j] <= upper[j] and lower[j] <= goal[j] <= upper[j]):
+            return (PLAN_FALLBACK, empty2, empty2, none, 0, evaluated, empty2, empty1, none,
+                    none)
+    if direct_edge:
+        _, status, samples = _first_blocked_in(ends, np.zeros(1, dtype=np.bool_), 0, edge,
+                                               works)
+        evaluated += samples
+        if status == EDGE_FREE:
+            return (PLAN_DIRECT, ends, empty2, none, 0, evaluated, empty2, empty1, none, none)
+    n_line = normal.shape[0]
+    n_uniform = (uniform.shape[0] - 4 * n_draws) // 6
+    init = np.empty((n_line + n_uniform, 6))
+    for j in range(6):
+        line = start[j] + 0.5 * (goal[j] - start[j])
+        span = upper[j] - lower[j]
+        for r in range(n_line):
+            init[r, j] = min(max(line + normal[r, j] * span, lower[j]), upper[j])
+        for r in range(n_uniform):
+            x = lower[j] + span * uniform[6 * r + j]
+            init[n_line + r, j] = min(max(x, lower[j]), upper[j])
+    draws = uniform[6 * n_uniform:].reshape((n_draws, 4))
+    paths, seg, cost, m = batch_kernel(start, goal, init, 1, cost_weights, sweep_weights,
+                                       resolution)
+    n = init.shape[0]
+    f = np.full(n, np.nan)
+    free = np.zeros(n, dtype=np.bool_)
+    scored = np.zeros(n, dtype=np.bool_)
+    x, status, samples = _first_verified_in(paths, seg, m, cost, penalty, margin,
+                                            clearance_objective, chunk, query, edge, f, free,
+                                            scored, works)
+    evaluated += samples
+    if x < 0:  # (``EDGE_BEYOND_LIMITS`` cannot occur: every end lies in the box)
+        return (PLAN_NONE, empty2, empty2, none, 0, evaluated, init, f, free, scored)
+    found = paths[x].copy()
+    if not do_shortcut:
+        return (PLAN_FOUND, found, found, none, 0, evaluated, empty2, empty1, none, none)
+    path, proven, status, samples = _shortcut_in(found, draws, direct_edge, edge, works)
+    evaluated += samples
+    if status == EDGE_BEYOND_LIMITS:
+        return (PLAN_SHORTCUT_BEYOND, found, found, none, 0, evaluated, empty2, empty1, none,
+                none)
+    k, status, samples = _first_blocked_in(path, proven, 0, edge, works)
+    evaluated += samples
+    if status == EDGE_BEYOND_LIMITS:
+        return (PLAN_VERIFY_BEYOND, path, found, proven, k, evaluated, empty2, empty1, none,
+                none)
+    return (PLAN_FOUND, path if status == EDGE_FREE else found, found, none, 0, evaluated,
+            empty2, empty1, none, none)

@@ -57,13 +57,13 @@ class StaticWorld:
         self.checker.n_checks += int(n)
 
     def first_blocked(self, path: np.ndarray, skip: np.ndarray | None,
-                      edge_free: Callable[[np.ndarray, np.ndarray], bool]) -> int:
-        """Index of the first segment of ``path`` (K, 6) not proven free (skipping those with
-        ``skip`` True), or -1 when all are; ``edge_free`` decides segments that leave the
-        joint limits (the checker's own path)."""
+                      edge_free: Callable[[np.ndarray, np.ndarray], bool],
+                      first: int = 0) -> int:
+        """Index of the first segment k >= ``first`` of ``path`` (K, 6) not proven free
+        (skipping those with ``skip`` True), or -1 when all are; ``edge_free`` decides
+        segments that leave the joint limits (the checker's own path)."""
         if skip is None:
             skip = np.zeros(len(path) - 1, dtype=np.bool_)
-        first = 0
         while True:
             k, status, samples = hs_kernels.path_first_blocked(path, skip, first, self.edge)
             self.count(samples)

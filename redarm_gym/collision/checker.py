@@ -29,7 +29,8 @@ from redarm_gym.robot import RedArm
 from redarm_gym.robot.kinematics import DH_TABLE
 from redarm_gym.robot.validation import as_batch
 
-_CACHE_SIZE = 8
+_CACHE_SIZE = 64  # packed obstacle sequences kept (a planning benchmark's problems, a policy's
+# recent sets): packing one costs more than many queries of it
 _CHUNK = 65_536  # configurations per kernel call when obstacles move per configuration
 _F64 = np.dtype(np.float64)
 

@@ -15,7 +15,7 @@ from planners.hs import _Batch
 from planners.paths import SWEEP_WEIGHTS, segment_lengths, shortcut
 from planners.result import path_cost
 from planners.static_world import StaticWorld
-from redarm_gym.collision import CollisionChecker
+from redarm_gym.collision import CollisionChecker, Sphere
 
 
 def _reference_objective(planner, problem, harmonies, n_via):
@@ -238,7 +238,8 @@ def test_hs_keeps_the_verified_path_when_the_shortened_one_fails_the_checker(
         return np.stack([path[0], path[-1]]), np.zeros(1, dtype=bool), 0, 0
 
     planner = planners.make("hs")  # built first: its kernels load once, unpatched
-    if compiled:
+    if compiled:  # the separate kernels (the one-call common plan has its own inside)
+        monkeypatch.setattr(hs.ImprovedHarmonySearch, "checks_ends", lambda self, world: False)
         monkeypatch.setattr(hs.hs_kernels, "shortcut_kernel", bad_kernel)
     else:
         monkeypatch.setattr(hs, "shortcut", bad_shortcut)
@@ -338,3 +339,74 @@ def test_breadth_first_edge_check_gives_the_checkers_verdicts(blocked_problem):
     assert hits > 20 and frees > 20
     beyond = hs_kernels._edge(p.start, p.upper + 0.1, world.edge)
     assert beyond == (hs_kernels.EDGE_BEYOND_LIMITS, 0)
+
+
+def _v1_problems(seeds):
+    """Frozen Avoid-v1 problems (tuning seeds), the static benchmark's scenarios."""
+    import gymnasium as gym
+
+    import redarm_gym  # noqa: F401 - registers the env ids
+
+    env = gym.make("redarm_gym/Avoid-v1")
+    out = []
+    for s in seeds:
+        env.reset(seed=s)
+        out.append(planners.Problem.from_env(env, frozen=True))
+    env.close()
+    return out
+
+
+def _plans(planner, problems, seeds, **kwargs):
+    return [planner.plan(p, time_budget=60.0, max_iterations=300, seed=s, **kwargs)
+            for p, s in zip(problems, seeds, strict=True)]
+
+
+def test_one_call_common_plan_equals_the_separate_kernels(monkeypatch, blocked_problem, arm,
+                                                          checker):
+    """``hs_kernels.first_plan`` (ends, direct edge, first run, shortcut, check in one call)
+    gives the paths, costs, sample counts and messages of the kernels called one by one: on
+    env scenarios (among them some whose first run fails and the search goes on), a free
+    direct edge, colliding ends, an end outside the checker's limits (its fallback), and
+    without the direct edge or the shortcutting."""
+    import planners.hs as hs
+
+    seeds = list(range(12))
+    problems = _v1_problems(seeds)
+    start, goal = blocked_problem.start, blocked_problem.goal
+    free = dataclasses.replace(blocked_problem, obstacles=())
+    blocked_end = dataclasses.replace(
+        blocked_problem, obstacles=(*blocked_problem.obstacles,
+                                    Sphere(center=arm.fk(goal)[:3, 3], radius=0.2)))
+    outside = start.copy()
+    outside[0] = arm.lower[0] - 1e-10  # within the problem's tolerance, beyond the checker's
+    beyond = dataclasses.replace(blocked_problem, start=outside)
+    extra = [free, blocked_end, beyond, blocked_problem]
+    cases = [({}, problems + extra, [*seeds, 0, 1, 2, 3]),
+             ({"direct_edge": False}, [*problems[:4], free], [*seeds[:4], 0]),
+             ({"shortcut": False}, problems[:4], seeds[:4])]
+    kinds = []
+    first_plan = hs.ImprovedHarmonySearch._first_plan
+
+    def spy(self, *args):
+        kind, value = first_plan(self, *args)
+        kinds.append(kind)
+        return kind, value
+
+    monkeypatch.setattr(hs.ImprovedHarmonySearch, "_first_plan", spy)
+    for params, probs, case_seeds in cases:
+        fused = _plans(planners.make("hs", **params), probs, case_seeds)
+        with monkeypatch.context() as m:
+            m.setattr(hs.ImprovedHarmonySearch, "checks_ends", lambda self, world: False)
+            apart = _plans(planners.make("hs", **params), probs, case_seeds)
+        for a, b in zip(fused, apart, strict=True):
+            assert (a.success, a.message, a.n_collision_checks) == \
+                (b.success, b.message, b.n_collision_checks)
+            np.testing.assert_array_equal(a.waypoints, b.waypoints)
+            assert a.cost == b.cost
+        if len(probs) == len(problems) + len(extra):
+            assert [r.message for r in fused[len(problems):]] == [
+                "", "start or goal in collision", "", ""]
+            assert len(fused[len(problems)].waypoints) == 2  # the free direct edge
+    # every outcome: the plan, the direct edge, a first run that found nothing (the search
+    # went on), the fallback; and colliding ends (raised, in no list)
+    assert {"path", "direct", "run", "none"} <= set(kinds)
