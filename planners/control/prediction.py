@@ -43,6 +43,7 @@ from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.collision.grown import GrownObstacles, grown_clearance
 
 SWEEP_SLICE = 0.5  # [s] slices of a predicted dense sweep
+_DECIDES_SIGN = 1e-9  # [m] ceiling of a clearance only compared with 0 (``grown_clearance``)
 
 
 @dataclass(frozen=True)
@@ -100,8 +101,10 @@ class KnownMotion:
         """``checker.in_collision`` of ``Q`` at ``times`` [s]."""
         return checker.in_collision(Q, self.obstacles, times=times)
 
-    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
-        """``checker.clearance`` [m] of ``Q`` at ``times`` [s]."""
+    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any,
+                  ceiling: Any = None) -> np.ndarray:
+        """``checker.clearance`` [m] of ``Q`` at ``times`` [s] (exact: ``ceiling``, which
+        would let values above it go untold, is not needed)."""
         return checker.clearance(Q, self.obstacles, times=times)
 
     def first_collision(self, checker: CollisionChecker, Q: np.ndarray, times: np.ndarray
@@ -235,15 +238,17 @@ class ReachableSets:
         """The observed shapes (tolerance included) at their observed centres."""
         return self._cover(0.0, 0.0) or ()
 
-    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
+    def clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any,
+                  ceiling: Any = None) -> np.ndarray:
         """A lower bound [m] of each configuration's clearance at its time [s]: against the
         covers of its time's slice, each observed shape grown by a ball, the farther of each
-        obstacle's two covers counting (``grown_clearance``)."""
+        obstacle's two covers counting (``grown_clearance``; ``ceiling`` [m], per
+        configuration or one: values above it are not told apart, see there)."""
         q = np.asarray(Q, dtype=np.float64)
         flat = q.reshape(-1, 6)
         slices = self._slices(times, len(flat))
         centers, growth = self._slice_table()
-        out = grown_clearance(checker, flat, self._geometry, centers, growth, slices)
+        out = grown_clearance(checker, flat, self._geometry, centers, growth, slices, ceiling)
         return out.reshape(q.shape[:-1])
 
     def likely_clearance(self, checker: CollisionChecker, Q: np.ndarray, times: Any
@@ -263,7 +268,7 @@ class ReachableSets:
 
     def in_collision(self, checker: CollisionChecker, Q: np.ndarray, times: Any) -> np.ndarray:
         """Whether each configuration may collide at its time [s] (conservative)."""
-        return self.clearance(checker, Q, times) < 0.0
+        return self.clearance(checker, Q, times, ceiling=_DECIDES_SIGN) < 0.0
 
     def first_collision(self, checker: CollisionChecker, Q: np.ndarray, times: np.ndarray
                         ) -> int | None:

@@ -27,6 +27,8 @@ from planners.control.config import SafetyConfig
 from planners.control.world import ControlSetup, WorldState
 from redarm_gym.envs.servo import command_velocity, servo_rollout
 
+_CEILING_SLACK = 1e-9  # [m] above the threshold a ceiling of the obstacles' query keeps
+
 
 def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first: np.ndarray,
                     n_first: int = 1, n_brake: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -46,7 +48,8 @@ def hold_then_brake(setup: ControlSetup, q: np.ndarray, qd: np.ndarray, v_first:
 
 
 def rollout_clearances(setup: ControlSetup, state: WorldState, qs: np.ndarray, qds: np.ndarray,
-                       between_substeps: bool, stride: int = 1) -> np.ndarray:
+                       between_substeps: bool, stride: int = 1, below: float | None = None
+                       ) -> np.ndarray:
     """Predicted clearance [m] (n, m // stride) of each servo rollout from ``state`` after
     every ``stride``-th of its m substeps: positions and velocities (n, m, 6)
     (``hold_then_brake``) checked against ``state.obstacles`` at those substep instants.
@@ -56,7 +59,9 @@ def rollout_clearances(setup: ControlSetup, state: WorldState, qs: np.ndarray, q
     largest servo speed over them: servo speeds are linear within a substep, so the largest is
     at a substep's end), so the bound holds for the arm at every instant, not only at the
     samples. With ``stride`` > 1 the obstacles are still taken at the sample instants only (a
-    score, not a check).
+    score, not a check). ``below`` [m], optional, for a caller that only compares the values
+    with ``below``: values at or above it may come back as any value at or above it (the
+    obstacles' query skips what cannot bring them below).
     """
     n, m = qs.shape[:2]
     if stride < 1 or m % stride:
@@ -64,23 +69,29 @@ def rollout_clearances(setup: ControlSetup, state: WorldState, qs: np.ndarray, q
     dt_sub = setup.control_dt / setup.physics_substeps
     picked = np.arange(stride - 1, m, stride)
     times = state.time + dt_sub * (picked + 1)
-    clear = state.obstacles.clearance(setup.checker, qs[:, picked].reshape(-1, 6),
-                                      np.tile(times, n))
-    clear = clear.reshape(n, len(picked))
+    travel = 0.0
     if between_substeps:
         before = np.concatenate([np.broadcast_to(state.qd, (n, 1, 6)), qds[:, :-1]], axis=1)
         speed = np.maximum(np.abs(before), np.abs(qds))
         speed = speed.reshape(n, m // stride, stride, 6).max(axis=2)
-        clear = clear - stride * dt_sub * (speed @ setup.checker.edge_bound.weights)
+        travel = stride * dt_sub * (speed @ setup.checker.edge_bound.weights)
+    ceiling = None if below is None else np.broadcast_to(
+        below + travel + _CEILING_SLACK, (n, len(picked))).ravel()
+    clear = state.obstacles.clearance(setup.checker, qs[:, picked].reshape(-1, 6),
+                                      np.tile(times, n), ceiling)
+    clear = clear.reshape(n, len(picked))
+    if between_substeps:
+        clear = clear - travel
     return clear
 
 
 def rollout_clearance(setup: ControlSetup, state: WorldState, qs: np.ndarray, qds: np.ndarray,
-                      between_substeps: bool, samples: np.ndarray | None = None) -> np.ndarray:
-    """Worst predicted clearance [m] (n,) of each rollout (``rollout_clearances``);
-    ``samples`` (n,), optional: only the first ``samples[i]`` substeps of rollout i count (at
-    least one)."""
-    clear = rollout_clearances(setup, state, qs, qds, between_substeps)
+                      between_substeps: bool, samples: np.ndarray | None = None,
+                      below: float | None = None) -> np.ndarray:
+    """Worst predicted clearance [m] (n,) of each rollout (``rollout_clearances``, ``below``
+    as there); ``samples`` (n,), optional: only the first ``samples[i]`` substeps of rollout i
+    count (at least one)."""
+    clear = rollout_clearances(setup, state, qs, qds, between_substeps, below=below)
     if samples is not None:
         m = clear.shape[1]
         clear = np.where(np.arange(m) < np.maximum(samples, 1)[:, None], clear, np.inf)

@@ -185,9 +185,10 @@ class SpeedFollower(FollowerBase):
         for rows in (slice(0, 1), slice(1, len(qs))):  # the first rate alone: mostly it is safe
             if rows.start >= len(qs):
                 break
+            min_clearance = self.config.safety.min_clearance
             worst = rollout_clearance(s, state, qs[rows], qds[rows], self.between_substeps,
-                                      samples[rows])
-            safe = np.flatnonzero(worst >= self.config.safety.min_clearance)
+                                      samples[rows], below=min_clearance)
+            safe = np.flatnonzero(worst >= min_clearance)
             if len(safe):
                 c = int(safe[0]) + rows.start
                 break

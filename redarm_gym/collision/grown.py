@@ -64,7 +64,7 @@ class GrownObstacles(NamedTuple):
 def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: np.ndarray,
                   dh: np.ndarray, cap_link: np.ndarray, cap_local: np.ndarray,
                   cap_r: np.ndarray, kind: np.ndarray, rot: np.ndarray, half: np.ndarray,
-                  out: np.ndarray) -> None:
+                  ceiling: np.ndarray, out: np.ndarray) -> None:
     n_caps = cap_link.shape[0]
     n_obs = kind.shape[0]
     n_covers = growth.shape[2]
@@ -80,7 +80,7 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
         for c in range(n_caps):  # a bounding ball of each capsule
             reach[c] = math.sqrt(capsule_midpoint(world, c, mid)) + cap_r[c]
         s = slot[k]
-        best = np.inf
+        best = ceiling[k]  # min(clearance, ceiling): pairs farther than it are skipped
         for m in range(n_obs):
             # the obstacle lies in every cover: its distance is at least the largest cover's
             far = -np.inf
@@ -111,14 +111,19 @@ def _grown_kernel(q: np.ndarray, slot: np.ndarray, centers: np.ndarray, growth: 
 
 
 def grown_clearance(checker: CollisionChecker, Q: np.ndarray, obstacles: GrownObstacles,
-                    centers: np.ndarray, growth: np.ndarray, slot: np.ndarray) -> np.ndarray:
+                    centers: np.ndarray, growth: np.ndarray, slot: np.ndarray,
+                    ceiling: np.ndarray | None = None) -> np.ndarray:
     """Signed clearance [m] (N,) of configurations ``Q`` (N, 6): configuration k against the
     obstacles at ``centers[slot[k]]`` grown by ``growth[slot[k]]`` (module docstring).
 
     ``centers`` (S, M, 3) and ``growth`` (S, M) give one cover per obstacle; (S, M, K, 3) and
     (S, M, K) give K covers, each holding the obstacle (it lies in their intersection), and the
     clearance from the obstacle is the largest of its covers' (an infinite growth: a cover that
-    says nothing; all K infinite: clearance -inf).
+    says nothing; all K infinite: clearance -inf). ``ceiling`` (N,) [m], optional, for a
+    caller that only compares the values with thresholds below it: a clearance below
+    ceiling[k] is the same, one at or above it comes back as some value at least
+    ceiling[k] - 1e-12 [m] (no larger than the clearance), and the obstacle pairs farther
+    than it are not measured.
     """
     q = np.ascontiguousarray(Q, dtype=np.float64).reshape(-1, 6)
     if not np.all(np.isfinite(q)):
@@ -141,8 +146,13 @@ def grown_clearance(checker: CollisionChecker, Q: np.ndarray, obstacles: GrownOb
     static = checker.clearance(q, ())
     if m == 0:
         return static
+    if ceiling is None:
+        top = np.full(len(q), np.inf)
+    else:  # the kernel's values before the margin is taken off
+        top = np.ascontiguousarray(np.broadcast_to(ceiling, (len(q),)), dtype=np.float64) \
+            + checker.margin
     out = np.empty(len(q))
     a = checker.arm_arrays
     _grown_kernel(q, slot, centers, growth, a.dh, a.cap_link, a.cap_local, a.cap_r,
-                  obstacles.kind, obstacles.rot, obstacles.half, out)
+                  obstacles.kind, obstacles.rot, obstacles.half, top, out)
     return np.minimum(static, out - checker.margin)

@@ -112,3 +112,27 @@ def test_two_covers_per_obstacle_take_the_farther(checker):
     np.testing.assert_allclose(got, want, atol=1e-9)
     for single in (a, b):  # tighter than either set of covers alone, somewhere
         assert np.any(got > single.min(axis=0) + 1e-6)
+
+
+def test_a_ceiling_keeps_the_values_below_it_and_the_verdicts(checker):
+    """With ``ceiling``, a clearance below it is the same bit for bit, one above it comes back
+    at least the ceiling (and never above the clearance): comparisons with any threshold
+    below the ceiling give the same verdicts; two covers per obstacle, some infinite."""
+    rng = np.random.default_rng(5)
+    arm = checker.arm
+    geometry, _, _, centers, growth = _scene(rng, 6)
+    centers = np.stack([centers, centers + 0.3], axis=2)
+    growth = np.stack([growth, growth + 0.2], axis=2)
+    growth[1, 0, 0] = np.inf
+    q = rng.uniform(arm.lower, arm.upper, (400, 6))
+    slot = rng.integers(0, 6, 400)
+    exact = grown_clearance(checker, q, geometry, centers, growth, slot)
+    ceiling = rng.uniform(-0.5, 1.5, 400)
+    got = grown_clearance(checker, q, geometry, centers, growth, slot, ceiling)
+    below = exact < ceiling
+    np.testing.assert_array_equal(got[below], exact[below])
+    assert np.all(got[~below] >= ceiling[~below] - 1e-12)
+    assert np.all(got[~below] <= exact[~below])
+    assert below.any() and (~below).any() and np.any(got[~below] < exact[~below])
+    assert np.array_equal(grown_clearance(checker, q, geometry, centers, growth, slot, 0.0) < 0.0,
+                          exact < 0.0)
