@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -66,8 +68,22 @@ class HarmonyMemory:
         """``consider`` of each row of ``harmonies`` (n, dim) in turn (all feasible); which
         were stored (n,) bool."""
         stored = np.zeros(len(harmonies), dtype=bool)
+        values = self._f[:self._n].tolist()  # the fitness values as floats: no array call each
         for i, f in enumerate(np.asarray(fitness, dtype=np.float64).tolist()):
-            stored[i] = self.consider(harmonies[i], f)
+            if not math.isfinite(f):
+                continue
+            if len(values) < self.hms:
+                values.append(f)
+                self._x[len(values) - 1] = harmonies[i]
+            else:
+                worst = values.index(max(values))  # np.argmax: the first of equal values
+                if not f < values[worst]:
+                    continue
+                values[worst] = f
+                self._x[worst] = harmonies[i]
+            stored[i] = True
+        self._n = len(values)
+        self._f[:self._n] = values
         return stored
 
     def improvise(self, rng: np.random.Generator, low: np.ndarray, high: np.ndarray,
@@ -85,11 +101,14 @@ class HarmonyMemory:
         high = np.broadcast_to(high, (n, dim))
         members = rng.integers(len(self), size=(n, dim))
         x = self.harmonies[members, np.arange(dim)]
+        # The (n, dim) draws in one call, in their order: rng.uniform(a, b) is a + (b - a) u
+        # of rng.random's u (the same numbers as separate calls, one call's cost).
+        u = iter(rng.random((5 if global_best > 0 else 4, n, dim)))
         if global_best > 0:
-            use_best = rng.random((n, dim)) < global_best
+            use_best = next(u) < global_best
             x = np.where(use_best, self.best, x)
-        adjust = rng.random((n, dim)) < par
-        x = x + adjust * rng.uniform(-1.0, 1.0, (n, dim)) * bw
-        random = rng.random((n, dim)) >= hmcr
-        x = np.where(random, rng.uniform(low, high), x)
+        adjust = next(u) < par
+        x = x + adjust * (-1.0 + 2.0 * next(u)) * bw
+        random = next(u) >= hmcr
+        x = np.where(random, low + (high - low) * next(u), x)
         return np.clip(x, low, high)
