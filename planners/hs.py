@@ -322,8 +322,10 @@ def _load_kernels() -> None:
     start[0], goal[0] = -0.5, 0.5
     ball = Sphere(center=arm.fk(0.5 * (start + goal))[:3, 3], radius=0.5)
     problem = Problem(arm.lower, arm.upper, start, goal, CollisionChecker(arm), (ball,))
-    # polish=1: one iteration after the first verified path, so every kernel is called
+    # polish=1: one iteration after the first verified path, so every kernel is called; then
+    # the one-call common plan (polish=0)
     ImprovedHarmonySearch(polish=1).plan(problem, time_budget=60.0, max_iterations=100, seed=0)
+    ImprovedHarmonySearch().plan(problem, time_budget=60.0, max_iterations=100, seed=0)
 
 
 class _Batch:

@@ -172,20 +172,11 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
     ``EDGE_BEYOND_LIMITS``: a segment left the limits (the caller takes over). f, free, scored
     (n,) are ``hs._Batch``'s and are updated in place.
     """
-    return _first_verified_in(paths, seg, m, cost, penalty, margin, clearance_objective, chunk,
-                              query, edge, f, free, scored, _scratches(edge))
-
-
-@_njit()
-def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.ndarray,
-                       penalty: float, margin: float, clearance_objective: bool, chunk: int,
-                       query: tuple, edge: tuple, f: np.ndarray, free: np.ndarray,
-                       scored: np.ndarray, works: tuple) -> tuple[int, int, int]:
-    """``first_verified`` with the working arrays ``works`` (``_scratches``)."""
     n = cost.shape[0]
     order = np.argsort(cost, kind="mergesort")
     left = np.ones(n, dtype=np.bool_)
     no_skip = np.zeros(paths.shape[1] - 1, dtype=np.bool_)
+    works = _scratches(edge)
     done = 0
     evaluated = 0
     while True:
@@ -447,14 +438,8 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
     input count as proven (it is verified); ``ends_blocked``: path[0] -> path[-1] is known to be
     blocked (not checked again). Not interrupted by a time budget: its work is bounded.
     """
-    return _shortcut_in(path, draws, ends_blocked, edge, _scratches(edge))
-
-
-@_njit()
-def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: tuple,
-                 works: tuple) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """``shortcut_kernel`` with the working arrays ``works`` (``_scratches``)."""
     samples = 0
+    works = _scratches(edge)
     n_in = path.shape[0]
     keep = np.empty(n_in, dtype=np.int64)
     keep[0] = 0
@@ -619,16 +604,15 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
     f = np.full(n, np.nan)
     free = np.zeros(n, dtype=np.bool_)
     scored = np.zeros(n, dtype=np.bool_)
-    x, status, samples = _first_verified_in(paths, seg, m, cost, penalty, margin,
-                                            clearance_objective, chunk, query, edge, f, free,
-                                            scored, works)
+    x, status, samples = first_verified(paths, seg, m, cost, penalty, margin,
+                                        clearance_objective, chunk, query, edge, f, free, scored)
     evaluated += samples
     if x < 0:  # (``EDGE_BEYOND_LIMITS`` cannot occur: every end lies in the box)
         return (PLAN_NONE, empty2, empty2, none, 0, evaluated, init, f, free, scored)
     found = paths[x].copy()
     if not do_shortcut:
         return (PLAN_FOUND, found, found, none, 0, evaluated, empty2, empty1, none, none)
-    path, proven, status, samples = _shortcut_in(found, draws, direct_edge, edge, works)
+    path, proven, status, samples = shortcut_kernel(found, draws, direct_edge, edge)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
         return (PLAN_SHORTCUT_BEYOND, found, found, none, 0, evaluated, empty2, empty1, none,
