@@ -22,7 +22,10 @@ its segments) and, when the search ends there, the rest is never scored; the sam
 found as by scoring them all. Edge answers are remembered for the call (``base.EdgeMemo``).
 With a plain ``CollisionChecker`` (``static_world.StaticWorld``) these loops, the path checks
 and the shortcutting run compiled (``hs_kernels``) with the same values and verdicts, so the
-same seed and budget give the same path; any other checker takes the Python path.
+same seed and budget give the same path; any other checker takes the Python path. The common
+plan (its ends, the direct edge, the first run up to its first verified path, the shortcutting)
+is then one compiled call (``hs_kernels.first_plan``); the search goes on in Python from there
+when that run finds nothing.
 """
 
 from __future__ import annotations

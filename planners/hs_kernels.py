@@ -12,6 +12,8 @@ the checker's bisection level by level).
 - ``path_first_blocked``: the first segment of a path that is not proven free.
 - ``shortcut_kernel``: ``paths.shortcut`` (greedy vertex skipping, then random shortcuts from
   pre-drawn numbers), with which of the result's segments it proved free.
+- ``first_plan``: ``hs``'s common plan in one call (the ends, the direct edge, the first run up
+  to its first verified path, its shortcutting and the check of the result).
 
 An edge whose ends leave the joint limits (``EDGE_BEYOND_LIMITS``) is not decided here: the
 caller asks the checker (it widens the motion bound).

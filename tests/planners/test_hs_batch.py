@@ -347,13 +347,15 @@ def _v1_problems(seeds):
 
     import redarm_gym  # noqa: F401 - registers the env ids
 
+    def frozen(env, seed):
+        env.reset(seed=seed)
+        return planners.Problem.from_env(env, frozen=True)
+
     env = gym.make("redarm_gym/Avoid-v1")
-    out = []
-    for s in seeds:
-        env.reset(seed=s)
-        out.append(planners.Problem.from_env(env, frozen=True))
-    env.close()
-    return out
+    try:
+        return [frozen(env, s) for s in seeds]
+    finally:
+        env.close()
 
 
 def _plans(planner, problems, seeds, **kwargs):
