@@ -75,8 +75,10 @@ def rollout_clearances(setup: ControlSetup, state: WorldState, qs: np.ndarray, q
         speed = np.maximum(np.abs(before), np.abs(qds))
         speed = speed.reshape(n, m // stride, stride, 6).max(axis=2)
         travel = stride * dt_sub * (speed @ setup.checker.edge_bound.weights)
-    ceiling = None if below is None else np.broadcast_to(
-        below + travel + _CEILING_SLACK, (n, len(picked))).ravel()
+    ceiling = None
+    if below is not None:  # one per sample (travel is (n, samples) between substeps)
+        ceiling = np.ravel(travel + (below + _CEILING_SLACK)) if between_substeps \
+            else below + _CEILING_SLACK
     clear = state.obstacles.clearance(setup.checker, qs[:, picked].reshape(-1, 6),
                                       np.tile(times, n), ceiling)
     clear = clear.reshape(n, len(picked))

@@ -149,8 +149,12 @@ def grown_clearance(checker: CollisionChecker, Q: np.ndarray, obstacles: GrownOb
     if ceiling is None:
         top = np.full(len(q), np.inf)
     else:  # the kernel's values before the margin is taken off
-        top = np.ascontiguousarray(np.broadcast_to(ceiling, (len(q),)), dtype=np.float64) \
-            + checker.margin
+        top = np.asarray(ceiling, dtype=np.float64) + checker.margin
+        if top.ndim == 0:
+            top = np.full(len(q), top)
+        elif top.shape != (len(q),):
+            raise CollisionQueryError(
+                f"ceiling must be one value or ({len(q)},), got shape {top.shape}")
     out = np.empty(len(q))
     a = checker.arm_arrays
     _grown_kernel(q, slot, centers, growth, a.dh, a.cap_link, a.cap_local, a.cap_r,

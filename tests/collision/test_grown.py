@@ -136,3 +136,10 @@ def test_a_ceiling_keeps_the_values_below_it_and_the_verdicts(checker):
     assert below.any() and (~below).any() and np.any(got[~below] < exact[~below])
     assert np.array_equal(grown_clearance(checker, q, geometry, centers, growth, slot, 0.0) < 0.0,
                           exact < 0.0)
+
+
+def test_a_ceiling_of_another_length_is_refused(checker):
+    geometry, _, _, centers, growth = _scene(np.random.default_rng(6), 2)
+    q = np.tile(checker.arm.q_home, (3, 1))
+    with pytest.raises(CollisionQueryError, match="ceiling"):
+        grown_clearance(checker, q, geometry, centers, growth, np.zeros(3, int), np.ones(2))
