@@ -89,6 +89,7 @@ class EdgeMemo:
         self._checker = checker
         self._memo: dict[tuple[bytes, bytes, int], bool] = {}
         self._world: tuple[object, StaticWorld | None] | None = None  # (obstacles, its world)
+        self._free_path: tuple[tuple[int, ...], bytes, int] | None = None  # ``remember_free``'s
 
     def __getattr__(self, name: str) -> object:
         return getattr(self._checker, name)
@@ -110,6 +111,16 @@ class EdgeMemo:
         tag = id(obstacles)
         for a, b in itertools.pairwise(path):
             self._memo[(a.tobytes(), b.tobytes(), tag)] = False
+        if len(path) >= 2:  # (a single waypoint is checked by ``in_collision``)
+            self._free_path = (path.shape, path.tobytes(), tag)
+
+    def path_is_free(self, path: np.ndarray, obstacles: object) -> bool:
+        """``paths.path_is_free`` by the remembered answers: at once for the path last noted
+        by ``remember_free`` (float64 (K, 6), the same values), segment by segment else."""
+        if (self._free_path is not None and path.dtype == np.float64
+                and self._free_path == (path.shape, path.tobytes(), id(obstacles))):
+            return True
+        return path_is_free(self, path, obstacles)
 
     def edge_in_collision(self, q_a: object, q_b: object, obstacles: object = (),
                           times: object = None) -> bool:
@@ -204,7 +215,7 @@ class Planner(ABC):
             return self._result(False, None, clock, checker, n0, "no path within the budget")
         path = np.asarray(path, dtype=np.float64)
         ok = (path.ndim == 2 and len(path) > 0 and _close(path[0], static.start)
-              and _close(path[-1], static.goal) and path_is_free(checker, path, static.obstacles))
+              and _close(path[-1], static.goal) and checker.path_is_free(path, static.obstacles))
         if not ok:
             return self._result(False, None, clock, checker, n0, "path failed verification")
         return self._result(True, path, clock, checker, n0, "")

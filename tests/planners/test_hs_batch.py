@@ -412,3 +412,23 @@ def test_one_call_common_plan_equals_the_separate_kernels(monkeypatch, blocked_p
     # every outcome: the plan, the direct edge, a first run that found nothing (the search
     # went on), the fallback; and colliding ends (raised, in no list)
     assert {"path", "direct", "run", "none"} <= set(kinds)
+
+
+def test_edge_memo_path_check_gives_the_segment_checks_verdict(blocked_problem, arm):
+    """``EdgeMemo.path_is_free``: the path last noted free passes at once; any other path (the
+    same one moved, a blocked one, one waypoint) gets ``paths.path_is_free``'s verdict."""
+    from planners.paths import path_is_free
+
+    p = blocked_problem
+    counting = _CountingChecker(arm)
+    memo = EdgeMemo(counting)
+    free = planners.make("hs").plan(p, time_budget=30.0, max_iterations=300, seed=1).waypoints
+    free = np.array(free)
+    memo.remember_free(free, p.obstacles)
+    assert memo.path_is_free(free, p.obstacles) and counting.edge_calls == 0
+    moved = free.copy()
+    moved[1] += 0.3
+    for path in (moved, np.stack([p.start, p.goal]), free[:1]):
+        assert memo.path_is_free(path, p.obstacles) == path_is_free(counting, path, p.obstacles)
+    assert counting.edge_calls > 0
+    assert not memo.path_is_free(np.stack([p.start, p.goal]), p.obstacles)
