@@ -85,6 +85,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     imitation.add_argument("--observation-only-expert", action="store_true",
                            help="label with the observation-only scripted policy instead of "
                            "the privileged oracle")
+    imitation.add_argument("--memoryless-expert", action="store_true",
+                           help="reset the expert before every label: it plans afresh from "
+                           "each observation, so its label depends on the observation alone")
     imitation.add_argument("--expert-options", type=json_dict, default={},
                            help="JSON object of planners.make_policy options for the expert, "
                            'e.g. \'{"safety_margin": 0.3, "min_clearance": 0.1}\' [m]')
@@ -131,7 +134,7 @@ def _run_imitation(args: argparse.Namespace) -> int:
             demo_noise=args.demo_noise, ik_features=args.ik_features,
             clearance_features=args.clearance_features,
             privileged_expert=not args.observation_only_expert,
-            expert_options=args.expert_options,
+            expert_options=args.expert_options, memoryless_expert=args.memoryless_expert,
             rounds=args.dagger_rounds, episodes_per_round=args.dagger_episodes,
             beta=args.dagger_beta, beta_decay=args.dagger_beta_decay, epochs=args.bc_epochs,
             batch_size=args.bc_batch_size, learning_rate=args.bc_lr,

@@ -18,17 +18,18 @@ STRAIGHT_LINE = "straight-line"  # the straight joint-space line to the goal at 
 def make_any_policy(spec: str, env: gym.Env, **params: Any) -> Policy:
     """A scripted policy by planner name (``planners.make_policy(spec, env, **params)``),
     ``"straight-line"`` (``planners.control.StraightLinePolicy(env, **params)``) or a learned
-    one as ``"sb3:PATH"`` (``planners.rl.load_sb3_policy``; ``params`` must be empty)."""
+    one as ``"sb3:PATH"`` (``planners.rl.load_sb3_policy``; its one parameter is
+    ``other_tiers``: also on a v1 tier it was not trained on, see ``planners.rl.tier_transfer``)."""
     if spec == STRAIGHT_LINE:
         try:
             return StraightLinePolicy(env, **params)
         except TypeError as err:
             raise PlannerParameterError(f"bad parameters for {spec}: {err}") from err
     if spec.startswith("sb3:"):
-        if params:
-            raise ValueError(f"sb3 policies take no parameters, got {sorted(params)}")
+        if set(params) - {"other_tiers"}:
+            raise ValueError(f"sb3 policies take only other_tiers, got {sorted(params)}")
         # SB3 and torch are the optional `rl` extra: imported only when an agent is asked for
         from planners.rl.policy import load_sb3_policy
 
-        return load_sb3_policy(spec[4:], env)
+        return load_sb3_policy(spec[4:], env, other_tiers=bool(params.get("other_tiers")))
     return planners.make_policy(spec, env, **params)

@@ -76,6 +76,12 @@ def markdown_report(results: dict) -> str:
               cell(r["mean_motion_time"], "{:.1f}"), cell(r["step_time_ms"]["median"], "{:.2f}"),
               cell(r["step_time_ms"]["p99"], "{:.1f}"), cell(r["step_time_ms"]["max"], "{:.1f}")]
              for r in matrix]))
+        for moved in results.get("dynamic_transferred", []):
+            parts.append(f"\n{_policy_label(moved['policy'])} on "
+                         f"{moved['env_id'].removeprefix('redarm_gym/')}: trained on "
+                         f"{moved['trained_on'].removeprefix('redarm_gym/')}, sees the "
+                         f"{moved['slots']} obstacles nearest the arm "
+                         "(planners/rl/tier_transfer.py)")
         for skip in results.get("dynamic_skipped", []):
             why = skip["reason"].split(";")[0]
             parts.append(f"\n{_policy_label(skip['policy'])} not run on "

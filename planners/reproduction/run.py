@@ -102,10 +102,13 @@ def split_policy(entry: str) -> tuple[str, bool]:
 
 def check_policies(config: BenchConfig) -> dict[str, str]:
     """Build every (tier, policy) of ``config`` once, in this process, before any work: bad
-    names or parameters raise (``ValueError``). A learned agent trained for other env
-    settings than a tier's is not run there: returns ``{"tier|policy": reason}`` for those."""
+    names or parameters raise (``ValueError``). A learned agent trained on another v1 tier
+    runs there through its nearest obstacle slots (``planners.rl.tier_transfer``; listed
+    by :func:`transferred_agents`); one trained for other env settings still is not run
+    there: returns ``{"tier|policy": reason}`` for those."""
     from planners.rl.errors import EnvMismatchError
     from planners.rl.metadata import ModelMetadata
+    from planners.rl.tier_transfer import transfer_slots
 
     skipped = {}
     for env_id in config.tiers if config.n_episodes else ():
@@ -118,13 +121,36 @@ def check_policies(config: BenchConfig) -> dict[str, str]:
                     continue
                 if not Path(spec[4:]).is_file():
                     raise BenchConfigError(f"{spec}: model file does not exist")
+                meta = ModelMetadata.load(Path(spec[4:]))
                 try:
-                    ModelMetadata.load(Path(spec[4:])).check_env(env)
+                    meta.check_env(env)
                 except EnvMismatchError as err:
-                    skipped[f"{env_id}|{entry}"] = str(err)
+                    try:
+                        transfer_slots(meta, env)
+                    except EnvMismatchError:
+                        skipped[f"{env_id}|{entry}"] = str(err)
         finally:
             env.close()
     return skipped
+
+
+def transferred_agents(config: BenchConfig, skipped: dict[str, str]) -> list[dict]:
+    """The (tier, sb3 agent) pairs of ``config`` run on a tier other than the agent's
+    training env (not in ``skipped``): tier, policy, training env id, slots the agent sees."""
+    from planners.rl.metadata import ModelMetadata
+    from redarm_gym.envs.tiers import TIERS
+
+    out = []
+    for entry in config.policies:
+        spec, _ = split_policy(entry)
+        if not spec.startswith("sb3:") or not config.n_episodes:
+            continue
+        trained = ModelMetadata.load(Path(spec[4:])).env_id
+        for env_id in config.tiers:
+            if env_id != trained and f"{env_id}|{entry}" not in skipped:
+                out.append({"env_id": env_id, "policy": entry, "trained_on": trained,
+                            "slots": TIERS[redarm_gym.V1_TIERS[trained]].max_obstacles})
+    return out
 
 
 def work_items(config: BenchConfig, skipped: dict[str, str] | None = None) -> list[WorkItem]:
@@ -141,6 +167,8 @@ def work_items(config: BenchConfig, skipped: dict[str, str] | None = None) -> li
                 continue
             spec, privileged = split_policy(entry)
             params = policy_params(spec, privileged)
+            if spec.startswith("sb3:"):
+                params = {"other_tiers": True}
             for mode in config.modes:
                 items += [WorkItem(f"episode/{env_id}/{entry}/{mode}/{seed}",
                                    run_dynamic_episode,
@@ -202,6 +230,7 @@ def run_benchmark(config: BenchConfig, journal: Journal | None = None,
         "dynamic_matrix": dynamic_matrix(config, episodes),
         "dynamic_skipped": [{"env_id": k.split("|")[0], "policy": k.split("|", 1)[1],
                              "reason": why} for k, why in skipped.items()],
+        "dynamic_transferred": transferred_agents(config, skipped),
         "paper": {"success_at_30s": paper.PAPER_SUCCESS_AT_30S, "table2_s": paper.PAPER_TABLE2,
                   "counterparts": paper.PAPER_COUNTERPART},
         "runs": runs,

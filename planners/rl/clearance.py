@@ -33,8 +33,9 @@ import torch
 from gymnasium import spaces
 
 from planners.rl.features import IKGoalFeatures
-from redarm_gym.collision.arm_geometry import arm_geometry
+from redarm_gym.collision.arm_geometry import ArmGeometry, arm_geometry
 from redarm_gym.envs import observation as layout
+from redarm_gym.robot import RedArm
 
 CLEARANCE_SCALES = (0.5, 2.0)  # [m]
 LOOKAHEAD = (0.5, 1.0)  # [s]
@@ -61,6 +62,31 @@ def _clearances(capsules: np.ndarray, radius: np.ndarray, centre: np.ndarray,
     sphere = np.linalg.norm(rel, axis=-1) - half[:, None, :, 0]
     dist = np.where(is_box[:, None, :], box, sphere)
     return dist - radius[None, :, None], p
+
+
+def decode_slots(obs: np.ndarray, arm: RedArm, k_slots: int) -> tuple[np.ndarray, ...]:
+    """Joints (B, 6) [rad|m] and the first ``k_slots`` obstacle slots of flat observations
+    (B, n): present (B, K), is_box (B, K), centre (B, K, 3) [m], velocity (B, K, 3) [m/s],
+    half extents (B, K, 3) [m]."""
+    b = obs.shape[0]
+    q, _, _ = layout.decode_robot(np.clip(obs[:, : layout.N_ROBOT], -1.0, 1.0), arm.lower,
+                                  arm.upper, arm.max_velocity)
+    slots = obs[:, layout.N_ROBOT:layout.N_ROBOT + layout.SLOT_SIZE * k_slots]
+    slots = slots.reshape(b, k_slots, layout.SLOT_SIZE)
+    return (q, slots[:, :, 0] > 0.5, slots[:, :, 1] > 0.5, slots[:, :, 2:5] * layout.POSITION_SCALE,
+            slots[:, :, 5:8] * layout.VELOCITY_SCALE, slots[:, :, 8:11] * layout.POSITION_SCALE)
+
+
+def slot_clearances(obs: np.ndarray, arm: RedArm, geometry: ArmGeometry) -> np.ndarray:
+    """(B, K) clearance [m] of the arm to each obstacle slot of flat observations (B, n) (the
+    same approximation as the features'; ``inf`` for an empty slot)."""
+    k_slots = (obs.shape[1] - layout.N_ROBOT) // layout.SLOT_SIZE
+    q, present, is_box, centre, _, half = decode_slots(obs, arm, k_slots)
+    if k_slots == 0:
+        return np.zeros((obs.shape[0], 0))
+    caps = geometry.capsules_in_world(q)
+    clear = _clearances(caps, geometry.radius, centre, half, is_box)[0].min(axis=1)
+    return np.where(present, clear, np.inf)
 
 
 class ClearanceFeatures(IKGoalFeatures):
@@ -99,15 +125,7 @@ class ClearanceFeatures(IKGoalFeatures):
         b, k_slots = obs.shape[0], self.n_slots
         if k_slots == 0:
             return np.zeros((b, 0))
-        q, _, _ = layout.decode_robot(np.clip(obs[:, : layout.N_ROBOT], -1.0, 1.0), arm.lower,
-                                      arm.upper, arm.max_velocity)
-        slots = obs[:, layout.N_ROBOT:layout.N_ROBOT + layout.SLOT_SIZE * k_slots]
-        slots = slots.reshape(b, k_slots, layout.SLOT_SIZE)
-        present = slots[:, :, 0] > 0.5
-        is_box = slots[:, :, 1] > 0.5
-        centre = slots[:, :, 2:5] * layout.POSITION_SCALE
-        vel = slots[:, :, 5:8] * layout.VELOCITY_SCALE
-        half = slots[:, :, 8:11] * layout.POSITION_SCALE
+        q, present, is_box, centre, vel, half = decode_slots(obs, arm, k_slots)
         step = FD_STEP * (arm.upper - arm.lower)
         configs = np.concatenate([q[None], q[None] + np.eye(6)[:, None, :] * step[:, None, None]])
         caps = g.capsules_in_world(configs.reshape(-1, 6)).reshape(7, b, g.n_capsules, 6)

@@ -62,6 +62,7 @@ class DaggerConfig:
     demo_episodes: int = 100
     privileged_expert: bool = True  # False: the observation-only scripted policy labels
     expert_options: dict[str, Any] = field(default_factory=dict)  # make_policy options
+    memoryless_expert: bool = False  # the expert is reset before every label (demonstrations)
     demo_noise: float = 0.0  # DART perturbation of the expert's executed actions (all rounds)
     rounds: int = 4
     episodes_per_round: int = 50
@@ -188,18 +189,21 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
                                              rng_seed=config.seed, n_workers=config.n_workers,
                                              noise=config.demo_noise,
                                    privileged=config.privileged_expert,
-                                   expert_options=config.expert_options)
+                                   expert_options=config.expert_options,
+                                   memoryless=config.memoryless_expert)
             new = new + collect_parallel(config.env_id, config.env_kwargs,
                                          seeds(config.demo_episodes), rng_seed=config.seed,
                                          n_workers=config.n_workers, noise=config.demo_noise,
                                    privileged=config.privileged_expert,
-                                   expert_options=config.expert_options)
+                                   expert_options=config.expert_options,
+                                   memoryless=config.memoryless_expert)
             if config.validation_episodes:
                 validation = collect_parallel(
                     config.env_id, config.env_kwargs, seeds(config.validation_episodes),
                     rng_seed=config.seed, n_workers=config.n_workers,
                     privileged=config.privileged_expert,
-                    expert_options=config.expert_options)
+                    expert_options=config.expert_options,
+                    memoryless=config.memoryless_expert)
             beta = 1.0
         else:
             beta = config.beta * config.beta_decay ** (r - 1)
@@ -208,7 +212,8 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
                                    beta=beta, rng_seed=config.seed + 1000 * r,
                                    n_workers=config.n_workers, noise=config.demo_noise,
                                    privileged=config.privileged_expert,
-                                   expert_options=config.expert_options)
+                                   expert_options=config.expert_options,
+                                   memoryless=config.memoryless_expert)
         demos = demos + new
         val_losses: list[float] = []
         losses = clone(model, demos, config.epochs, config.batch_size, config.learning_rate,

@@ -10,6 +10,12 @@ then shows how it corrects small deviations from its own plan. Every visited sta
 with the expert's clean label, whoever drove. The student is an SB3 policy and sees
 only the observation dict; the expert's privileged reads never enter the dataset.
 
+With ``memoryless=True`` the expert is reset before every label (``episode_start`` at every
+step): it plans afresh from the current observation and keeps no path between steps, so its
+label is a function of the observation alone (its random generator is reseeded from the goal
+at each reset), which a feed-forward student can represent; by default one expert is reset at
+each episode's start only and keeps its path through the episode.
+
 ``collect_parallel`` spreads the episodes over worker processes (one per core).
 """
 
@@ -111,13 +117,15 @@ def collect(
     noise: float = 0.0,
     privileged: bool = True,
     expert_options: dict[str, Any] | None = None,
+    memoryless: bool = False,
 ) -> Demonstrations:
     """One episode per seed; every step labelled with the expert's action (module docstring).
 
     ``student``: anything with SB3's ``predict`` (deterministic actions are used), or None.
     ``beta`` in [0, 1]: probability that the expert's action is executed at a step; ``noise``
     >= 0: standard deviation of the perturbation of executed expert actions;
-    ``expert_options``: passed to :func:`make_expert`.
+    ``expert_options``: passed to :func:`make_expert`; ``memoryless``: the expert is reset
+    before every label (module docstring).
     """
     if not 0.0 <= beta <= 1.0:
         raise DemonstrationError(f"beta must be in [0, 1], got {beta!r}")
@@ -136,7 +144,7 @@ def collect(
             obs, info = env.reset(seed=int(seed))
             start, done, steps, collided = True, False, 0, False
             while not done:
-                label, _ = expert.predict(obs, episode_start=np.array([start]))
+                label, _ = expert.predict(obs, episode_start=np.array([start or memoryless]))
                 start = False
                 action = label
                 if student is not None and rng.random() >= beta:
@@ -177,6 +185,7 @@ def collect_parallel(
     noise: float = 0.0,
     privileged: bool = True,
     expert_options: dict[str, Any] | None = None,
+    memoryless: bool = False,
 ) -> Demonstrations:
     """:func:`collect` with the seeds split into ``n_workers`` contiguous chunks, one process
     each (``n_workers=1``: in this process). Worker ``i`` mixes with rng seed ``rng_seed + i``;
@@ -186,10 +195,10 @@ def collect_parallel(
     seeds = list(seeds)
     if n_workers == 1 or len(seeds) < 2:
         return collect(env_id, env_kwargs, seeds, student, beta, rng_seed, noise, privileged,
-                       expert_options)
+                       expert_options, memoryless)
     chunks = [list(c) for c in np.array_split(np.asarray(seeds), n_workers) if len(c)]
     jobs = [(env_id, env_kwargs, c, student, beta, rng_seed + i, noise, privileged,
-             expert_options)
+             expert_options, memoryless)
             for i, c in enumerate(chunks)]
     ctx = multiprocessing.get_context("forkserver")
     with ProcessPoolExecutor(max_workers=len(jobs), mp_context=ctx) as pool:

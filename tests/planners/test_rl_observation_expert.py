@@ -70,3 +70,22 @@ def test_the_labels_are_one_experts_answers_to_every_observation_in_order() -> N
     env.close()
     np.testing.assert_array_equal(memoryless[starts], demos.actions[starts])
     assert not np.allclose(memoryless, demos.actions, atol=1e-3)
+
+
+def test_a_memoryless_expert_labels_each_observation_alone() -> None:
+    """``memoryless=True`` resets the expert before every label: the recorded labels are a
+    function of the observation alone, so a fresh expert asked about the recorded states in
+    another order (reversed) gives them back, and they differ from the kept expert's."""
+    demos = collect(AVOID, ENV_KWARGS, SEEDS, student=_Drift(), beta=0.5, rng_seed=0,
+                    privileged=False, expert_options=ITERATIONS, memoryless=True)
+    env = make_env(AVOID, ENV_KWARGS)
+    fresh = make_expert(env, seed=0, privileged=False, options=ITERATIONS)
+    order = np.arange(len(demos))[::-1]
+    relabelled = np.stack([
+        fresh.predict({k: v[i] for k, v in demos.observations.items()},
+                      episode_start=np.array([True]))[0] for i in order])
+    env.close()
+    np.testing.assert_array_equal(relabelled, demos.actions[order])
+    kept = _mixed()
+    n = min(len(kept), len(demos))
+    assert not np.allclose(kept.actions[:n], demos.actions[:n], atol=1e-3)
