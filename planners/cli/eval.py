@@ -51,6 +51,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env-kwargs", type=json_dict, default={}, help="JSON object")
     parser.add_argument("--policy-params", type=json_dict, default={},
                         help="JSON keyword arguments for scripted policies")
+    parser.add_argument("--other-tiers", action="store_true",
+                        help="sb3 agents trained on one v1 tier may run on another, seeing the "
+                        "obstacles nearest the arm in the slots they were trained with "
+                        "(planners.rl.tier_transfer)")
     parser.add_argument("--json", default="out/eval.json",
                         help="where to write the results (the journal of finished episodes "
                         "goes beside it, with the suffix .jsonl)")
@@ -61,21 +65,29 @@ def _identity(args: argparse.Namespace) -> dict:
     """What the results depend on: a journal resumes only under the same identity."""
     return {"env_id": args.env, "env_kwargs": args.env_kwargs, "episodes": args.episodes,
             "seed": args.seed, "realtime": args.realtime, "privileged": args.privileged,
-            "policies": list(args.policy), "policy_params": args.policy_params}
+            "policies": list(args.policy), "policy_params": args.policy_params,
+            **({"other_tiers": True} if args.other_tiers else {})}
+
+
+def _params(name: str, args: argparse.Namespace) -> dict:
+    """``make_any_policy``'s keywords for policy ``name`` under ``args``."""
+    from planners.reproduction.dynamic_runs import policy_params
+
+    if name.startswith("sb3:") and args.other_tiers:
+        return {"other_tiers": True}
+    return policy_params(name, args.privileged, args.policy_params)
 
 
 def _check_policies(args: argparse.Namespace) -> None:
     """Build each policy once here, so that bad parameters, a missing model or one trained for
     other env settings fail before any work, with the loader's message (``ValueError``)."""
     from planners.evaluation import make_env
-    from planners.reproduction.dynamic_runs import policy_params
     from planners.reproduction.policies import make_any_policy
 
     env = make_env(args.env, args.env_kwargs)
     try:
         for name in args.policy:
-            make_any_policy(name, env, **policy_params(name, args.privileged,
-                                                      args.policy_params))
+            make_any_policy(name, env, **_params(name, args))
     finally:
         env.close()
 
@@ -83,11 +95,11 @@ def _check_policies(args: argparse.Namespace) -> None:
 def work_items(args: argparse.Namespace) -> list:
     """One work item per (policy, episode), policy by policy."""
     from planners.evaluation.runner import WorkItem
-    from planners.reproduction.dynamic_runs import policy_params, run_dynamic_episode
+    from planners.reproduction.dynamic_runs import run_dynamic_episode
 
     return [WorkItem(f"{name}/{args.seed + i}", run_dynamic_episode,
-                     (args.env, name, policy_params(name, args.privileged, args.policy_params),
-                      args.seed + i, args.realtime, args.env_kwargs))
+                     (args.env, name, _params(name, args), args.seed + i, args.realtime,
+                      args.env_kwargs))
             for name in args.policy for i in range(args.episodes)]
 
 

@@ -7,7 +7,8 @@ every visited state is labelled with the expert's action, added to the aggregate
 actor is trained further on the whole aggregate. After each round the student is evaluated on
 ``eval_episodes`` seeded episodes of the target env (``eval.csv``: success against the env steps
 collected so far); ``best_model.zip`` is the best round (success, then fewer collisions, then
-return), ``model.zip`` the last.
+return), ``model.zip`` the last; ``demonstrations.npz`` (and ``validation.npz``, the held-out
+expert episodes) hold the labels so far, rewritten after every round.
 
 Seeds: collection episodes use ``seed, seed + 1, ...`` (one seed per episode, never reused) and
 must stay below ``eval_seed``; evaluation uses ``eval_seed, eval_seed + 1, ...``. Defaults keep
@@ -236,10 +237,12 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
         history.append(row)
         append_csv_row(csv_path, DAGGER_FIELDS, row)
         save_model(model, out / "model.zip", template)
+        demos.save(out / "demonstrations.npz")  # every round: a stopped run keeps its labels
+        if validation is not None:
+            validation.save(out / "validation.npz")
         if best is None or _rank(row) > best:
             best = _rank(row)
             save_model(model, out / "best_model.zip", template)
-    demos.save(out / "demonstrations.npz")
     wall = time.perf_counter() - t0
     (out / "run.json").write_text(json.dumps(jsonable({
         "config": asdict(config), "command_line": template.command_line,

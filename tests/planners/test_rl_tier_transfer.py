@@ -139,3 +139,14 @@ def test_bench_runs_a_v1_agent_on_another_tier_and_says_so(tmp_path) -> None:
         "redarm_gym/Reach-v1", "redarm_gym/Avoid-v1", 3)
     assert ("sb3:avoid_obs_dagger.zip on Reach-v1: trained on Avoid-v1, sees the 3 obstacles"
             in (out / "results.md").read_text())
+
+
+def test_eval_runs_an_agent_on_another_tier_only_with_other_tiers(tmp_path, capsys) -> None:
+    args = ["eval", "--policy", f"sb3:{OBSERVATION_DAGGER_MODEL}", "--env",
+            "redarm_gym/Reach-v1", "--episodes", "1", "--seed", "9000", "--workers", "1",
+            "--json", str(tmp_path / "eval.json"), "--no-progress"]
+    assert main(args) == 2
+    assert "trained on 'redarm_gym/Avoid-v1'" in capsys.readouterr().out
+    assert main([*args, "--other-tiers", "--json", str(tmp_path / "other.json")]) == 0
+    report = json.loads((tmp_path / "other.json").read_text())
+    assert report["policies"][0]["episodes"] == 1
