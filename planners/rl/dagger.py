@@ -7,7 +7,8 @@ every visited state is labelled with the expert's action, added to the aggregate
 actor is trained further on the whole aggregate. After each round the student is evaluated on
 ``eval_episodes`` seeded episodes of the target env (``eval.csv``: success against the env steps
 collected so far); ``best_model.zip`` is the best round (success, then fewer collisions, then
-return), ``model.zip`` the last.
+return), ``model.zip`` the last; ``demonstrations.npz`` (and ``validation.npz``, the held-out
+expert episodes) hold the labels so far, rewritten after every round.
 
 Seeds: collection episodes use ``seed, seed + 1, ...`` (one seed per episode, never reused) and
 must stay below ``eval_seed``; evaluation uses ``eval_seed, eval_seed + 1, ...``. Defaults keep
@@ -62,6 +63,7 @@ class DaggerConfig:
     demo_episodes: int = 100
     privileged_expert: bool = True  # False: the observation-only scripted policy labels
     expert_options: dict[str, Any] = field(default_factory=dict)  # make_policy options
+    memoryless_expert: bool = False  # the expert is reset before every label (demonstrations)
     demo_noise: float = 0.0  # DART perturbation of the expert's executed actions (all rounds)
     rounds: int = 4
     episodes_per_round: int = 50
@@ -188,18 +190,21 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
                                              rng_seed=config.seed, n_workers=config.n_workers,
                                              noise=config.demo_noise,
                                    privileged=config.privileged_expert,
-                                   expert_options=config.expert_options)
+                                   expert_options=config.expert_options,
+                                   memoryless=config.memoryless_expert)
             new = new + collect_parallel(config.env_id, config.env_kwargs,
                                          seeds(config.demo_episodes), rng_seed=config.seed,
                                          n_workers=config.n_workers, noise=config.demo_noise,
                                    privileged=config.privileged_expert,
-                                   expert_options=config.expert_options)
+                                   expert_options=config.expert_options,
+                                   memoryless=config.memoryless_expert)
             if config.validation_episodes:
                 validation = collect_parallel(
                     config.env_id, config.env_kwargs, seeds(config.validation_episodes),
                     rng_seed=config.seed, n_workers=config.n_workers,
                     privileged=config.privileged_expert,
-                    expert_options=config.expert_options)
+                    expert_options=config.expert_options,
+                    memoryless=config.memoryless_expert)
             beta = 1.0
         else:
             beta = config.beta * config.beta_decay ** (r - 1)
@@ -208,7 +213,8 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
                                    beta=beta, rng_seed=config.seed + 1000 * r,
                                    n_workers=config.n_workers, noise=config.demo_noise,
                                    privileged=config.privileged_expert,
-                                   expert_options=config.expert_options)
+                                   expert_options=config.expert_options,
+                                   memoryless=config.memoryless_expert)
         demos = demos + new
         val_losses: list[float] = []
         losses = clone(model, demos, config.epochs, config.batch_size, config.learning_rate,
@@ -231,10 +237,12 @@ def run_dagger(config: DaggerConfig) -> DaggerResult:
         history.append(row)
         append_csv_row(csv_path, DAGGER_FIELDS, row)
         save_model(model, out / "model.zip", template)
+        demos.save(out / "demonstrations.npz")  # every round: a stopped run keeps its labels
+        if validation is not None:
+            validation.save(out / "validation.npz")
         if best is None or _rank(row) > best:
             best = _rank(row)
             save_model(model, out / "best_model.zip", template)
-    demos.save(out / "demonstrations.npz")
     wall = time.perf_counter() - t0
     (out / "run.json").write_text(json.dumps(jsonable({
         "config": asdict(config), "command_line": template.command_line,
