@@ -50,19 +50,9 @@ class HarmonyMemory:
 
         Returns True when the harmony was stored.
         """
-        if not feasible or not np.isfinite(fitness):
+        if not feasible:
             return False
-        if self._n < self.hms:
-            self._x[self._n] = harmony
-            self._f[self._n] = fitness
-            self._n += 1
-            return True
-        worst = int(np.argmax(self._f))
-        if fitness < self._f[worst]:
-            self._x[worst] = harmony
-            self._f[worst] = fitness
-            return True
-        return False
+        return bool(self.consider_many(np.asarray(harmony)[None], [fitness])[0])
 
     def consider_many(self, harmonies: np.ndarray, fitness: np.ndarray) -> np.ndarray:
         """``consider`` of each row of ``harmonies`` (n, dim) in turn (all feasible); which

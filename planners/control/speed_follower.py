@@ -182,10 +182,10 @@ class SpeedFollower(FollowerBase):
             s.control_dt, s.physics_substeps, sp.lead_max, self.stop_rate)
         samples = self._until_rested(qds)
         c = None
+        min_clearance = self.config.safety.min_clearance
         for rows in (slice(0, 1), slice(1, len(qs))):  # the first rate alone: mostly it is safe
             if rows.start >= len(qs):
                 break
-            min_clearance = self.config.safety.min_clearance
             worst = rollout_clearance(s, state, qs[rows], qds[rows], self.between_substeps,
                                       samples[rows], below=min_clearance)
             safe = np.flatnonzero(worst >= min_clearance)
