@@ -7,6 +7,8 @@ Measured from outside the policy:
 
 - ``replan_events``: the follower's own wall-clock time of each replanning event
   (``StepStats.replan_times``: obstacle sets, every planning call and the new path track).
+  With a ``search_budget`` (``--options``), a search runs sliced over steps and each step's
+  slice is an event; ``search_steps`` gives how many steps each search spanned.
 - ``plan_calls``: each ``planner.plan`` call inside them, timed by wrapping the planner
   instance's ``plan`` (the same planner object every follower calls), with its success share
   and its own ``PlanResult.planning_time``.
@@ -20,7 +22,8 @@ unmeasured.
 Tune on seeds 0-9,999; report on seeds from 1,000,000 up:
 
     .venv/bin/python benchmarks/bench_replan.py [--env redarm_gym/AvoidCrowded-v1]
-        [--episodes 10] [--seed 1000000] [--warmup 1]
+        [--episodes 10] [--seed 1000000] [--warmup 1] [--realtime]
+        [--options '{"search_budget": 0.2}']
 """
 
 from __future__ import annotations
@@ -82,24 +85,31 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=10, help="measured episodes")
     ap.add_argument("--seed", type=int, default=1_000_000, help="first env seed")
     ap.add_argument("--warmup", type=int, default=1, help="unmeasured episodes before")
+    ap.add_argument("--options", default="{}", help="make_policy keywords (JSON)")
+    ap.add_argument("--realtime", action="store_true",
+                    help="the policy's compute time passes in the simulation (default: paused)")
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.warmup < 0:
         ap.error("--episodes must be >= 1 and --warmup >= 0")
+    options = json.loads(args.options)
     env = gym.make(args.env)
-    policy = planners.make_policy("hs", env)
+    policy = planners.make_policy("hs", env, **options)
     (follower,) = policy.followers
     timed = TimedPlanner(follower.planner)
     load_before = os.getloadavg()
     for i in range(args.warmup):
-        run_episode(env, policy, args.seed - args.warmup + i)
+        run_episode(env, policy, args.seed - args.warmup + i, realtime=args.realtime)
     events: list[float] = []
+    search_steps: list[int] = []
     steps: list[float] = []
     outcomes = {"success": 0, "collision": 0}
     timed.recording = True
     for i in range(args.episodes):
         n0 = len(follower.stats.replan_times)
-        result = run_episode(env, policy, args.seed + i)
+        s0 = len(follower.stats.search_steps)
+        result = run_episode(env, policy, args.seed + i, realtime=args.realtime)
         events += follower.stats.replan_times[n0:]
+        search_steps += follower.stats.search_steps[s0:]
         steps += [t * 1e-3 for t in result.step_times_ms]
         outcomes["success"] += bool(result.success)
         outcomes["collision"] += bool(result.collision)
@@ -107,11 +117,14 @@ def main(argv: list[str] | None = None) -> int:
     report = {
         "env": args.env, "seeds": [args.seed, args.seed + args.episodes - 1],
         "episodes": args.episodes, "policy": "hs (observation-only, speed follower)",
+        "options": options, "realtime": args.realtime,
         "machine": platform.processor() or platform.machine(),
         "load_before": list(load_before), "load_after": list(os.getloadavg()),
         "outcomes": outcomes,
         "replan_events": spread(events),
         "replan_events_per_episode": len(events) / args.episodes,
+        "search_steps": ({"count": len(search_steps), "median": float(np.median(search_steps)),
+                          "max": int(max(search_steps))} if search_steps else {"count": 0}),
         "plan_calls": {**spread(timed.calls),
                        "success_share": float(np.mean(timed.successes)) if timed.calls else None,
                        "planning_time": spread(timed.planning_times)},

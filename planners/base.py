@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import itertools
 import math
+import threading
 import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable
@@ -18,19 +19,36 @@ from planners.problem import Problem
 from planners.result import PlanResult, path_cost
 from planners.static_world import StaticWorld
 
+_THIS_THREAD = threading.local()
+
+
+def planning_time() -> float:
+    """[s] as the planning clock of this thread reads it: ``time.perf_counter``, or, in a
+    thread that ``set_planning_time_source`` gave a source (a search run a slice at a time),
+    that source."""
+    source = getattr(_THIS_THREAD, "source", None)
+    return time.perf_counter() if source is None else source()
+
+
+def set_planning_time_source(source: Callable[[], float] | None) -> None:
+    """Make ``planning_time`` read ``source`` [s] in the calling thread (None: the wall
+    clock again)."""
+    _THIS_THREAD.source = source
+
 
 @dataclass
 class Clock:
-    """Wall-clock budget of one ``plan`` call and the best-cost history it records."""
+    """Time budget of one ``plan`` call (``planning_time``: wall-clock time, or a sliced
+    search's running time) and the best-cost history it records."""
 
     budget: float
     max_iterations: int | None
-    t0: float = field(default_factory=time.perf_counter)
+    t0: float = field(default_factory=planning_time)
     history: list[tuple[float, float]] = field(default_factory=list)
 
     def elapsed(self) -> float:
         """Seconds since the call started."""
-        return time.perf_counter() - self.t0
+        return planning_time() - self.t0
 
     def out_of_time(self) -> bool:
         """True once the time budget is spent."""
@@ -182,6 +200,7 @@ class Planner(ABC):
     """
 
     name: str = ""
+    sliceable: bool = True  # its budget is its Clock, so a search can run in slices
 
     def plan(self, problem: Problem, time_budget: float = 1.0,
              max_iterations: int | None = None, seed: int | None = None) -> PlanResult:

@@ -46,6 +46,8 @@ def _values(state: object) -> np.ndarray:
 class _OMPLPlanner(Planner):
     """Shared OMPL set-up; subclasses name the OMPL planner class."""
 
+    sliceable = False  # OMPL's own C++ timer bounds the call
+
     ompl_class = ""
     optimizing = False
 

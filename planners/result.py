@@ -38,7 +38,8 @@ class PlanResult:
     every straight segment between consecutive ones passed the checker's motion check when
     ``success`` is True. ``cost`` = ``path_cost(waypoints)`` (inf on failure). ``cost_history``
     lists (planning time [s], best cost so far) each time the best cost improved.
-    ``planning_time`` [s] is wall-clock, verification included; ``n_collision_checks`` counts
+    ``planning_time`` [s] is wall-clock (a sliced search's running time: ``planning_time``
+    of ``planners.base``), verification included; ``n_collision_checks`` counts
     the configurations the checker evaluated for this call.
     """
 

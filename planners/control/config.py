@@ -216,6 +216,12 @@ class PathSpeedConfig:
       step share it (``ReplanningConfig.call_budget``: each gets at most ``plan_budget``, and
       none starts with less than a quarter of ``plan_budget`` left; the rest waits for the
       next step). Not applied with a ``max_iterations`` bound.
+    - ``search_budget`` [s]: with it > 0, each planning call is a search sliced over steps
+      (``sliced_search``): it may run this long in all, a slice of each step's
+      ``step_budget`` at a time, while the arm goes on under the safety filter; the path it
+      finds is followed from where the arm is then. 0: each call within one step
+      (``plan_budget``). Not applied with a ``max_iterations`` bound, nor to planners that
+      cannot be sliced (OMPL's).
     """
 
     rates: tuple[float, ...] = (1.0, 0.6, 0.3, 0.0, -0.3, -0.6)
@@ -227,9 +233,10 @@ class PathSpeedConfig:
     nominal_sweep: float = 1.0
     detour: float = 1.0
     step_budget: float = 0.04
+    search_budget: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("plan_sweep", "nominal_sweep"):
+        for name in ("plan_sweep", "nominal_sweep", "search_budget"):
             _set(self, name, check_non_negative(name, getattr(self, name)))
         detour = float(self.detour)
         if math.isnan(detour) or detour < 0.0:

@@ -51,7 +51,8 @@ class StepStats:
     """Wall-clock costs of the follower [s] and event counts."""
 
     step_times: list[float] = field(default_factory=list)
-    replan_times: list[float] = field(default_factory=list)
+    replan_times: list[float] = field(default_factory=list)  # per step that planned
+    search_steps: list[int] = field(default_factory=list)  # steps of each sliced search
     n_replans: int = 0
     n_failed_replans: int = 0
     n_safety_overrides: int = 0

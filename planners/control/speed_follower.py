@@ -27,16 +27,21 @@ than what remains of the old one by more than ``detour``; else the arm keeps its
 waits for the obstacle to pass). A replan runs after the step's action is chosen, from the
 configuration that action takes the arm to, with what is left of the step's ``step_budget``,
 so that a step's compute stays bounded (a replan that finds too little time left waits for the
-next step); the new path is followed from the next step. Guessed obstacle positions that
-already touch the arm at the start or at the goal are left out of the planning problem (an
-obstacle heading for the arm would otherwise leave no path to plan).
+next step); the new path is followed from the next step. With a ``search_budget``
+(``PathSpeedConfig``), a replan is one planning call sliced over steps
+(``sliced_search``): each step runs it with what is left of its ``step_budget`` while the
+arm goes on under its current path or the fallback, the second problem (the arm not
+inflated) follows when the first fails, and the path found is followed from where the arm is
+then (prefixed by the straight motion from there to the search's start). Guessed obstacle
+positions that already touch the arm at the start or at the goal are left out of the planning
+problem (an obstacle heading for the arm would otherwise leave no path to plan).
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -47,6 +52,7 @@ from planners.control.follower import FollowerBase, StepStats
 from planners.control.path_track import PathTrack, track_rollouts
 from planners.control.prediction import ObstacleBounds, ReachableSets, slice_edges
 from planners.control.safety import rollout_clearance
+from planners.control.sliced_search import SlicedSearch
 from planners.control.timed_plan import time_path
 from planners.control.world import ControlSetup, WorldState
 from planners.problem import Problem
@@ -55,6 +61,7 @@ from redarm_gym.envs.servo import action_for_target
 
 AHEAD_SAMPLES = 24  # path samples checked ahead for a blocking obstacle
 NOMINAL_STEP = 0.25  # [s] between the obstacles' nominal future positions planned around
+MIN_SLICE = 1e-3  # [s] the least time left in a step for which a sliced search goes on
 
 
 class SpeedFollower(FollowerBase):
@@ -95,7 +102,10 @@ class SpeedFollower(FollowerBase):
         self.stats = StepStats()
 
     def reset(self) -> None:
-        """Forget the path (new episode)."""
+        """Forget the path and any search under way (new episode)."""
+        if getattr(self, "search", None) is not None:
+            self.search.search.cancel()
+        self.search: _Pending | None = None
         self.track: PathTrack | None = None
         self._timed: tuple[PathTrack, Any] | None = None
         self.sigma = 0.0
@@ -125,8 +135,11 @@ class SpeedFollower(FollowerBase):
             self._new_episode(state)
         self.last_time = t
         rep = self.config.replanning
-        if self.track is None and t >= self.next_replan_time:  # nothing to follow: plan first
-            self._replan(state, state.q, time.perf_counter() + rep.plan_budget)
+        sliced = self._sliced()
+        if self.track is None and self.search is None and t >= self.next_replan_time:
+            # nothing to follow: plan first
+            self._replan(state, state.q, t_start + self.config.path_speed.step_budget
+                         if sliced else time.perf_counter() + rep.plan_budget)
         action = None
         if self.track is not None:
             action = self._path_action(state)
@@ -138,7 +151,11 @@ class SpeedFollower(FollowerBase):
         self.last_action = action
         # with what is left of the step's budget, from where this action takes the arm
         deadline = t_start + self.config.path_speed.step_budget
-        if t >= self.next_replan_time and rep.call_budget(deadline) is not None:
+        if self.search is not None:  # a sliced search goes on
+            self._search_slice(state, self._after(state, action), deadline)
+        elif t >= self.next_replan_time and (
+                rep.call_budget(deadline) is not None
+                or (sliced and deadline - time.perf_counter() >= MIN_SLICE)):
             reason = self._replan_reason(state)
             if reason is not None:
                 self._replan(state, self._after(state, action), deadline,
@@ -238,9 +255,31 @@ class SpeedFollower(FollowerBase):
         unless ``max_iterations`` bounds them (``ReplanningConfig.call_budget``)."""
         t_start = time.perf_counter()
         self.stats.n_replans += 1
-        rep, arm, t = self.config.replanning, self.setup.arm, state.time
+        rep = self.config.replanning
+        problems = self._problems(state, start)
+        if self._sliced():
+            self.search = _Pending(problems, problems[0].start, keep_shorter,
+                                   self._new_search(problems[0]))
+            self._search_slice(state, problems[0].start, deadline, t_start)
+            return
+        waypoints = None
+        for problem in problems:
+            call_budget = rep.call_budget(deadline)
+            if call_budget is None:
+                break  # the first call spent the planning budget
+            result = self.planner.plan(problem, time_budget=call_budget,
+                                       max_iterations=rep.max_iterations,
+                                       seed=int(self.rng.integers(2**31)))
+            if result.success:
+                waypoints = np.asarray(result.waypoints, dtype=np.float64)
+                break
+        self._adopt(state, problems[0].start, waypoints, keep_shorter, t_start)
+
+    def _problems(self, state: WorldState, start: np.ndarray) -> list[Problem]:
+        """The planning problems from ``start`` (6,) to the goal around the obstacles of
+        ``state``: one per checker (arm inflated by ``safety_margin``, then not)."""
+        arm, t, sp = self.setup.arm, state.time, self.config.path_speed
         start = np.clip(start, arm.lower, arm.upper)
-        sp = self.config.path_speed
         obstacles = state.obstacles.snapshots(t, (0.0,))
         if sp.plan_sweep > 0.0:
             obstacles = state.obstacles.dense_sweep(t, sp.plan_sweep)
@@ -248,33 +287,92 @@ class SpeedFollower(FollowerBase):
             offsets = np.arange(1, math.ceil(sp.nominal_sweep / NOMINAL_STEP) + 1) * NOMINAL_STEP
             guesses = state.obstacles.nominal(t, offsets)
             obstacles = obstacles + self._apart_from(guesses, np.stack([start, state.q_goal]))
+        return [Problem(arm.lower, arm.upper, start, state.q_goal, checker, obstacles, t)
+                for checker in self.checkers]
+
+    # -- sliced searches (wall-clock budgets with a search_budget) -------------------------
+    def _sliced(self) -> bool:
+        """Whether planning runs as searches sliced over steps (``search_budget`` > 0, no
+        ``max_iterations``, a planner that can be sliced)."""
+        return (self.config.path_speed.search_budget > 0.0
+                and self.config.replanning.max_iterations is None and self.planner.sliceable)
+
+    def _new_search(self, problem: Problem) -> SlicedSearch:
+        return SlicedSearch(self.planner, problem, self.config.path_speed.search_budget,
+                            seed=int(self.rng.integers(2**31)))
+
+    def _search_slice(self, state: WorldState, start: np.ndarray, deadline: float,
+                      t_start: float | None = None) -> None:
+        """Run the pending search until ``deadline`` (a ``time.perf_counter`` instant); when it
+        ends, the next problem's search starts (the arm not inflated), or the path is adopted
+        from ``start`` (6,), where the arm will be after this step."""
+        t_start = time.perf_counter() if t_start is None else t_start
+        pending = self.search
+        pending.steps += 1
         waypoints = None
-        for checker in self.checkers:
-            call_budget = rep.call_budget(deadline)
-            if call_budget is None:
-                break  # the first call spent the planning budget
-            problem = Problem(arm.lower, arm.upper, start, state.q_goal, checker, obstacles, t)
-            result = self.planner.plan(problem, time_budget=call_budget,
-                                       max_iterations=rep.max_iterations,
-                                       seed=int(self.rng.integers(2**31)))
-            if result.success:
-                waypoints = np.asarray(result.waypoints, dtype=np.float64)
+        finished = False
+        while deadline - time.perf_counter() >= MIN_SLICE:
+            if not pending.search.run_slice(deadline - time.perf_counter()):
                 break
+            result = pending.search.result
+            if result.success:
+                waypoints, finished = np.asarray(result.waypoints, dtype=np.float64), True
+                break
+            pending.index += 1
+            if pending.index >= len(pending.problems):
+                finished = True
+                break
+            pending.search = self._new_search(pending.problems[pending.index])
+        self.stats.replan_times.append(time.perf_counter() - t_start)
+        if not finished:
+            return
+        self.search = None
+        self.stats.search_steps.append(pending.steps)
+        arm = self.setup.arm
+        start = np.clip(start, arm.lower, arm.upper)
+        if waypoints is not None and not np.allclose(waypoints[0], start, rtol=0.0, atol=1e-9):
+            waypoints = np.vstack([start, waypoints])  # the arm moved while the search ran
+        self._adopt(state, start, waypoints, pending.keep_shorter, None)
+
+    def _adopt(self, state: WorldState, start: np.ndarray, waypoints: np.ndarray | None,
+               keep_shorter: bool, t_start: float | None) -> None:
+        """Follow ``waypoints`` (None: the planning failed) from the next step, under the rules
+        of ``_replan``; ``t_start``: when the replan began (its time goes into
+        ``stats.replan_times``; None: already counted)."""
+        rep, t, sp = self.config.replanning, state.time, self.config.path_speed
+
+        def counted() -> None:
+            if t_start is not None:
+                self.stats.replan_times.append(time.perf_counter() - t_start)
+
         if waypoints is None:
             self.stats.n_failed_replans += 1
             self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
             if self.track is not None:
-                self.stats.replan_times.append(time.perf_counter() - t_start)
+                counted()
                 return
             waypoints = np.stack([start, state.q_goal])
-        track = PathTrack(waypoints, arm.max_velocity)
+        track = PathTrack(waypoints, self.setup.arm.max_velocity)
         if (keep_shorter and self.track is not None
                 and track.length > self.track.length - self.sigma + sp.detour):
             self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
-            self.stats.replan_times.append(time.perf_counter() - t_start)
+            counted()
             return
         self.track = track
         self.sigma = 0.0
         self.progress_time = t
         self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
-        self.stats.replan_times.append(time.perf_counter() - t_start)
+        counted()
+
+
+@dataclass
+class _Pending:
+    """A sliced replan under way: its problems (one per checker), the start it planned from,
+    whether the new path must be shorter (``detour``), the index of the problem searched."""
+
+    problems: list[Problem]
+    start: np.ndarray
+    keep_shorter: bool
+    search: SlicedSearch
+    index: int = 0
+    steps: int = 0  # steps that ran a slice of it
