@@ -27,6 +27,7 @@ class Clock:
     max_iterations: int | None
     t0: float = field(default_factory=time.perf_counter)
     history: list[tuple[float, float]] = field(default_factory=list)
+    costed: tuple[np.ndarray, float] | None = None  # (path, its cost) of ``record_path``
 
     def elapsed(self) -> float:
         """Seconds since the call started."""
@@ -45,6 +46,19 @@ class Clock:
         """Note a new best cost (only improvements are kept)."""
         if not self.history or cost < self.history[-1][1] - 1e-12:
             self.history.append((self.elapsed(), float(cost)))
+
+    def record_path(self, path: np.ndarray) -> None:
+        """``record`` of ``path_cost(path)``; the cost is kept for ``cost_of`` this array."""
+        cost = path_cost(path)
+        self.costed = (path, cost)
+        self.record(cost)
+
+    def cost_of(self, path: np.ndarray) -> float:
+        """``path_cost(path)``: the one of ``record_path`` when it was given this very array
+        (the planners do not change a path they return)."""
+        if self.costed is not None and self.costed[0] is path:
+            return self.costed[1]
+        return path_cost(path)
 
 
 def check_unit_interval(name: str, value: float) -> float:
@@ -226,7 +240,7 @@ class Planner(ABC):
         if path is None:
             return PlanResult(False, np.zeros((0, 6)), math.inf, tuple(clock.history), t,
                               int(checker.n_checks - n0), self.name, message)
-        cost = path_cost(path)
+        cost = clock.cost_of(path)
         history = list(clock.history)
         if not history or abs(history[-1][1] - cost) > 1e-9:
             history.append((t, cost))

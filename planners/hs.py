@@ -48,7 +48,7 @@ from planners.base import (
 from planners.harmony import HarmonyMemory
 from planners.paths import SWEEP_WEIGHTS, path_is_free, shortcut
 from planners.problem import Problem
-from planners.result import COST_WEIGHTS, path_cost
+from planners.result import COST_WEIGHTS
 from planners.static_world import StaticWorld
 from redarm_gym.collision import CollisionChecker, Sphere
 from redarm_gym.robot import RedArm
@@ -135,7 +135,7 @@ class ImprovedHarmonySearch(Planner):
             if kind == "path":
                 if memo is not None:  # for the verification of ``plan``
                     memo.remember_free(first, obstacles)
-                clock.record(path_cost(first))
+                clock.record_path(first)
                 return first
         if kind == "direct" or (kind == "none" and self.direct_edge and path_free(
                 np.array((problem.start, problem.goal)))):
@@ -154,7 +154,7 @@ class ImprovedHarmonySearch(Planner):
                     path = self._shortened(found, problem, clock, rng, edge_free, world)
                 if memo is not None and world is not None:  # for the verification of ``plan``
                     memo.remember_free(path, obstacles)
-                clock.record(path_cost(path))  # the cost of the path that is returned
+                clock.record_path(path)  # the cost of the path that is returned
                 return path
         return None
 

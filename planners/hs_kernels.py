@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from redarm_gym.collision import kernel
+from redarm_gym.collision.views import cut, cut1
 from redarm_gym.robot import dh_rows
 from redarm_gym.robot.numba_cache import cache_dir, cached_njit
 
@@ -41,6 +42,8 @@ EDGE_FREE = kernel.EDGE_FREE
 EDGE_HIT = kernel.EDGE_HIT
 EDGE_BEYOND_LIMITS = kernel.EDGE_BEYOND_LIMITS
 _EDGE_CHUNK = 32  # configurations per chunk of the edge checks' queries (levels are small)
+_EDGE_ROOM_SEGMENTS = 16  # segments and open intervals ``_edges_in`` finds room for in the
+_EDGE_ROOM_INTERVALS = 256  # buffers of ``_scratches`` (it allocates more when it needs more)
 _CEILING_SLACK = 1e-9  # [m] above the clearance that still decides anything (``query_below``)
 
 
@@ -174,11 +177,20 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
     ``EDGE_BEYOND_LIMITS``: a segment left the limits (the caller takes over). f, free, scored
     (n,) are ``hs._Batch``'s and are updated in place.
     """
+    return _first_verified_in(paths, seg, m, cost, penalty, margin, clearance_objective, chunk,
+                              query, edge, f, free, scored, _scratches(edge))
+
+
+@_njit()
+def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.ndarray,
+                       penalty: float, margin: float, clearance_objective: bool, chunk: int,
+                       query: tuple, edge: tuple, f: np.ndarray, free: np.ndarray,
+                       scored: np.ndarray, works: tuple) -> tuple[int, int, int]:
+    """``first_verified`` with the working arrays ``works`` (``_scratches``)."""
     n = cost.shape[0]
     order = np.argsort(cost, kind="mergesort")
     left = np.ones(n, dtype=np.bool_)
     no_skip = np.zeros(paths.shape[1] - 1, dtype=np.bool_)
-    works = _scratches(edge)
     done = 0
     evaluated = 0
     while True:
@@ -210,10 +222,22 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
 
 @_njit()
 def _scratches(edge: tuple) -> tuple:
-    """The working arrays of ``kernel.query_below`` for the world of ``edge``: (by chunks of
-    ``_EDGE_CHUNK``, one configuration at a time), allocated once per compiled call."""
+    """The working arrays for the world of ``edge``, allocated once per compiled call: those
+    of ``kernel.query_below`` (by chunks of ``_EDGE_CHUNK``, one configuration at a time) and
+    the float64 and int64 buffers ``_edges_in`` cuts its arrays from (``_bisection_room``)."""
     arm, obs = edge[5], edge[6]
-    return kernel.scratch(arm, obs, _EDGE_CHUNK), kernel.scratch(arm, obs, 0)
+    floats, ints = _bisection_room(_EDGE_ROOM_SEGMENTS, _EDGE_ROOM_INTERVALS)
+    return (kernel.scratch(arm, obs, _EDGE_CHUNK), kernel.scratch(arm, obs, 0),
+            np.empty(floats), np.empty(ints, dtype=np.int64))
+
+
+@_njit(inline="always")
+def _bisection_room(n_edges: int, n_intervals: int) -> tuple[int, int]:
+    """(float64, int64) elements of ``_edges_in``'s arrays for ``n_edges`` segments and
+    ``n_intervals`` open intervals: per segment its Lipschitz constant; status, samples, the
+    midpoints it asks for and its row; per interval two (s0, s1, c0, c1), a configuration, its
+    value and ceiling; and two owners."""
+    return n_edges + 16 * n_intervals, 4 * n_edges + 2 * n_intervals
 
 
 @_njit()
@@ -252,13 +276,31 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
     """
     (weights, lower, upper, resolution, max_samples, arm, obs, centers, margin, use_tree,
      counters) = edge
-    work, work_one = works
+    work, work_one, floats, ints = works
     n_edges = qa.shape[0]
-    status = np.full(n_edges, EDGE_FREE, dtype=np.int64)
-    lipschitz = np.zeros(n_edges)
-    used = np.zeros(n_edges, dtype=np.int64)  # samples of each segment
-    live = np.zeros(n_edges, dtype=np.bool_)
+    # the arrays are views of the buffers of ``works`` (fresh ones if they are too small)
+    size = max(2 * n_edges, 16)
+    room_f, room_i = _bisection_room(n_edges, size)
+    if floats.shape[0] < room_f or ints.shape[0] < room_i:
+        floats, ints = np.empty(room_f), np.empty(room_i, dtype=np.int64)
+    size = min((floats.shape[0] - n_edges) // 16, (ints.shape[0] - 4 * n_edges) // 2)
+    lipschitz, at = cut1(floats, 0, n_edges)
+    iv, at = cut(floats, at, size, 4)  # open intervals: s0, s1, end clearances c0, c1
+    nxt, at = cut(floats, at, size, 4)  # the next level's
+    qs, at = cut(floats, at, size, 6)
+    value, at = cut1(floats, at, size)
+    ceiling, at = cut1(floats, at, size)
+    status, at_i = cut1(ints, 0, n_edges)
+    used, at_i = cut1(ints, at_i, n_edges)  # samples of each segment
+    want, at_i = cut1(ints, at_i, n_edges)  # midpoints each segment asks for this level
+    rows, at_i = cut1(ints, at_i, n_edges)  # the segments inside the limits
+    owner, at_i = cut1(ints, at_i, size)  # each open interval's segment
+    nxt_owner, at_i = cut1(ints, at_i, size)
+    n_rows = 0
     for e in range(n_edges):
+        status[e] = EDGE_FREE
+        lipschitz[e] = 0.0
+        used[e] = 0
         finite = True
         inside = True
         for j in range(6):
@@ -270,19 +312,11 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
         elif not inside:
             status[e] = EDGE_BEYOND_LIMITS
         else:
-            live[e] = True
+            rows[n_rows] = e
+            n_rows += 1
             for j in range(6):
                 lipschitz[e] += weights[j] * abs(qb[e, j] - qa[e, j])
     centers3 = centers.reshape((1, centers.shape[0], 3))
-    rows = np.flatnonzero(live)
-    n_rows = rows.shape[0]
-    size = max(2 * n_rows, 16)
-    # open intervals: segment, [s0, s1], end clearances c0, c1; and the next level's
-    owner, nxt_owner = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
-    iv, nxt = np.empty((size, 4)), np.empty((size, 4))  # s0, s1, c0, c1
-    qs = np.empty((size, 6))
-    value = np.empty(size)
-    ceiling = np.empty(size)
     for r in range(n_rows):
         e = rows[r]
         for j in range(6):
@@ -304,7 +338,6 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
             iv[n_open, 0], iv[n_open, 1] = 0.0, 1.0
             iv[n_open, 2], iv[n_open, 3] = value[2 * r], value[2 * r + 1]
             n_open += 1
-    want = np.zeros(n_edges, dtype=np.int64)  # midpoints each segment asks for this level
     while n_open:
         kept = 0
         want[:] = 0
@@ -366,7 +399,10 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
         owner, nxt_owner, iv, nxt = nxt_owner, owner, nxt, iv
         n_open = n_next
         qs, value, ceiling = _grow(qs, n_open), _grow(value, n_open), _grow(ceiling, n_open)
-    return status, int(used.sum())
+    total = 0
+    for e in range(n_edges):
+        total += used[e]
+    return status, total
 
 
 @_njit()
@@ -440,8 +476,14 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
     input count as proven (it is verified); ``ends_blocked``: path[0] -> path[-1] is known to be
     blocked (not checked again). Not interrupted by a time budget: its work is bounded.
     """
+    return _shortcut_in(path, draws, ends_blocked, edge, _scratches(edge))
+
+
+@_njit()
+def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: tuple,
+                 works: tuple) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """``shortcut_kernel`` with the working arrays ``works`` (``_scratches``)."""
     samples = 0
-    works = _scratches(edge)
     n_in = path.shape[0]
     keep = np.empty(n_in, dtype=np.int64)
     keep[0] = 0
@@ -464,6 +506,8 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
     path = path[keep[:n_keep]].copy()
     proven = np.ones(n_keep - 1, dtype=np.bool_)
     step, lengths, along = _lengths(path)
+    ends = np.empty((2, 6))  # a shortcut's ends a, b (copied into the path it makes)
+    a, b = ends[0], ends[1]
     for r in range(draws.shape[0]):
         if path.shape[0] < 3:
             break
@@ -474,13 +518,14 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
             j += 1
         else:
             i, j = j, i
-        a = path[i] + si * step[i]
-        b = path[j] + sj * step[j]
+        for c in range(6):
+            a[c] = path[i, c] + si * step[i, c]
+            b[c] = path[j, c] + sj * step[j, c]
         old = (1.0 - si) * lengths[i] + (along[j] - along[i + 1]) + sj * lengths[j]
-        d = b - a
-        acc = d[0] * d[0]
-        for c in range(1, 6):
-            acc += d[c] * d[c]
+        acc = 0.0
+        for c in range(6):
+            d = b[c] - a[c]
+            acc = d * d if c == 0 else acc + d * d
         if math.sqrt(acc) >= old - 1e-9:
             continue
         status, n_eval = _edge_in(a, b, edge, works)
@@ -606,15 +651,16 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
     f = np.full(n, np.nan)
     free = np.zeros(n, dtype=np.bool_)
     scored = np.zeros(n, dtype=np.bool_)
-    x, status, samples = first_verified(paths, seg, m, cost, penalty, margin,
-                                        clearance_objective, chunk, query, edge, f, free, scored)
+    x, status, samples = _first_verified_in(paths, seg, m, cost, penalty, margin,
+                                            clearance_objective, chunk, query, edge, f, free,
+                                            scored, works)
     evaluated += samples
     if x < 0:  # (``EDGE_BEYOND_LIMITS`` cannot occur: every end lies in the box)
         return (PLAN_NONE, empty2, empty2, none, 0, evaluated, init, f, free, scored)
     found = paths[x].copy()
     if not do_shortcut:
         return (PLAN_FOUND, found, found, none, 0, evaluated, empty2, empty1, none, none)
-    path, proven, status, samples = shortcut_kernel(found, draws, direct_edge, edge)
+    path, proven, status, samples = _shortcut_in(found, draws, direct_edge, edge, works)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
         return (PLAN_SHORTCUT_BEYOND, found, found, none, 0, evaluated, empty2, empty1, none,
