@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import itertools
 import math
 import time
 from abc import ABC, abstractmethod
@@ -48,14 +47,19 @@ class Clock:
             self.history.append((self.elapsed(), float(cost)))
 
     def record_path(self, path: np.ndarray) -> None:
-        """``record`` of ``path_cost(path)``; the cost is kept for ``cost_of`` this array."""
-        cost = path_cost(path)
-        self.costed = (path, cost)
-        self.record(cost)
+        """``record`` of ``cost_of(path)``, kept for ``cost_of`` this array."""
+        self.note_cost(path, self.cost_of(path))
+        self.record(self.costed[1])
+
+    def note_cost(self, path: np.ndarray, cost: float) -> None:
+        """Keep ``cost`` as the cost of ``path`` for ``cost_of``: the caller's promise that it
+        is ``path_cost(path)``, bit for bit (NaN: not known)."""
+        if not math.isnan(cost):
+            self.costed = (path, cost)
 
     def cost_of(self, path: np.ndarray) -> float:
-        """``path_cost(path)``: the one of ``record_path`` when it was given this very array
-        (the planners do not change a path they return)."""
+        """``path_cost(path)``: the one kept by ``record_path`` or ``note_cost`` when it was
+        given this very array (the planners do not change a path they return)."""
         if self.costed is not None and self.costed[0] is path:
             return self.costed[1]
         return path_cost(path)
@@ -104,6 +108,7 @@ class EdgeMemo:
         self._memo: dict[tuple[bytes, bytes, int], bool] = {}
         self._world: tuple[object, StaticWorld | None] | None = None  # (obstacles, its world)
         self._free_path: tuple[tuple[int, ...], bytes, int] | None = None  # ``remember_free``'s
+        self._folded = False  # the segments of ``_free_path`` are not in the memo yet
 
     def __getattr__(self, name: str) -> object:
         return getattr(self._checker, name)
@@ -121,12 +126,23 @@ class EdgeMemo:
 
     def remember_free(self, path: np.ndarray, obstacles: object) -> None:
         """Note the segments of ``path`` (K, 6) float64 as free among ``obstacles``: the caller
-        proved each with the checker's own edge query (``planners.static_world``)."""
-        tag = id(obstacles)
-        for a, b in itertools.pairwise(path):
-            self._memo[(a.tobytes(), b.tobytes(), tag)] = False
+        proved each with the checker's own edge query (``planners.static_world``). The
+        segments enter the memo when it first misses (most calls only ask ``path_is_free``)."""
         if len(path) >= 2:  # (a single waypoint is checked by ``in_collision``)
-            self._free_path = (path.shape, path.tobytes(), tag)
+            self._unfold()
+            self._free_path = (path.shape, path.tobytes(), id(obstacles))
+            self._folded = True
+
+    def _unfold(self) -> None:
+        """Put the segments of the path last noted by ``remember_free`` into the memo (keys of
+        its rows' bytes, as ``tobytes`` of each row gives them)."""
+        if self._folded:
+            self._folded = False
+            shape, raw, tag = self._free_path
+            row = len(raw) // shape[0]
+            for k in range(shape[0] - 1):
+                self._memo[(raw[k * row:(k + 1) * row], raw[(k + 1) * row:(k + 2) * row],
+                            tag)] = False
 
     def path_is_free(self, path: np.ndarray, obstacles: object) -> bool:
         """``paths.path_is_free`` by the remembered answers: at once for the path last noted
@@ -144,6 +160,9 @@ class EdgeMemo:
         b = np.asarray(q_b, dtype=np.float64)
         key = (a.tobytes(), b.tobytes(), id(obstacles))
         hit = self._memo.get(key)
+        if hit is None and self._folded:
+            self._unfold()
+            hit = self._memo.get(key)
         if hit is None:
             hit = self._check(a, b, obstacles)
             self._memo[key] = hit
@@ -157,6 +176,9 @@ class EdgeMemo:
         def edge_free(a: np.ndarray, b: np.ndarray) -> bool:
             key = (a.tobytes(), b.tobytes(), tag)
             hit = memo.get(key)
+            if hit is None and self._folded:
+                self._unfold()
+                hit = memo.get(key)
             if hit is None:
                 hit = memo[key] = check(a, b, obstacles)
             return not hit

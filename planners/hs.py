@@ -177,8 +177,8 @@ class ImprovedHarmonySearch(Planner):
         # rng.uniform(lower, upper, (H2, 6)) is lower + (upper - lower) * rng.random((H2, 6)),
         # and the shortcutting's rng.random((n_draws, 4)) follow: one call, the same numbers
         uniform = rng.random(6 * (self.hms - n_line) + 4 * n_draws)
-        (outcome, path, found, proven, k, evaluated, init, f, free,
-         scored) = hs_kernels.first_plan(
+        (outcome, path, found, proven, k, evaluated, init, f, free, scored,
+         cost) = hs_kernels.first_plan(
             problem.start, problem.goal, problem.lower, problem.upper, normal, uniform, n_draws,
             self.direct_edge, self.do_shortcut, COST_WEIGHTS, SWEEP_WEIGHTS, self.resolution,
             self.penalty, self.margin, self.clearance_objective, _CHUNK, world.edge)
@@ -186,6 +186,7 @@ class ImprovedHarmonySearch(Planner):
         if outcome == hs_kernels.PLAN_ENDS_BLOCKED:
             raise EndsInCollision
         if outcome == hs_kernels.PLAN_FOUND:
+            clock.note_cost(path, cost)
             return "path", path
         if outcome == hs_kernels.PLAN_DIRECT:
             return "direct", None

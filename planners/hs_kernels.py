@@ -588,6 +588,37 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
                do_shortcut: bool, cost_weights: np.ndarray, sweep_weights: np.ndarray,
                resolution: float, penalty: float, margin: float, clearance_objective: bool,
                chunk: int, edge: tuple) -> tuple:
+    """``_first_plan`` (see there) and, with ``PLAN_FOUND``, the cost of its path
+    (``_path_cost``; NaN otherwise): (outcome, path, ..., scored, cost)."""
+    out = _first_plan(start, goal, lower, upper, normal, uniform, n_draws, direct_edge,
+                      do_shortcut, cost_weights, sweep_weights, resolution, penalty, margin,
+                      clearance_objective, chunk, edge)
+    cost = _path_cost(out[1], cost_weights) if out[0] == PLAN_FOUND else np.nan
+    return out + (cost,)  # noqa: RUF005 (numba)
+
+
+@_njit()
+def _path_cost(path: np.ndarray, weights: np.ndarray) -> float:
+    """``result.path_cost(path, weights)`` of a path (K, 6), the same bits: numpy sums fewer
+    than 8 numbers one after the other (from 8 on it sums pairwise: NaN is returned there)."""
+    if path.shape[0] - 1 >= 8:
+        return np.nan
+    total = 0.0
+    for k in range(path.shape[0] - 1):
+        sq = 0.0
+        for c in range(6):
+            d = (path[k + 1, c] - path[k, c]) * weights[c]
+            sq = d * d if c == 0 else sq + d * d
+        total = math.sqrt(sq) if k == 0 else total + math.sqrt(sq)
+    return total
+
+
+@_njit()
+def _first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                normal: np.ndarray, uniform: np.ndarray, n_draws: int, direct_edge: bool,
+                do_shortcut: bool, cost_weights: np.ndarray, sweep_weights: np.ndarray,
+                resolution: float, penalty: float, margin: float, clearance_objective: bool,
+                chunk: int, edge: tuple) -> tuple:
     """``hs``'s common plan in one call: the check of its ends (``Planner.plan``'s), the direct
     edge, the first run (one via point) up to its first verified path, its shortcutting and
     the check of the shortened path, with the values, verdicts and samples of the separate
