@@ -341,6 +341,61 @@ def test_breadth_first_edge_check_gives_the_checkers_verdicts(blocked_problem):
     assert beyond == (hs_kernels.EDGE_BEYOND_LIMITS, 0)
 
 
+def test_edges_checked_together_beyond_the_working_room_give_the_checkers_verdicts(
+        blocked_problem):
+    """More segments (and open intervals) than the buffers of ``_scratches`` hold: ``_edges``
+    takes arrays of its own and still decides each segment as the checker does."""
+    p = blocked_problem
+    world = StaticWorld.of(p.checker, p.obstacles)
+    rng = np.random.default_rng(11)
+    n = 3 * hs_kernels._EDGE_ROOM_SEGMENTS
+    qa = rng.uniform(p.lower, p.upper, (n, 6))
+    qb = np.clip(qa + rng.normal(0.0, 0.2, (n, 6)) * (p.upper - p.lower), p.lower, p.upper)
+    status, samples = hs_kernels._edges(qa, qb, world.edge)
+    ref = [p.checker.edge_in_collision(a, b, p.obstacles) for a, b in zip(qa, qb, strict=True)]
+    assert [s == hs_kernels.EDGE_HIT for s in status] == ref
+    assert any(ref) and not all(ref)
+    assert samples > hs_kernels._EDGE_ROOM_INTERVALS  # more intervals than the room
+
+
+@pytest.mark.parametrize("n_points", [2, 3, 5, 8, 9, 12])
+def test_compiled_path_cost_is_path_cost_bit_for_bit(n_points):
+    """``hs_kernels._path_cost`` sums as numpy does (the same bits) below 8 segments and
+    declines (NaN) from there, where numpy sums pairwise."""
+    rng = np.random.default_rng(n_points)
+    weights = np.array([1.0, 1.0, 1.0, 1.0, 0.5, 2.0])
+    for _ in range(200):
+        path = rng.normal(0.0, 1.0, (n_points, 6)) * rng.uniform(0.01, 10.0)
+        cost = hs_kernels._path_cost(path, weights)
+        if n_points - 1 >= 8:
+            assert np.isnan(cost)
+        else:
+            assert cost == path_cost(path, weights)
+
+
+def test_edge_memo_answers_a_noted_paths_segments_without_the_checker(blocked_problem, arm):
+    """``remember_free``'s segments enter the memo on its first miss: asked later, each is
+    free without a checker call, by either entry point, and a miss still asks the checker."""
+    p = blocked_problem
+    counting = _CountingChecker(arm)
+    memo = EdgeMemo(counting)
+    path = np.linspace(p.start, p.goal, 5)
+    memo.remember_free(path, p.obstacles)
+    free_among = memo.edge_free_among(p.obstacles)
+    assert free_among(path[1].copy(), path[2].copy()) and counting.edge_calls == 0
+    for a, b in itertools.pairwise(path):
+        assert not memo.edge_in_collision(a, b, p.obstacles)
+    assert counting.edge_calls == 0
+    other = path.copy()
+    other[2] += 0.1
+    memo.remember_free(other, p.obstacles)  # the first path's segments stay remembered
+    assert not memo.edge_in_collision(path[0], path[1], p.obstacles)
+    assert not memo.edge_in_collision(other[1], other[2], p.obstacles)
+    assert counting.edge_calls == 0
+    memo.edge_in_collision(p.start, p.goal + 0.05, p.obstacles)
+    assert counting.edge_calls == 1
+
+
 def _v1_problems(seeds):
     """Frozen Avoid-v1 problems (tuning seeds), the static benchmark's scenarios."""
     import gymnasium as gym
