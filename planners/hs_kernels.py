@@ -583,21 +583,6 @@ PLAN_VERIFY_BEYOND = 5  # a segment of the shortened path left the limits (the c
 
 
 @_njit()
-def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-               normal: np.ndarray, uniform: np.ndarray, n_draws: int, direct_edge: bool,
-               do_shortcut: bool, cost_weights: np.ndarray, sweep_weights: np.ndarray,
-               resolution: float, penalty: float, margin: float, clearance_objective: bool,
-               chunk: int, edge: tuple) -> tuple:
-    """``_first_plan`` (see there) and, with ``PLAN_FOUND``, the cost of its path
-    (``_path_cost``; NaN otherwise): (outcome, path, ..., scored, cost)."""
-    out = _first_plan(start, goal, lower, upper, normal, uniform, n_draws, direct_edge,
-                      do_shortcut, cost_weights, sweep_weights, resolution, penalty, margin,
-                      clearance_objective, chunk, edge)
-    cost = _path_cost(out[1], cost_weights) if out[0] == PLAN_FOUND else np.nan
-    return out + (cost,)  # noqa: RUF005 (numba)
-
-
-@_njit()
 def _path_cost(path: np.ndarray, weights: np.ndarray) -> float:
     """``result.path_cost(path, weights)`` of a path (K, 6), the same bits: numpy sums fewer
     than 8 numbers one after the other (from 8 on it sums pairwise: NaN is returned there)."""
@@ -614,11 +599,11 @@ def _path_cost(path: np.ndarray, weights: np.ndarray) -> float:
 
 
 @_njit()
-def _first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                normal: np.ndarray, uniform: np.ndarray, n_draws: int, direct_edge: bool,
-                do_shortcut: bool, cost_weights: np.ndarray, sweep_weights: np.ndarray,
-                resolution: float, penalty: float, margin: float, clearance_objective: bool,
-                chunk: int, edge: tuple) -> tuple:
+def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+               normal: np.ndarray, uniform: np.ndarray, n_draws: int, direct_edge: bool,
+               do_shortcut: bool, cost_weights: np.ndarray, sweep_weights: np.ndarray,
+               resolution: float, penalty: float, margin: float, clearance_objective: bool,
+               chunk: int, edge: tuple) -> tuple:
     """``hs``'s common plan in one call: the check of its ends (``Planner.plan``'s), the direct
     edge, the first run (one via point) up to its first verified path, its shortcutting and
     the check of the shortened path, with the values, verdicts and samples of the separate
@@ -629,8 +614,9 @@ def _first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: n
     the problem's box [lower, upper] of span ``upper - lower``; ``uniform`` holds the numbers u
     in [0, 1) of those H2 rows (H2 x 6, row by row) followed by the ``n_draws`` x 4 draws of
     the shortcutting. Returns (outcome ``PLAN_*``, path, found, proven, k, configurations
-    evaluated, memory, f, free, scored): ``PLAN_ENDS_BLOCKED``: start or goal collides
-    (``kernel.MODE_ANY``); ``PLAN_FOUND``: ``path`` is the plan;
+    evaluated, memory, f, free, scored, cost): ``PLAN_ENDS_BLOCKED``: start or goal collides
+    (``kernel.MODE_ANY``); ``PLAN_FOUND``: ``path`` is the plan, ``cost`` its ``_path_cost``
+    (NaN with any other outcome);
     ``PLAN_NONE``: the memory (H1 + H2, 6) with ``hs._Batch``'s f, free and scored, for the
     run to go on; ``PLAN_SHORTCUT_BEYOND``: ``found``, the run's verified path, is to be
     shortened by the caller; ``PLAN_VERIFY_BEYOND``: ``path`` (the shortened one, ``proven``
@@ -652,18 +638,19 @@ def _first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: n
     evaluated = 2
     if hit[0] > 0.5 or hit[1] > 0.5:
         return (PLAN_ENDS_BLOCKED, empty2, empty2, none, 0, evaluated, empty2, empty1, none,
-                none)
+                none, np.nan)
     for j in range(6):
         if not (b_lower[j] <= lower[j] and upper[j] <= b_upper[j]
                 and lower[j] <= start[j] <= upper[j] and lower[j] <= goal[j] <= upper[j]):
             return (PLAN_FALLBACK, empty2, empty2, none, 0, evaluated, empty2, empty1, none,
-                    none)
+                    none, np.nan)
     if direct_edge:
         _, status, samples = _first_blocked_in(ends, np.zeros(1, dtype=np.bool_), 0, edge,
                                                works)
         evaluated += samples
         if status == EDGE_FREE:
-            return (PLAN_DIRECT, ends, empty2, none, 0, evaluated, empty2, empty1, none, none)
+            return (PLAN_DIRECT, ends, empty2, none, 0, evaluated, empty2, empty1, none, none,
+                    np.nan)
     n_line = normal.shape[0]
     n_uniform = (uniform.shape[0] - 4 * n_draws) // 6
     init = np.empty((n_line + n_uniform, 6))
@@ -687,19 +674,21 @@ def _first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: n
                                             scored, works)
     evaluated += samples
     if x < 0:  # (``EDGE_BEYOND_LIMITS`` cannot occur: every end lies in the box)
-        return (PLAN_NONE, empty2, empty2, none, 0, evaluated, init, f, free, scored)
+        return (PLAN_NONE, empty2, empty2, none, 0, evaluated, init, f, free, scored, np.nan)
     found = paths[x].copy()
     if not do_shortcut:
-        return (PLAN_FOUND, found, found, none, 0, evaluated, empty2, empty1, none, none)
+        return (PLAN_FOUND, found, found, none, 0, evaluated, empty2, empty1, none, none,
+                _path_cost(found, cost_weights))
     path, proven, status, samples = _shortcut_in(found, draws, direct_edge, edge, works)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
         return (PLAN_SHORTCUT_BEYOND, found, found, none, 0, evaluated, empty2, empty1, none,
-                none)
+                none, np.nan)
     k, status, samples = _first_blocked_in(path, proven, 0, edge, works)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
         return (PLAN_VERIFY_BEYOND, path, found, proven, k, evaluated, empty2, empty1, none,
-                none)
-    return (PLAN_FOUND, path if status == EDGE_FREE else found, found, none, 0, evaluated,
-            empty2, empty1, none, none)
+                none, np.nan)
+    path = path if status == EDGE_FREE else found
+    return (PLAN_FOUND, path, found, none, 0, evaluated, empty2, empty1, none, none,
+            _path_cost(path, cost_weights))
