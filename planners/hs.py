@@ -48,7 +48,7 @@ from planners.base import (
 from planners.harmony import HarmonyMemory
 from planners.paths import SWEEP_WEIGHTS, path_is_free, shortcut
 from planners.problem import Problem
-from planners.result import COST_WEIGHTS, path_cost
+from planners.result import COST_WEIGHTS
 from planners.static_world import StaticWorld
 from redarm_gym.collision import CollisionChecker, Sphere
 from redarm_gym.robot import RedArm
@@ -135,7 +135,7 @@ class ImprovedHarmonySearch(Planner):
             if kind == "path":
                 if memo is not None:  # for the verification of ``plan``
                     memo.remember_free(first, obstacles)
-                clock.record(path_cost(first))
+                clock.record_path(first)
                 return first
         if kind == "direct" or (kind == "none" and self.direct_edge and path_free(
                 np.array((problem.start, problem.goal)))):
@@ -154,7 +154,7 @@ class ImprovedHarmonySearch(Planner):
                     path = self._shortened(found, problem, clock, rng, edge_free, world)
                 if memo is not None and world is not None:  # for the verification of ``plan``
                     memo.remember_free(path, obstacles)
-                clock.record(path_cost(path))  # the cost of the path that is returned
+                clock.record_path(path)  # the cost of the path that is returned
                 return path
         return None
 
@@ -177,8 +177,8 @@ class ImprovedHarmonySearch(Planner):
         # rng.uniform(lower, upper, (H2, 6)) is lower + (upper - lower) * rng.random((H2, 6)),
         # and the shortcutting's rng.random((n_draws, 4)) follow: one call, the same numbers
         uniform = rng.random(6 * (self.hms - n_line) + 4 * n_draws)
-        (outcome, path, found, proven, k, evaluated, init, f, free,
-         scored) = hs_kernels.first_plan(
+        (outcome, path, found, proven, k, evaluated, init, f, free, scored,
+         cost) = hs_kernels.first_plan(
             problem.start, problem.goal, problem.lower, problem.upper, normal, uniform, n_draws,
             self.direct_edge, self.do_shortcut, COST_WEIGHTS, SWEEP_WEIGHTS, self.resolution,
             self.penalty, self.margin, self.clearance_objective, _CHUNK, world.edge)
@@ -186,6 +186,7 @@ class ImprovedHarmonySearch(Planner):
         if outcome == hs_kernels.PLAN_ENDS_BLOCKED:
             raise EndsInCollision
         if outcome == hs_kernels.PLAN_FOUND:
+            clock.note_cost(path, cost)
             return "path", path
         if outcome == hs_kernels.PLAN_DIRECT:
             return "direct", None
