@@ -306,6 +306,8 @@ class SpeedFollower(FollowerBase):
         """Run the pending search until ``deadline`` (a ``time.perf_counter`` instant); when it
         ends, the next problem's search starts (the arm not inflated), or the path is adopted
         from ``start`` (6,), where the arm will be after this step."""
+        if t_start is None and deadline - time.perf_counter() < MIN_SLICE:
+            return  # no time left in this step
         t_start = time.perf_counter() if t_start is None else t_start
         pending = self.search
         pending.steps += 1
