@@ -8,7 +8,8 @@ Measured from outside the policy:
 - ``replan_events``: the follower's own wall-clock time of each replanning event
   (``StepStats.replan_times``: obstacle sets, every planning call and the new path track).
   With a ``search_budget`` (``--options``), a search runs sliced over steps and each step's
-  slice is an event; ``search_steps`` gives how many steps each search spanned.
+  slice is an event; ``search_steps`` gives how many steps each search spanned, and a
+  ``plan_calls`` wall-clock time spans those steps (its ``planning_time``: the running time).
 - ``plan_calls``: each ``planner.plan`` call inside them, timed by wrapping the planner
   instance's ``plan`` (the same planner object every follower calls), with its success share
   and its own ``PlanResult.planning_time``.
