@@ -258,8 +258,7 @@ class SpeedFollower(FollowerBase):
         rep = self.config.replanning
         problems = self._problems(state, start)
         if self._sliced():
-            self.search = _Pending(problems, problems[0].start, keep_shorter,
-                                   self._new_search(problems[0]))
+            self.search = _Pending(problems, keep_shorter, self._new_search(problems[0]))
             self._search_slice(state, problems[0].start, deadline, t_start)
             return
         waypoints = None
@@ -273,7 +272,8 @@ class SpeedFollower(FollowerBase):
             if result.success:
                 waypoints = np.asarray(result.waypoints, dtype=np.float64)
                 break
-        self._adopt(state, problems[0].start, waypoints, keep_shorter, t_start)
+        self._adopt(state, problems[0].start, waypoints, keep_shorter)
+        self.stats.replan_times.append(time.perf_counter() - t_start)
 
     def _problems(self, state: WorldState, start: np.ndarray) -> list[Problem]:
         """The planning problems from ``start`` (6,) to the goal around the obstacles of
@@ -334,46 +334,36 @@ class SpeedFollower(FollowerBase):
         start = np.clip(start, arm.lower, arm.upper)
         if waypoints is not None and not np.allclose(waypoints[0], start, rtol=0.0, atol=1e-9):
             waypoints = np.vstack([start, waypoints])  # the arm moved while the search ran
-        self._adopt(state, start, waypoints, pending.keep_shorter, None)
+        self._adopt(state, start, waypoints, pending.keep_shorter)
 
     def _adopt(self, state: WorldState, start: np.ndarray, waypoints: np.ndarray | None,
-               keep_shorter: bool, t_start: float | None) -> None:
+               keep_shorter: bool) -> None:
         """Follow ``waypoints`` (None: the planning failed) from the next step, under the rules
-        of ``_replan``; ``t_start``: when the replan began (its time goes into
-        ``stats.replan_times``; None: already counted)."""
+        of ``_replan``."""
         rep, t, sp = self.config.replanning, state.time, self.config.path_speed
-
-        def counted() -> None:
-            if t_start is not None:
-                self.stats.replan_times.append(time.perf_counter() - t_start)
-
         if waypoints is None:
             self.stats.n_failed_replans += 1
             self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
             if self.track is not None:
-                counted()
                 return
             waypoints = np.stack([start, state.q_goal])
         track = PathTrack(waypoints, self.setup.arm.max_velocity)
         if (keep_shorter and self.track is not None
                 and track.length > self.track.length - self.sigma + sp.detour):
             self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
-            counted()
             return
         self.track = track
         self.sigma = 0.0
         self.progress_time = t
         self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
-        counted()
 
 
 @dataclass
 class _Pending:
-    """A sliced replan under way: its problems (one per checker), the start it planned from,
-    whether the new path must be shorter (``detour``), the index of the problem searched."""
+    """A sliced replan under way: its problems (one per checker), whether the new path must be
+    shorter (``detour``), the search of the problem at ``index``."""
 
     problems: list[Problem]
-    start: np.ndarray
     keep_shorter: bool
     search: SlicedSearch
     index: int = 0
