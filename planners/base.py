@@ -66,8 +66,9 @@ class Clock:
 
     def record_path(self, path: np.ndarray) -> None:
         """``record`` of ``cost_of(path)``, kept for ``cost_of`` this array."""
-        self.note_cost(path, self.cost_of(path))
-        self.record(self.costed[1])
+        cost = self.cost_of(path)
+        self.note_cost(path, cost)
+        self.record(cost)
 
     def note_cost(self, path: np.ndarray, cost: float) -> None:
         """Keep ``cost`` as the cost of ``path`` for ``cost_of``: the caller's promise that it
