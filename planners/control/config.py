@@ -212,6 +212,10 @@ class PathSpeedConfig:
       this long if they kept their observed velocities (a guess, not a bound; 0: not).
     - ``detour`` [s]: a path re-planned because an obstacle blocks the current one replaces it
       only if it is at most this much longer (full-speed time) than what remains of it.
+    - ``retry_backoff``: after consecutive failed replans the wait before the next one
+      (``ReplanningConfig.retry_steps``) doubles with each failure, up to this many times
+      ``retry_steps`` (1: no backoff); a found path resets it. Fewer futile planning calls,
+      but a blocked or stalled arm waits longer for its next path.
     - ``step_budget`` [s]: wall-clock budget of a step's planning: the planning calls of one
       step share it (``ReplanningConfig.call_budget``: each gets at most ``plan_budget``, and
       none starts with less than a quarter of ``plan_budget`` left; the rest waits for the
@@ -232,6 +236,7 @@ class PathSpeedConfig:
     plan_sweep: float = 0.0
     nominal_sweep: float = 1.0
     detour: float = 1.0
+    retry_backoff: int = 1
     step_budget: float = 0.04
     search_budget: float = 0.0
 
@@ -247,6 +252,8 @@ class PathSpeedConfig:
             raise PlannerParameterError(f"rates must lie in [-1, 1], got {self.rates!r}")
         _set(self, "rates", tuple(float(r) for r in self.rates))
         _set(self, "rest_time", check_non_negative("rest_time", self.rest_time))
+        _set(self, "retry_backoff",
+             int(check_positive("retry_backoff", self.retry_backoff, integer=True)))
         for name in ("lead_max", "stall_time", "off_path", "step_budget"):
             _set(self, name, check_positive(name, getattr(self, name)))
 

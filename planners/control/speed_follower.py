@@ -114,6 +114,7 @@ class SpeedFollower(FollowerBase):
         self.last_action = np.zeros(6)
         self.progress_time = -np.inf  # last time sigma advanced
         self.next_replan_time = -np.inf
+        self.failed_replans = 0  # consecutive failed replans (``retry_backoff``)
 
     @property
     def trajectory(self) -> Any:
@@ -341,21 +342,21 @@ class SpeedFollower(FollowerBase):
         """Follow ``waypoints`` (None: the planning failed) from the next step, under the rules
         of ``_replan``."""
         rep, t, sp = self.config.replanning, state.time, self.config.path_speed
+        self.failed_replans = self.failed_replans + 1 if waypoints is None else 0
+        backoff = min(2 ** min(max(self.failed_replans - 1, 0), 30), sp.retry_backoff)
+        self.next_replan_time = t + backoff * rep.retry_steps * self.setup.control_dt - 1e-9
         if waypoints is None:
             self.stats.n_failed_replans += 1
-            self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
             if self.track is not None:
                 return
             waypoints = np.stack([start, state.q_goal])
         track = PathTrack(waypoints, self.setup.arm.max_velocity)
         if (keep_shorter and self.track is not None
                 and track.length > self.track.length - self.sigma + sp.detour):
-            self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
             return
         self.track = track
         self.sigma = 0.0
         self.progress_time = t
-        self.next_replan_time = t + rep.retry_steps * self.setup.control_dt - 1e-9
 
 
 @dataclass

@@ -3,6 +3,8 @@ law) and its episodes, judged by PyBullet's contacts (``info["collision"]``)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -11,9 +13,12 @@ import redarm_gym  # noqa: F401 - registers the env ids
 from planners import PlannerParameterError, make_policy
 from planners import make as make_planner
 from planners.control import ControlSetup
+from planners.control.config import FollowerConfig
 from planners.control.path_track import PathTrack, track_rollouts
+from planners.control.prediction import KnownMotion
 from planners.control.safety import hold_then_brake
 from planners.control.speed_follower import SpeedFollower
+from planners.control.world import WorldState
 from planners.evaluation import evaluate
 from redarm_gym.collision import Box, CollisionChecker, Sphere
 from redarm_gym.envs.servo import action_for_target, command_velocity
@@ -166,3 +171,31 @@ def test_guesses_on_the_start_or_goal_are_left_out_of_planning(setup):
     assert inflated.in_collision(start, [shapes[0]]) and inflated.in_collision(goal, [shapes[1]])
     assert follower._apart_from((), np.stack([start, goal])) == ()
 
+
+
+def _waits_after(follower: SpeedFollower, setup, outcomes: list[bool]) -> list[int]:
+    """Control periods until the next replan after each replan outcome (True: a path found)."""
+    arm, dt = setup.arm, setup.control_dt
+    q = 0.5 * (arm.lower + arm.upper)
+    goal = q + 0.1 * (arm.upper - arm.lower)
+    state = WorldState(0.0, q, np.zeros(6), goal, KnownMotion(()))
+    waits = []
+    for k, found in enumerate(outcomes):
+        t = 10.0 * k
+        follower._adopt(replace(state, time=t), q, np.stack([q, goal]) if found else None, False)
+        waits.append(round((follower.next_replan_time - t) / dt))
+    return waits
+
+
+def test_failed_replans_back_off_up_to_retry_backoff(setup):
+    """Each consecutive failed replan doubles the wait before the next one, up to
+    ``retry_backoff`` times ``retry_steps``; a found path resets it; 1 keeps it constant."""
+    follower = SpeedFollower(make_planner("hs"), setup,
+                             FollowerConfig.from_options(retry_steps=2, retry_backoff=8))
+    outcomes = [False] * 6 + [True, False, False]
+    assert _waits_after(follower, setup, outcomes) == [2, 4, 8, 16, 16, 16, 2, 2, 4]
+    flat = SpeedFollower(make_planner("hs"), setup,
+                         FollowerConfig.from_options(retry_steps=2, retry_backoff=1))
+    assert _waits_after(flat, setup, outcomes) == [2] * len(outcomes)
+    with pytest.raises(PlannerParameterError, match="retry_backoff"):
+        FollowerConfig.from_options(retry_backoff=0)
