@@ -269,7 +269,8 @@ class Planner(ABC):
             return self._result(False, None, clock, checker, n0, "start or goal in collision")
         if path is None:
             return self._result(False, None, clock, checker, n0, "no path within the budget")
-        path = np.asarray(path, dtype=np.float64)
+        if not (isinstance(path, np.ndarray) and path.dtype == np.float64):
+            path = np.asarray(path, dtype=np.float64)  # (of a float64 array: a new view)
         ok = (path.ndim == 2 and len(path) > 0 and _close(path[0], static.start)
               and _close(path[-1], static.goal) and checker.path_is_free(path, static.obstacles))
         if not ok:

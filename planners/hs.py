@@ -145,13 +145,14 @@ class ImprovedHarmonySearch(Planner):
         while not clock.done(iteration):  # restarts with more via points until one run succeeds
             n_via = 1 + run % self.max_via
             run += 1
-            found, iteration = self._run(problem, clock, rng, n_via, iteration, path_free,
-                                         world, first)
+            found, iteration, bounds = self._run(problem, clock, rng, n_via, iteration,
+                                                 path_free, world, first)
             first = None
             if found is not None:
                 path = found
                 if self.do_shortcut:
-                    path = self._shortened(found, problem, clock, rng, edge_free, world)
+                    path = self._shortened(found, problem, clock, rng, edge_free, world,
+                                           bounds)
                 if memo is not None and world is not None:  # for the verification of ``plan``
                     memo.remember_free(path, obstacles)
                 clock.record_path(path)  # the cost of the path that is returned
@@ -208,16 +209,20 @@ class ImprovedHarmonySearch(Planner):
 
     def _shortened(self, found: np.ndarray, problem: Problem, clock: Clock,
                    rng: np.random.Generator, edge_free: Callable[[np.ndarray, np.ndarray], bool],
-                   world: StaticWorld | None) -> np.ndarray:
+                   world: StaticWorld | None, bounds: np.ndarray | None = None
+                   ) -> np.ndarray:
         """``paths.shortcut`` of the verified path ``found``, compiled when ``world`` is given
         (then not interrupted by the budget: its work is bounded), verified; ``found`` itself
         when the shortened path fails the check (a piece kept from a free segment may be one
-        the conservative checker cannot prove)."""
+        the conservative checker cannot prove). ``bounds``: the clearance bounds of the checks
+        that proved the segments of ``found`` (``hs_kernels.first_verified``), if known."""
         if world is not None:
             state = rng.bit_generator.state
             draws = rng.random((self.shortcuts, 4))
+            if bounds is None:
+                bounds = np.full(len(found) - 1, -np.inf)
             path, proven, status, samples = hs_kernels.shortcut_kernel(
-                found, draws, self.direct_edge, world.edge)
+                found, draws, self.direct_edge, world.edge, bounds)
             world.count(samples)
             if status != hs_kernels.EDGE_BEYOND_LIMITS:
                 return path if world.first_blocked(path, proven, edge_free) < 0 else found
@@ -237,8 +242,9 @@ class ImprovedHarmonySearch(Planner):
     def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
              iteration: int, path_free: Callable[[np.ndarray], bool],
              world: StaticWorld | None, first: tuple[np.ndarray, _Batch] | None = None
-             ) -> tuple[np.ndarray | None, int]:
-        """One HS run with ``n_via`` via points; the verified path of its best feasible harmony.
+             ) -> tuple[np.ndarray | None, int, np.ndarray | None]:
+        """One HS run with ``n_via`` via points; the verified path of its best feasible harmony,
+        the iterations so far and the clearance bounds of that path's checks (None: not known).
 
         The initial memory is scored lazily: its best feasible harmonies are found (and verified)
         by scoring harmonies in order of path cost, a lower bound of the objective, and the rest
@@ -253,7 +259,7 @@ class ImprovedHarmonySearch(Planner):
         memory = HarmonyMemory(self.hms, dim)
         if first is not None:
             init, batch = first
-            verified, verified_cost = None, np.inf
+            verified, verified_cost, bounds = None, np.inf, None
         else:
             # Initial memory: via points scattered around the straight line and uniformly.
             frac = (np.arange(1, n_via + 1) / (n_via + 1))[:, None]
@@ -265,10 +271,10 @@ class ImprovedHarmonySearch(Planner):
             ])
             init = np.clip(init, low, high)
             batch = _Batch(self, problem, init, n_via, world)
-            verified, verified_cost = batch.first_verified(path_free)
+            verified, verified_cost, bounds = batch.first_verified(path_free)
         polish_left = None if verified is None else self.polish
         if polish_left == 0:
-            return verified, iteration
+            return verified, iteration, bounds
         f, _ = batch.objective(np.arange(self.hms))
         memory.consider_many(init, f)
         best_seen = memory.best_fitness
@@ -280,7 +286,7 @@ class ImprovedHarmonySearch(Planner):
                 if fx >= verified_cost:
                     break
                 if path_free(path):
-                    verified, verified_cost = path, fx
+                    verified, verified_cost, bounds = path, fx, None
                     if polish_left is None:
                         polish_left = self.polish
                     break
@@ -307,7 +313,7 @@ class ImprovedHarmonySearch(Planner):
                 stalled += 1
                 if stalled >= self.stall and verified is None:
                     break
-        return verified, iteration
+        return verified, iteration, bounds
 
 
 _CHUNK = 4  # harmonies of a new memory scored at a time
@@ -408,26 +414,29 @@ class _Batch:
         self._scored[idx] = True
 
     def first_verified(self, path_free: Callable[[np.ndarray], bool]
-                       ) -> tuple[np.ndarray | None, float]:
-        """The path of the first harmony of ``feasible_best_first`` that passes ``path_free``
-        and its f, or (None, inf); compiled with a world (``hs_kernels.first_verified``,
-        which decides the segments inside the joint limits itself)."""
+                       ) -> tuple[np.ndarray | None, float, np.ndarray | None]:
+        """The path of the first harmony of ``feasible_best_first`` that passes ``path_free``,
+        its f and the clearance bounds of its segments' checks (None: not known), or
+        (None, inf, None); compiled with a world (``hs_kernels.first_verified``, which decides
+        the segments inside the joint limits itself)."""
         world = self._world
         if world is not None:
             planner = self._planner
-            x, status, evaluated = hs_kernels.first_verified(
+            x, status, evaluated, bounds = hs_kernels.first_verified(
                 self.paths, self._seg, self.m, self.cost, planner.penalty, planner.margin,
                 planner.clearance_objective, _CHUNK, world.query, world.edge, self.f,
                 self.free, self._scored)
             world.count(evaluated)
             if status != hs_kernels.EDGE_BEYOND_LIMITS:
-                return (None, np.inf) if x < 0 else (self.paths[x].copy(), float(self.f[x]))
+                if x < 0:
+                    return None, np.inf, None
+                return self.paths[x].copy(), float(self.f[x]), bounds
             # a segment left the limits: the generator below, from the start
         for fx, x in self.feasible_best_first():
             path = self.paths[x].copy()
             if path_free(path):
-                return path, fx
-        return None, np.inf
+                return path, fx, None
+        return None, np.inf, None
 
     def feasible_best_first(self, chunk: int = _CHUNK) -> Iterator[tuple[float, int]]:
         """(f, index) of the feasible harmonies in increasing f (ties: lower index first), as

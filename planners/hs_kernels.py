@@ -45,6 +45,7 @@ _EDGE_CHUNK = 32  # configurations per chunk of the edge checks' queries (levels
 _EDGE_ROOM_SEGMENTS = 16  # segments and open intervals ``_edges_in`` finds room for in the
 _EDGE_ROOM_INTERVALS = 256  # buffers of ``_scratches`` (it allocates more when it needs more)
 _CEILING_SLACK = 1e-9  # [m] above the clearance that still decides anything (``query_below``)
+_SETTLED_SLACK = 1e-9  # [m] below a proven clearance bound: the rounding of a piece's points
 
 
 @_njit()
@@ -60,6 +61,23 @@ def score_kernel(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndar
     use_tree, counters) of ``kernel.query_kernel``. Sums run in the order of the numpy
     version (``np.bincount``, row reductions), so the values are the same.
     """
+    arm, obs = query[0], query[1]
+    n_pts = 0
+    for r in range(idx.shape[0]):
+        for j in range(m.shape[1]):
+            n_pts += m[idx[r], j] + (1 if j > 0 else 0)
+    return _score_in(paths, seg, m, idx, cost, penalty, margin, clearance_objective, query,
+                     f, free, kernel.scratch(arm, obs, min(n_pts, dh_rows.CHUNK)),
+                     kernel.scratch(arm, obs, 0))
+
+
+@_njit()
+def _score_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndarray,
+              cost: np.ndarray, penalty: float, margin: float, clearance_objective: bool,
+              query: tuple, f: np.ndarray, free: np.ndarray, work: kernel.Scratch,
+              work_one: kernel.Scratch) -> int:
+    """``score_kernel`` with the working arrays of ``kernel.query_below`` given (``work`` by
+    chunks of its size: the same values whatever the size)."""
     arm, obs, centers, ck_margin, use_tree, counters = query
     n = idx.shape[0]
     n_seg = m.shape[1]
@@ -90,8 +108,7 @@ def score_kernel(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndar
     # a clearance above the objective's margin counts as margin: capped just above it
     ceiling = np.full(n_pts, max(margin, 0.0) + _CEILING_SLACK)
     kernel.query_below(pts, arm, obs, centers, ck_margin, use_tree, ceiling, clear, counters,
-                       kernel.scratch(arm, obs, min(n_pts, dh_rows.CHUNK)),
-                       kernel.scratch(arm, obs, 0))
+                       work, work_one)
     k = 0
     kv = n_samples
     for r in range(n):
@@ -168,25 +185,31 @@ def batch_kernel(start: np.ndarray, goal: np.ndarray, harmonies: np.ndarray, n_v
 def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.ndarray,
                    penalty: float, margin: float, clearance_objective: bool, chunk: int,
                    query: tuple, edge: tuple, f: np.ndarray, free: np.ndarray,
-                   scored: np.ndarray) -> tuple[int, int, int]:
+                   scored: np.ndarray) -> tuple[int, int, int, np.ndarray]:
     """``hs``'s start of a run, compiled: the feasible harmonies in increasing f (ties: lower
     index first), scored lazily in increasing path cost ``chunk`` at a time (f >= path cost),
     are verified (``path_first_blocked``) until one is free.
 
-    Returns (its index or -1 when none is, status, configurations evaluated); status
+    Returns (its index or -1 when none is, status, configurations evaluated, the clearance
+    bounds [m] of its path's segments (K + 1,), ``_edges_in``'s lowest); status
     ``EDGE_BEYOND_LIMITS``: a segment left the limits (the caller takes over). f, free, scored
     (n,) are ``hs._Batch``'s and are updated in place.
     """
-    return _first_verified_in(paths, seg, m, cost, penalty, margin, clearance_objective, chunk,
-                              query, edge, f, free, scored, _scratches(edge))
+    lowest = np.full(paths.shape[1] - 1, -np.inf)
+    x, status, evaluated = _first_verified_in(paths, seg, m, cost, penalty, margin,
+                                              clearance_objective, chunk, query, edge, f, free,
+                                              scored, _scratches(edge), lowest)
+    return x, status, evaluated, lowest
 
 
 @_njit()
 def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.ndarray,
                        penalty: float, margin: float, clearance_objective: bool, chunk: int,
                        query: tuple, edge: tuple, f: np.ndarray, free: np.ndarray,
-                       scored: np.ndarray, works: tuple) -> tuple[int, int, int]:
-    """``first_verified`` with the working arrays ``works`` (``_scratches``)."""
+                       scored: np.ndarray, works: tuple, lowest: np.ndarray
+                       ) -> tuple[int, int, int]:
+    """``first_verified`` with the working arrays ``works`` (``_scratches``); lowest (K + 1,)
+    or empty: the clearance bounds of the segments of the path it returns (``_edges_in``)."""
     n = cost.shape[0]
     order = np.argsort(cost, kind="mergesort")
     left = np.ones(n, dtype=np.bool_)
@@ -202,7 +225,8 @@ def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: 
             bound = cost[order[done]] if done < n else np.inf
             if f[best] < bound:
                 left[best] = False
-                _, status, samples = _first_blocked_in(paths[best], no_skip, 0, edge, works)
+                _, status, samples = _first_blocked_in(paths[best], no_skip, 0, edge, works,
+                                                       lowest)
                 evaluated += samples
                 if status == EDGE_FREE:
                     return best, status, evaluated
@@ -214,8 +238,9 @@ def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: 
         idx = order[done:min(n, done + chunk)]
         idx = idx[~scored[idx]]
         if idx.shape[0]:
-            evaluated += score_kernel(paths, seg, m, idx, cost, penalty, margin,
-                                      clearance_objective, query, f, free)
+            # (the edge checks' working arrays: chunks of ``_EDGE_CHUNK`` configurations)
+            evaluated += _score_in(paths, seg, m, idx, cost, penalty, margin,
+                                   clearance_objective, query, f, free, works[0], works[1])
             scored[idx] = True
         done = min(n, done + chunk)
 
@@ -234,10 +259,10 @@ def _scratches(edge: tuple) -> tuple:
 @_njit(inline="always")
 def _bisection_room(n_edges: int, n_intervals: int) -> tuple[int, int]:
     """(float64, int64) elements of ``_edges_in``'s arrays for ``n_edges`` segments and
-    ``n_intervals`` open intervals: per segment its Lipschitz constant; status, samples, the
-    midpoints it asks for and its row; per interval two (s0, s1, c0, c1), a configuration, its
-    value and ceiling; and two owners."""
-    return n_edges + 16 * n_intervals, 4 * n_edges + 2 * n_intervals
+    ``n_intervals`` open intervals: per segment its Lipschitz constant and clearance bound;
+    status, samples, the midpoints it asks for and its row; per interval two (s0, s1, c0, c1),
+    a configuration, its value and ceiling; and two owners."""
+    return 2 * n_edges + 16 * n_intervals, 4 * n_edges + 2 * n_intervals
 
 
 @_njit()
@@ -252,16 +277,18 @@ def _grow(a: np.ndarray, size: int) -> np.ndarray:
 
 @_njit()
 def _edges(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[np.ndarray, int]:
-    """``_edges_in`` with working arrays of its own."""
-    return _edges_in(qa, qb, edge, _scratches(edge))
+    """``_edges_in``'s (status, configurations evaluated) with working arrays of its own."""
+    status, samples, _ = _edges_in(qa, qb, edge, _scratches(edge))
+    return status, samples
 
 
 @_njit()
 def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
               ) -> tuple[np.ndarray, int]:
     """``kernel.edge_one``'s verdicts on the segments qa[e] -> qb[e] (E, 6) (``edge`` = its
-    arguments before the ends): (status (E,), configurations evaluated); ``works`` from
-    ``_scratches``.
+    arguments before the ends): (status (E,), configurations evaluated, lowest (E,)); lowest[e]
+    [m] is a lower bound of the clearance all along a free segment e (the least of its proven
+    intervals' 0.5 (c0 + c1 - L w)); ``works`` from ``_scratches``.
 
     The same bisection (``redarm_gym.collision.edge``) for each segment, breadth first and all
     segments together: each level's midpoints in one query instead of one call per sample. An
@@ -283,8 +310,9 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
     room_f, room_i = _bisection_room(n_edges, size)
     if floats.shape[0] < room_f or ints.shape[0] < room_i:
         floats, ints = np.empty(room_f), np.empty(room_i, dtype=np.int64)
-    size = min((floats.shape[0] - n_edges) // 16, (ints.shape[0] - 4 * n_edges) // 2)
+    size = min((floats.shape[0] - 2 * n_edges) // 16, (ints.shape[0] - 4 * n_edges) // 2)
     lipschitz, at = cut1(floats, 0, n_edges)
+    lowest, at = cut1(floats, at, n_edges)  # lower bound of the clearance on the proven part
     iv, at = cut(floats, at, size, 4)  # open intervals: s0, s1, end clearances c0, c1
     nxt, at = cut(floats, at, size, 4)  # the next level's
     qs, at = cut(floats, at, size, 6)
@@ -300,6 +328,7 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
     for e in range(n_edges):
         status[e] = EDGE_FREE
         lipschitz[e] = 0.0
+        lowest[e] = np.inf
         used[e] = 0
         finite = True
         inside = True
@@ -346,8 +375,10 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
             if status[e] != EDGE_FREE:
                 continue
             width = iv[k, 1] - iv[k, 0]
-            if 0.5 * (iv[k, 2] + iv[k, 3] - lipschitz[e] * width) > 0.0:
-                continue  # proven free
+            least = 0.5 * (iv[k, 2] + iv[k, 3] - lipschitz[e] * width)
+            if least > 0.0:  # proven free: the clearance on it is at least ``least``
+                lowest[e] = min(lowest[e], least)
+                continue
             if lipschitz[e] * width < resolution:
                 status[e] = EDGE_HIT
                 continue
@@ -402,20 +433,23 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
     total = 0
     for e in range(n_edges):
         total += used[e]
-    return status, total
+    return status, total, lowest
 
 
 @_njit()
 def _edge(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[int, int]:
     """``_edges`` of the one segment qa -> qb (6,): (status, configurations evaluated)."""
-    return _edge_in(qa, qb, edge, _scratches(edge))
+    status, samples, _ = _edge_in(qa, qb, edge, _scratches(edge))
+    return status, samples
 
 
 @_njit()
-def _edge_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple) -> tuple[int, int]:
-    """``_edge`` with the working arrays ``works`` (``_scratches``)."""
-    status, samples = _edges_in(qa.reshape((1, 6)), qb.reshape((1, 6)), edge, works)
-    return status[0], samples
+def _edge_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
+             ) -> tuple[int, int, float]:
+    """``_edge`` with the working arrays ``works`` (``_scratches``), and the segment's
+    clearance bound (``_edges_in``'s lowest)."""
+    status, samples, lowest = _edges_in(qa.reshape((1, 6)), qb.reshape((1, 6)), edge, works)
+    return status[0], samples, lowest[0]
 
 
 @_njit()
@@ -425,13 +459,15 @@ def path_first_blocked(path: np.ndarray, skip: np.ndarray, first: int,
     (K, 6) with skip[k] False that is not proven free, and its ``kernel.edge_one`` status
     (``EDGE_HIT`` or ``EDGE_BEYOND_LIMITS``); index K - 1 and ``EDGE_FREE`` if none. The
     segments are checked together (``_edges``): those after a blocked one are checked too."""
-    return _first_blocked_in(path, skip, first, edge, _scratches(edge))
+    return _first_blocked_in(path, skip, first, edge, _scratches(edge), np.empty(0))
 
 
 @_njit()
 def _first_blocked_in(path: np.ndarray, skip: np.ndarray, first: int, edge: tuple,
-                      works: tuple) -> tuple[int, int, int]:
-    """``path_first_blocked`` with the working arrays ``works`` (``_scratches``)."""
+                      works: tuple, lowest: np.ndarray) -> tuple[int, int, int]:
+    """``path_first_blocked`` with the working arrays ``works`` (``_scratches``); lowest
+    (K - 1,) or empty: where given, the clearance bound of each segment it checked
+    (``_edges_in``) is written to it."""
     n = 0
     for k in range(first, path.shape[0] - 1):
         n += 0 if skip[k] else 1
@@ -441,7 +477,10 @@ def _first_blocked_in(path: np.ndarray, skip: np.ndarray, first: int, edge: tupl
         if not skip[k]:
             todo[n] = k
             n += 1
-    status, samples = _edges_in(path[todo], path[todo + 1], edge, works)
+    status, samples, least = _edges_in(path[todo], path[todo + 1], edge, works)
+    if lowest.shape[0]:
+        for r in range(todo.shape[0]):
+            lowest[todo[r]] = least[r]
     for r in range(todo.shape[0]):
         if status[r] != EDGE_FREE:
             return todo[r], status[r], samples
@@ -466,8 +505,8 @@ def _lengths(path: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @_njit()
-def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
-                    edge: tuple) -> tuple[np.ndarray, np.ndarray, int, int]:
+def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: tuple,
+                    lowest: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
     """``paths.shortcut`` of a verified path (K, 6) with the draws (n_random, 4) it would take.
 
     Returns (shortened path, proven (K' - 1,) bool: which of its segments were proven free,
@@ -475,35 +514,45 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool,
     limits and nothing is returned (the caller runs ``paths.shortcut``). The segments of the
     input count as proven (it is verified); ``ends_blocked``: path[0] -> path[-1] is known to be
     blocked (not checked again). Not interrupted by a time budget: its work is bounded.
+    lowest (K - 1,): the clearance bounds [m] of the input's segments from the checks that
+    proved them (``_edges_in``; -inf where not known). A piece of a segment proven free (of
+    the input or by a shortcut) counts as proven where that bound settles the checker's
+    verdict on the piece (``_settled_free``).
     """
-    return _shortcut_in(path, draws, ends_blocked, edge, _scratches(edge))
+    return _shortcut_in(path, draws, ends_blocked, edge, _scratches(edge), lowest)
 
 
 @_njit()
 def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: tuple,
-                 works: tuple) -> tuple[np.ndarray, np.ndarray, int, int]:
-    """``shortcut_kernel`` with the working arrays ``works`` (``_scratches``)."""
+                 works: tuple, lowest: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """``shortcut_kernel`` with the working arrays ``works`` (``_scratches``); lowest (K - 1,):
+    the clearance bounds [m] of the input's segments (``_edges_in``; -inf: not known)."""
     samples = 0
     n_in = path.shape[0]
     keep = np.empty(n_in, dtype=np.int64)
     keep[0] = 0
     n_keep = 1
+    low = np.empty(max(n_in - 1, 0))  # each kept segment's clearance bound
     i = 0
     while i < n_in - 1:
         j = n_in - 1
+        least = lowest[i]  # the segment i -> i + 1 when no shortcut from i is free
         while j > i + 1:
             if not (ends_blocked and i == 0 and j == n_in - 1):
-                status, n = _edge_in(path[i], path[j], edge, works)
+                status, n, bound = _edge_in(path[i], path[j], edge, works)
                 samples += n
                 if status == EDGE_BEYOND_LIMITS:
                     return path, np.zeros(0, dtype=np.bool_), status, samples
                 if status == EDGE_FREE:
+                    least = bound
                     break
             j -= 1
+        low[n_keep - 1] = least
         keep[n_keep] = j
         n_keep += 1
         i = j
     path = path[keep[:n_keep]].copy()
+    low = low[:n_keep - 1].copy()
     proven = np.ones(n_keep - 1, dtype=np.bool_)
     step, lengths, along = _lengths(path)
     ends = np.empty((2, 6))  # a shortcut's ends a, b (copied into the path it makes)
@@ -528,7 +577,7 @@ def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: 
             acc = d * d if c == 0 else acc + d * d
         if math.sqrt(acc) >= old - 1e-9:
             continue
-        status, n_eval = _edge_in(a, b, edge, works)
+        status, n_eval, bound = _edge_in(a, b, edge, works)
         samples += n_eval
         if status == EDGE_BEYOND_LIMITS:
             return path, proven, status, samples
@@ -545,19 +594,50 @@ def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: 
         flags[i + 1] = True  # a -> b, just proven
         flags[i + 2] = False  # b -> path[j + 1]
         flags[i + 3:] = proven[j + 1:]
-        path, proven = new, flags
+        bounds = np.empty(new.shape[0] - 1)  # the pieces keep the bound of their segment
+        bounds[:i + 1] = low[:i + 1]
+        bounds[i + 1] = bound
+        bounds[i + 2:] = low[j:]
+        path, proven, low = new, flags, bounds
         step, lengths, along = _lengths(path)
         if lengths.min() <= 1e-9:  # a point drawn at a segment's end: drop duplicates
-            path, proven = _drop_duplicates(path, proven, lengths)
+            path, proven, low = _drop_duplicates(path, proven, low, lengths)
             step, lengths, along = _lengths(path)
+    for k in range(proven.shape[0]):
+        if not proven[k] and _settled_free(path[k], path[k + 1], low[k], edge):
+            proven[k] = True
     return path, proven, EDGE_FREE, samples
 
 
 @_njit()
-def _drop_duplicates(path: np.ndarray, proven: np.ndarray, lengths: np.ndarray,
-                     tol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+def _settled_free(qa: np.ndarray, qb: np.ndarray, lowest: float, edge: tuple) -> bool:
+    """True when the checker's verdict on qa -> qb (``_edges_in``) is known to be free: the
+    segment lies on one proven free with the clearance bound ``lowest`` [m] (its clearance is
+    at least that, less ``_SETTLED_SLACK`` for the rounding of the points), its ends inside
+    the limits. Then an interval of the bisection stays open only while L w >= c0 + c1 >=
+    2 (lowest - slack), so none is narrower than ``resolution`` (2 (lowest - slack) >=
+    resolution), none of its samples collides, and it takes at most 2 + L / (lowest - slack)
+    samples (within ``max_samples``)."""
+    weights, lower, upper, resolution, max_samples = edge[:5]
+    floor = lowest - _SETTLED_SLACK
+    if not (floor > 0.0 and 2.0 * floor >= resolution):
+        return False
+    lipschitz = 0.0
+    for j in range(6):
+        if not (math.isfinite(qa[j]) and math.isfinite(qb[j])
+                and lower[j] <= min(qa[j], qb[j]) and max(qa[j], qb[j]) <= upper[j]):
+            return False
+        lipschitz += weights[j] * abs(qb[j] - qa[j])
+    return 2.0 + lipschitz / floor <= max_samples
+
+
+@_njit()
+def _drop_duplicates(path: np.ndarray, proven: np.ndarray, low: np.ndarray,
+                     lengths: np.ndarray, tol: float = 1e-9
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``paths._drop_duplicates`` (a vertex closer than ``tol`` to the one before it goes,
-    the last stays); a merged segment counts as not proven."""
+    the last stays); a merged segment counts as not proven, its clearance bound as not known
+    (-inf), the others keep theirs (``low``)."""
     n = path.shape[0]
     keep = np.empty(n, dtype=np.bool_)
     keep[0] = True
@@ -566,9 +646,12 @@ def _drop_duplicates(path: np.ndarray, proven: np.ndarray, lengths: np.ndarray,
     keep[n - 1] = True
     rows = np.flatnonzero(keep)
     flags = np.empty(rows.shape[0] - 1, dtype=np.bool_)
+    bounds = np.empty(rows.shape[0] - 1)
     for k in range(rows.shape[0] - 1):
-        flags[k] = proven[rows[k]] if rows[k + 1] == rows[k] + 1 else False
-    return path[rows].copy(), flags
+        same = rows[k + 1] == rows[k] + 1
+        flags[k] = proven[rows[k]] if same else False
+        bounds[k] = low[rows[k]] if same else -np.inf
+    return path[rows].copy(), flags, bounds
 
 
 # ``first_plan`` outcomes
@@ -646,7 +729,7 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
                     none, np.nan)
     if direct_edge:
         _, status, samples = _first_blocked_in(ends, np.zeros(1, dtype=np.bool_), 0, edge,
-                                               works)
+                                               works, empty1)
         evaluated += samples
         if status == EDGE_FREE:
             return (PLAN_DIRECT, ends, empty2, none, 0, evaluated, empty2, empty1, none, none,
@@ -669,9 +752,10 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
     f = np.full(n, np.nan)
     free = np.zeros(n, dtype=np.bool_)
     scored = np.zeros(n, dtype=np.bool_)
+    lowest = np.full(paths.shape[1] - 1, -np.inf)  # the clearance bounds of the path found
     x, status, samples = _first_verified_in(paths, seg, m, cost, penalty, margin,
                                             clearance_objective, chunk, query, edge, f, free,
-                                            scored, works)
+                                            scored, works, lowest)
     evaluated += samples
     if x < 0:  # (``EDGE_BEYOND_LIMITS`` cannot occur: every end lies in the box)
         return (PLAN_NONE, empty2, empty2, none, 0, evaluated, init, f, free, scored, np.nan)
@@ -679,12 +763,13 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
     if not do_shortcut:
         return (PLAN_FOUND, found, found, none, 0, evaluated, empty2, empty1, none, none,
                 _path_cost(found, cost_weights))
-    path, proven, status, samples = _shortcut_in(found, draws, direct_edge, edge, works)
+    path, proven, status, samples = _shortcut_in(found, draws, direct_edge, edge, works,
+                                                 lowest)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
         return (PLAN_SHORTCUT_BEYOND, found, found, none, 0, evaluated, empty2, empty1, none,
                 none, np.nan)
-    k, status, samples = _first_blocked_in(path, proven, 0, edge, works)
+    k, status, samples = _first_blocked_in(path, proven, 0, edge, works, empty1)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
         return (PLAN_VERIFY_BEYOND, path, found, proven, k, evaluated, empty2, empty1, none,

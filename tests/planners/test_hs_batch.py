@@ -233,7 +233,7 @@ def test_hs_keeps_the_verified_path_when_the_shortened_one_fails_the_checker(
         seen.append(np.array(path))
         return np.stack([path[0], path[-1]])
 
-    def bad_kernel(path, draws, ends_blocked, edge):
+    def bad_kernel(path, draws, ends_blocked, edge, lowest):
         seen.append(np.array(path))
         return np.stack([path[0], path[-1]]), np.zeros(1, dtype=bool), 0, 0
 
@@ -265,7 +265,9 @@ def test_compiled_shortcut_equals_the_python_one(blocked_problem, seed):
 
     ref = shortcut(path, edge_free, np.random.default_rng(seed), 20)
     draws = np.random.default_rng(seed).random((20, 4))
-    got, proven, status, samples = hs_kernels.shortcut_kernel(path, draws, False, world.edge)
+    unknown = np.full(len(path) - 1, -np.inf)  # no clearance bounds of the input's checks
+    got, proven, status, samples = hs_kernels.shortcut_kernel(path, draws, False, world.edge,
+                                                              unknown)
     assert status == hs_kernels.EDGE_FREE and samples > 0
     np.testing.assert_array_equal(got, ref)
     assert proven.shape == (len(got) - 1,)
@@ -339,6 +341,36 @@ def test_breadth_first_edge_check_gives_the_checkers_verdicts(blocked_problem):
     assert hits > 20 and frees > 20
     beyond = hs_kernels._edge(p.start, p.upper + 0.1, world.edge)
     assert beyond == (hs_kernels.EDGE_BEYOND_LIMITS, 0)
+
+
+def test_pieces_settled_by_a_proofs_clearance_bound_are_free_by_the_checker(blocked_problem):
+    """``_edges_in``'s lowest bounds the clearance all along a free segment (asked exactly at
+    points on it), and a piece of it that ``_settled_free`` passes on that bound (as the
+    shortcutting counts pieces as proven) is free by the checker's own edge check; a bound
+    below half the checker's resolution settles nothing."""
+    p = blocked_problem
+    world = StaticWorld.of(p.checker, p.obstacles)
+    works = hs_kernels._scratches(world.edge)
+    rng = np.random.default_rng(5)
+    settled = declined = 0
+    for _ in range(150):
+        a = rng.uniform(p.lower, p.upper)
+        step = rng.normal(0.0, 0.3, 6) * (p.upper - p.lower) * rng.uniform(0.01, 1.0)
+        b = np.clip(a + step, p.lower, p.upper)
+        status, _, lowest = hs_kernels._edge_in(a, b, world.edge, works)
+        if status != hs_kernels.EDGE_FREE:
+            continue
+        s = np.linspace(0.0, 1.0, 41)[:, None]
+        assert np.all(p.checker.clearance(a + s * (b - a), p.obstacles) >= lowest - 1e-9)
+        for s0, s1 in np.sort(rng.uniform(0.0, 1.0, (4, 2)), axis=1):
+            qa, qb = a + s0 * (b - a), a + s1 * (b - a)
+            if hs_kernels._settled_free(qa, qb, lowest, world.edge):
+                settled += 1
+                assert not p.checker.edge_in_collision(qa, qb, p.obstacles)
+            else:
+                declined += 1
+        assert not hs_kernels._settled_free(a, b, 0.4 * world.edge[3], world.edge)
+    assert settled > 100 and declined > 0
 
 
 def test_edges_checked_together_beyond_the_working_room_give_the_checkers_verdicts(
