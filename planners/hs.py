@@ -139,15 +139,20 @@ class ImprovedHarmonySearch(Planner):
                 return first
         if kind == "direct" or (kind == "none" and self.direct_edge and path_free(
                 np.array((problem.start, problem.goal)))):
-            return np.array((problem.start, problem.goal))  # (verified again by ``plan``)
+            path = np.array((problem.start, problem.goal))
+            if memo is not None and world is not None:  # proven: for the verification of
+                memo.remember_free(path, obstacles)  # ``plan`` (the memo has it otherwise)
+            return path
         iteration = 0
         run = 0
+        # the first run goes on from ``_first_plan``'s memory ("run"), or takes its draws
+        resume, drawn = (first, None) if kind == "run" else (None, first)
         while not clock.done(iteration):  # restarts with more via points until one run succeeds
             n_via = 1 + run % self.max_via
             run += 1
             found, iteration, bounds = self._run(problem, clock, rng, n_via, iteration,
-                                                 path_free, world, first)
-            first = None
+                                                 path_free, world, resume, drawn)
+            resume = drawn = None
             if found is not None:
                 path = found
                 if self.do_shortcut:
@@ -169,9 +174,10 @@ class ImprovedHarmonySearch(Planner):
         The ends are checked first (``EndsInCollision``: ``checks_ends``). Returns ("direct",
         None): the direct edge is free; ("path", path): the plan;
         ("run", (memory, its _Batch)): the first run found no path, ``_run`` goes on from
-        there (``rng`` as after drawing the memory); ("none", None): the kernel does not apply
-        (only the ends evaluated, ``rng`` untouched)."""
-        state = rng.bit_generator.state
+        there; ("none", (normal, uniform)): the kernel does not apply (only the ends evaluated),
+        the first run is to take these draws of its memory (``_run``'s ``drawn``). ``rng`` is
+        left as after drawing the memory (the shortcutting's draws taken back) where the
+        search goes on."""
         n_line = self.hms // 2
         normal = rng.normal(0.0, 0.25, (n_line, 6))
         n_draws = self.shortcuts if self.do_shortcut else 0
@@ -191,11 +197,10 @@ class ImprovedHarmonySearch(Planner):
             return "path", path
         if outcome == hs_kernels.PLAN_DIRECT:
             return "direct", None
-        rng.bit_generator.state = state
+        if n_draws:  # one 64-bit draw per number: rng as after the memory's draws
+            rng.bit_generator.advance(-4 * n_draws)
         if outcome == hs_kernels.PLAN_FALLBACK:
-            return "none", None
-        rng.normal(0.0, 0.25, (n_line, 6))  # the memory's draws again (rng as after them)
-        rng.uniform(problem.lower, problem.upper, (self.hms - n_line, 6))
+            return "none", (normal, uniform[:6 * (self.hms - n_line)])
         if outcome == hs_kernels.PLAN_NONE:
             batch = _Batch(self, problem, init, 1, world)
             batch.f, batch.free, batch._scored = f, free, scored
@@ -241,7 +246,8 @@ class ImprovedHarmonySearch(Planner):
 
     def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
              iteration: int, path_free: Callable[[np.ndarray], bool],
-             world: StaticWorld | None, first: tuple[np.ndarray, _Batch] | None = None
+             world: StaticWorld | None, first: tuple[np.ndarray, _Batch] | None = None,
+             drawn: tuple[np.ndarray, np.ndarray] | None = None
              ) -> tuple[np.ndarray | None, int, np.ndarray | None]:
         """One HS run with ``n_via`` via points; the verified path of its best feasible harmony,
         the iterations so far and the clearance bounds of that path's checks (None: not known).
@@ -250,7 +256,9 @@ class ImprovedHarmonySearch(Planner):
         by scoring harmonies in order of path cost, a lower bound of the objective, and the rest
         is scored only when the search goes on past the first iteration. The result is the same
         as scoring them all first. ``first``: (memory, _Batch) of a start that found no
-        verified path (``_first_plan``), to go on from.
+        verified path (``_first_plan``), to go on from; ``drawn``: (normal (H1, 6 K), u (H2 6 K,))
+        already drawn for the memory (``_first_plan``'s, ``rng`` as after them), the numbers its
+        ``rng.normal`` and ``rng.uniform`` (low + (high - low) u) would give.
         """
         dim = 6 * n_via
         low = np.tile(problem.lower, n_via)
@@ -265,10 +273,13 @@ class ImprovedHarmonySearch(Planner):
             frac = (np.arange(1, n_via + 1) / (n_via + 1))[:, None]
             line = (problem.start + frac * (problem.goal - problem.start)).ravel()
             n_line = self.hms // 2
-            init = np.vstack([
-                line + rng.normal(0.0, 0.25, (n_line, dim)) * span,
-                rng.uniform(low, high, (self.hms - n_line, dim)),
-            ])
+            if drawn is None:
+                normal = rng.normal(0.0, 0.25, (n_line, dim))
+                uniform = rng.uniform(low, high, (self.hms - n_line, dim))
+            else:
+                normal, u = drawn
+                uniform = low + (high - low) * u.reshape(self.hms - n_line, dim)
+            init = np.vstack([line + normal * span, uniform])
             init = np.clip(init, low, high)
             batch = _Batch(self, problem, init, n_via, world)
             verified, verified_cost, bounds = batch.first_verified(path_free)

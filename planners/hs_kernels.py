@@ -698,8 +698,8 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
     in [0, 1) of those H2 rows (H2 x 6, row by row) followed by the ``n_draws`` x 4 draws of
     the shortcutting. Returns (outcome ``PLAN_*``, path, found, proven, k, configurations
     evaluated, memory, f, free, scored, cost): ``PLAN_ENDS_BLOCKED``: start or goal collides
-    (``kernel.MODE_ANY``); ``PLAN_FOUND``: ``path`` is the plan, ``cost`` its ``_path_cost``
-    (NaN with any other outcome);
+    (a clearance below 0, the verdict of ``kernel.MODE_ANY``); ``PLAN_FOUND``: ``path`` is the
+    plan, ``cost`` its ``_path_cost`` (NaN with any other outcome);
     ``PLAN_NONE``: the memory (H1 + H2, 6) with ``hs._Batch``'s f, free and scored, for the
     run to go on; ``PLAN_SHORTCUT_BEYOND``: ``found``, the run's verified path, is to be
     shortened by the caller; ``PLAN_VERIFY_BEYOND``: ``path`` (the shortened one, ``proven``
@@ -715,11 +715,13 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
     works = _scratches(edge)
     ends = np.empty((2, 6))
     ends[0], ends[1] = start, goal
-    hit = np.empty(2)
-    kernel.query_core(ends, arm, obs, query[2], ck_margin, kernel.MODE_ANY, use_tree, hit,
-                      counters, works[1], empty1)
+    # colliding ends: a clearance below 0 (asked capped just above it, as ``MODE_ANY`` stops
+    # at the first pair that close; the edge checks' query, whose code is then loaded)
+    clear, cap = np.empty(2), np.full(2, _CEILING_SLACK)
+    kernel.query_below(ends, arm, obs, query[2], ck_margin, use_tree, cap, clear, counters,
+                       works[0], works[1])
     evaluated = 2
-    if hit[0] > 0.5 or hit[1] > 0.5:
+    if clear[0] < 0.0 or clear[1] < 0.0:
         return (PLAN_ENDS_BLOCKED, empty2, empty2, none, 0, evaluated, empty2, empty1, none,
                 none, np.nan)
     for j in range(6):
