@@ -184,8 +184,7 @@ class ImprovedHarmonySearch(Planner):
         # rng.uniform(lower, upper, (H2, 6)) is lower + (upper - lower) * rng.random((H2, 6)),
         # and the shortcutting's rng.random((n_draws, 4)) follow: one call, the same numbers
         uniform = rng.random(6 * (self.hms - n_line) + 4 * n_draws)
-        (outcome, path, found, proven, k, evaluated, init, f, free, scored,
-         cost) = hs_kernels.first_plan(
+        outcome, path, k, evaluated, cost, extra = hs_kernels.first_plan(
             problem.start, problem.goal, problem.lower, problem.upper, normal, uniform, n_draws,
             self.direct_edge, self.do_shortcut, COST_WEIGHTS, SWEEP_WEIGHTS, self.resolution,
             self.penalty, self.margin, self.clearance_objective, _CHUNK, world.edge)
@@ -201,13 +200,19 @@ class ImprovedHarmonySearch(Planner):
             rng.bit_generator.advance(-4 * n_draws)
         if outcome == hs_kernels.PLAN_FALLBACK:
             return "none", (normal, uniform[:6 * (self.hms - n_line)])
-        if outcome == hs_kernels.PLAN_NONE:
+        if outcome == hs_kernels.PLAN_NONE:  # extra: the memory, f, free, scored
+            n = self.hms
+            init = extra[:6 * n].reshape(n, 6)
             batch = _Batch(self, problem, init, 1, world)
-            batch.f, batch.free, batch._scored = f, free, scored
+            batch.f = extra[6 * n:7 * n].copy()
+            batch.free, batch._scored = extra[7 * n:8 * n] > 0.5, extra[8 * n:] > 0.5
             return "run", (init, batch)
-        if outcome == hs_kernels.PLAN_SHORTCUT_BEYOND:
-            return "path", self._shortened_by_checker(found, problem, clock, rng, edge_free)
-        # PLAN_VERIFY_BEYOND: ``world.first_blocked`` from segment k on
+        if outcome == hs_kernels.PLAN_SHORTCUT_BEYOND:  # path: the run's verified path
+            return "path", self._shortened_by_checker(path, problem, clock, rng, edge_free)
+        # PLAN_VERIFY_BEYOND: ``world.first_blocked`` from segment k on; extra: the run's
+        # verified path, which segments of ``path`` are proven
+        n_found = len(extra) - (len(path) - 1)
+        found, proven = extra[:n_found].reshape(-1, 6), extra[n_found:] > 0.5
         free_path = edge_free(path[k], path[k + 1]) and world.first_blocked(
             path, proven, edge_free, first=k + 1) < 0
         return "path", path if free_path else found

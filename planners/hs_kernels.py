@@ -400,7 +400,8 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
                 n_mid += 1
         if n_mid == 0:
             break
-        nxt_owner, nxt = _grow(nxt_owner, 2 * n_mid), _grow(nxt, 2 * n_mid)
+        if nxt.shape[0] < 2 * n_mid:  # (rare: more intervals than the room)
+            nxt_owner, nxt = _grow(nxt_owner, 2 * n_mid), _grow(nxt, 2 * n_mid)
         for k in range(n_mid):
             e = owner[k]
             sm = 0.5 * (iv[k, 0] + iv[k, 1])
@@ -429,7 +430,8 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
             n_next += 2
         owner, nxt_owner, iv, nxt = nxt_owner, owner, nxt, iv
         n_open = n_next
-        qs, value, ceiling = _grow(qs, n_open), _grow(value, n_open), _grow(ceiling, n_open)
+        if qs.shape[0] < n_open:
+            qs, value, ceiling = _grow(qs, n_open), _grow(value, n_open), _grow(ceiling, n_open)
     total = 0
     for e in range(n_edges):
         total += used[e]
@@ -696,22 +698,23 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
     straight line's midpoint) over ``lower + span * u`` (``rng.uniform``'s values), clipped to
     the problem's box [lower, upper] of span ``upper - lower``; ``uniform`` holds the numbers u
     in [0, 1) of those H2 rows (H2 x 6, row by row) followed by the ``n_draws`` x 4 draws of
-    the shortcutting. Returns (outcome ``PLAN_*``, path, found, proven, k, configurations
-    evaluated, memory, f, free, scored, cost): ``PLAN_ENDS_BLOCKED``: start or goal collides
-    (a clearance below 0, the verdict of ``kernel.MODE_ANY``); ``PLAN_FOUND``: ``path`` is the
-    plan, ``cost`` its ``_path_cost`` (NaN with any other outcome);
-    ``PLAN_NONE``: the memory (H1 + H2, 6) with ``hs._Batch``'s f, free and scored, for the
-    run to go on; ``PLAN_SHORTCUT_BEYOND``: ``found``, the run's verified path, is to be
-    shortened by the caller; ``PLAN_VERIFY_BEYOND``: ``path`` (the shortened one, ``proven``
-    its segments proven free) has segment k outside the limits, ``found`` otherwise. Nothing
-    but the ends is evaluated with ``PLAN_FALLBACK``: an end, or the box the memory is clipped
-    to, is not inside the checker's limits (then edges may leave them).
+    the shortcutting. Returns (outcome ``PLAN_*``, path, k, configurations evaluated, cost,
+    extra), extra a float64 array that is empty but for two outcomes (the rare data in one
+    array: fewer objects to return): ``PLAN_ENDS_BLOCKED``: start or goal collides (a
+    clearance below 0, the verdict of ``kernel.MODE_ANY``); ``PLAN_FOUND``: ``path`` is the
+    plan, ``cost`` its ``_path_cost`` (NaN with any other outcome); ``PLAN_NONE``: extra
+    holds the memory (H1 + H2, 6) row by row, then ``hs._Batch``'s f, free and scored
+    (1.0 / 0.0), for the run to go on; ``PLAN_SHORTCUT_BEYOND``: ``path`` is the run's
+    verified path, to be shortened by the caller; ``PLAN_VERIFY_BEYOND``: ``path`` (the
+    shortened one) has segment k outside the limits, extra holds the run's verified path (rows
+    of 6) and which of ``path``'s segments were proven free (1.0 / 0.0). Nothing but the ends
+    is evaluated with ``PLAN_FALLBACK``: an end, or the box the memory is clipped to, is not
+    inside the checker's limits (then edges may leave them).
     """
     b_lower, b_upper = edge[1], edge[2]
     arm, obs, centers, ck_margin, use_tree, counters = edge[5:]
     query = (arm, obs, centers.reshape((1, centers.shape[0], 3)), ck_margin, use_tree, counters)
     empty2, empty1 = np.empty((0, 6)), np.empty(0)
-    none = np.zeros(0, dtype=np.bool_)
     works = _scratches(edge)
     ends = np.empty((2, 6))
     ends[0], ends[1] = start, goal
@@ -722,20 +725,17 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
                        works[0], works[1])
     evaluated = 2
     if clear[0] < 0.0 or clear[1] < 0.0:
-        return (PLAN_ENDS_BLOCKED, empty2, empty2, none, 0, evaluated, empty2, empty1, none,
-                none, np.nan)
+        return PLAN_ENDS_BLOCKED, empty2, 0, evaluated, np.nan, empty1
     for j in range(6):
         if not (b_lower[j] <= lower[j] and upper[j] <= b_upper[j]
                 and lower[j] <= start[j] <= upper[j] and lower[j] <= goal[j] <= upper[j]):
-            return (PLAN_FALLBACK, empty2, empty2, none, 0, evaluated, empty2, empty1, none,
-                    none, np.nan)
+            return PLAN_FALLBACK, empty2, 0, evaluated, np.nan, empty1
     if direct_edge:
         _, status, samples = _first_blocked_in(ends, np.zeros(1, dtype=np.bool_), 0, edge,
                                                works, empty1)
         evaluated += samples
         if status == EDGE_FREE:
-            return (PLAN_DIRECT, ends, empty2, none, 0, evaluated, empty2, empty1, none, none,
-                    np.nan)
+            return PLAN_DIRECT, ends, 0, evaluated, np.nan, empty1
     n_line = normal.shape[0]
     n_uniform = (uniform.shape[0] - 4 * n_draws) // 6
     init = np.empty((n_line + n_uniform, 6))
@@ -760,22 +760,28 @@ def first_plan(start: np.ndarray, goal: np.ndarray, lower: np.ndarray, upper: np
                                             scored, works, lowest)
     evaluated += samples
     if x < 0:  # (``EDGE_BEYOND_LIMITS`` cannot occur: every end lies in the box)
-        return (PLAN_NONE, empty2, empty2, none, 0, evaluated, init, f, free, scored, np.nan)
+        extra = np.empty(9 * n)  # the memory (n, 6), f, free and scored (n,)
+        extra[:6 * n] = init.ravel()
+        for i in range(n):
+            extra[6 * n + i] = f[i]
+            extra[7 * n + i] = 1.0 if free[i] else 0.0
+            extra[8 * n + i] = 1.0 if scored[i] else 0.0
+        return PLAN_NONE, empty2, 0, evaluated, np.nan, extra
     found = paths[x].copy()
     if not do_shortcut:
-        return (PLAN_FOUND, found, found, none, 0, evaluated, empty2, empty1, none, none,
-                _path_cost(found, cost_weights))
+        return PLAN_FOUND, found, 0, evaluated, _path_cost(found, cost_weights), empty1
     path, proven, status, samples = _shortcut_in(found, draws, direct_edge, edge, works,
                                                  lowest)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
-        return (PLAN_SHORTCUT_BEYOND, found, found, none, 0, evaluated, empty2, empty1, none,
-                none, np.nan)
+        return PLAN_SHORTCUT_BEYOND, found, 0, evaluated, np.nan, empty1
     k, status, samples = _first_blocked_in(path, proven, 0, edge, works, empty1)
     evaluated += samples
     if status == EDGE_BEYOND_LIMITS:
-        return (PLAN_VERIFY_BEYOND, path, found, proven, k, evaluated, empty2, empty1, none,
-                none, np.nan)
+        extra = np.empty(found.size + proven.shape[0])  # found (rows, 6), proven
+        extra[:found.size] = found.ravel()
+        for i in range(proven.shape[0]):
+            extra[found.size + i] = 1.0 if proven[i] else 0.0
+        return PLAN_VERIFY_BEYOND, path, k, evaluated, np.nan, extra
     path = path if status == EDGE_FREE else found
-    return (PLAN_FOUND, path, found, none, 0, evaluated, empty2, empty1, none, none,
-            _path_cost(path, cost_weights))
+    return PLAN_FOUND, path, 0, evaluated, _path_cost(path, cost_weights), empty1
