@@ -71,7 +71,7 @@ def score_kernel(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndar
                      kernel.scratch(arm, obs, 0))
 
 
-@_njit()
+@_njit(inline="always")
 def _score_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndarray,
               cost: np.ndarray, penalty: float, margin: float, clearance_objective: bool,
               query: tuple, f: np.ndarray, free: np.ndarray, work: kernel.Scratch,
@@ -266,25 +266,15 @@ def _bisection_room(n_edges: int, n_intervals: int) -> tuple[int, int]:
 
 
 @_njit()
-def _grow(a: np.ndarray, size: int) -> np.ndarray:
-    """``a`` with room for ``size`` rows (its first rows kept), or ``a`` itself if it has."""
-    if a.shape[0] >= size:
-        return a
-    out = np.empty((2 * size,) + a.shape[1:], dtype=a.dtype)  # noqa: RUF005 (numba)
-    out[:a.shape[0]] = a
-    return out
-
-
-@_njit()
 def _edges(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[np.ndarray, int]:
     """``_edges_in``'s (status, configurations evaluated) with working arrays of its own."""
     status, samples, _ = _edges_in(qa, qb, edge, _scratches(edge))
     return status, samples
 
 
-@_njit()
+@_njit(inline="always")
 def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
-              ) -> tuple[np.ndarray, int]:
+              ) -> tuple[np.ndarray, int, np.ndarray]:
     """``kernel.edge_one``'s verdicts on the segments qa[e] -> qb[e] (E, 6) (``edge`` = its
     arguments before the ends): (status (E,), configurations evaluated, lowest (E,)); lowest[e]
     [m] is a lower bound of the clearance all along a free segment e (the least of its proven
@@ -300,17 +290,41 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
     clearances above 2 L w (L: the segment's Lipschitz constant) all prove them free: each
     sample's clearance is asked capped just above that (``kernel.query_below``, which then
     skips the pairs farther away), which decides every interval as the exact value would.
+    The bisection itself runs in the buffers of ``works`` (``_bisect``); where they are too
+    small, in fresh ones (from the start, twice the room each time).
     """
+    n_edges = qa.shape[0]
+    floats, ints = works[2], works[3]
+    size = max(2 * n_edges, 16)
+    while True:
+        room_f, room_i = _bisection_room(n_edges, size)
+        if floats.shape[0] < room_f or ints.shape[0] < room_i:
+            floats, ints = np.empty(room_f), np.empty(room_i, dtype=np.int64)
+        total = _bisect(qa, qb, edge, works, floats, ints)
+        if total >= 0:
+            return ints[:n_edges], total, floats[n_edges:2 * n_edges]
+        size = 2 * _interval_room(n_edges, floats, ints)
+
+
+@_njit(inline="always")
+def _interval_room(n_edges: int, floats: np.ndarray, ints: np.ndarray) -> int:
+    """Open intervals the buffers hold with ``n_edges`` segments (``_bisection_room``)."""
+    return min((floats.shape[0] - 2 * n_edges) // 16, (ints.shape[0] - 4 * n_edges) // 2)
+
+
+@_njit(_nrt=False)
+def _bisect(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple, floats: np.ndarray,
+            ints: np.ndarray) -> int:
+    """``_edges_in``'s bisection in the buffers floats, ints (room for ``2 E`` open intervals
+    at least): configurations evaluated, or -1 when more intervals are open than they hold
+    (nothing is valid then). Its arrays are views of the buffers: status (E,) is ints[:E],
+    lowest (E,) floats[E:2 E]. Compiled without reference counting (it allocates nothing):
+    its many views cost no atomic counter updates."""
     (weights, lower, upper, resolution, max_samples, arm, obs, centers, margin, use_tree,
      counters) = edge
-    work, work_one, floats, ints = works
+    work, work_one = works[0], works[1]
     n_edges = qa.shape[0]
-    # the arrays are views of the buffers of ``works`` (fresh ones if they are too small)
-    size = max(2 * n_edges, 16)
-    room_f, room_i = _bisection_room(n_edges, size)
-    if floats.shape[0] < room_f or ints.shape[0] < room_i:
-        floats, ints = np.empty(room_f), np.empty(room_i, dtype=np.int64)
-    size = min((floats.shape[0] - 2 * n_edges) // 16, (ints.shape[0] - 4 * n_edges) // 2)
+    size = _interval_room(n_edges, floats, ints)
     lipschitz, at = cut1(floats, 0, n_edges)
     lowest, at = cut1(floats, at, n_edges)  # lower bound of the clearance on the proven part
     iv, at = cut(floats, at, size, 4)  # open intervals: s0, s1, end clearances c0, c1
@@ -400,8 +414,8 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
                 n_mid += 1
         if n_mid == 0:
             break
-        if nxt.shape[0] < 2 * n_mid:  # (rare: more intervals than the room)
-            nxt_owner, nxt = _grow(nxt_owner, 2 * n_mid), _grow(nxt, 2 * n_mid)
+        if 2 * n_mid > size:  # (rare) more intervals than the room
+            return -1
         for k in range(n_mid):
             e = owner[k]
             sm = 0.5 * (iv[k, 0] + iv[k, 1])
@@ -430,12 +444,10 @@ def _edges_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
             n_next += 2
         owner, nxt_owner, iv, nxt = nxt_owner, owner, nxt, iv
         n_open = n_next
-        if qs.shape[0] < n_open:
-            qs, value, ceiling = _grow(qs, n_open), _grow(value, n_open), _grow(ceiling, n_open)
     total = 0
     for e in range(n_edges):
         total += used[e]
-    return status, total, lowest
+    return total
 
 
 @_njit()
@@ -445,7 +457,7 @@ def _edge(qa: np.ndarray, qb: np.ndarray, edge: tuple) -> tuple[int, int]:
     return status, samples
 
 
-@_njit()
+@_njit(inline="always")
 def _edge_in(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple
              ) -> tuple[int, int, float]:
     """``_edge`` with the working arrays ``works`` (``_scratches``), and the segment's
@@ -464,7 +476,7 @@ def path_first_blocked(path: np.ndarray, skip: np.ndarray, first: int,
     return _first_blocked_in(path, skip, first, edge, _scratches(edge), np.empty(0))
 
 
-@_njit()
+@_njit(inline="always")
 def _first_blocked_in(path: np.ndarray, skip: np.ndarray, first: int, edge: tuple,
                       works: tuple, lowest: np.ndarray) -> tuple[int, int, int]:
     """``path_first_blocked`` with the working arrays ``works`` (``_scratches``); lowest
