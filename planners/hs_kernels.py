@@ -202,7 +202,7 @@ def first_verified(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.n
     return x, status, evaluated, lowest
 
 
-@_njit()
+@_njit(inline="always")
 def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: np.ndarray,
                        penalty: float, margin: float, clearance_objective: bool, chunk: int,
                        query: tuple, edge: tuple, f: np.ndarray, free: np.ndarray,
@@ -245,7 +245,7 @@ def _first_verified_in(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, cost: 
         done = min(n, done + chunk)
 
 
-@_njit()
+@_njit(inline="always")
 def _scratches(edge: tuple) -> tuple:
     """The working arrays for the world of ``edge``, allocated once per compiled call: those
     of ``kernel.query_below`` (by chunks of ``_EDGE_CHUNK``, one configuration at a time) and
@@ -536,7 +536,7 @@ def shortcut_kernel(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edg
     return _shortcut_in(path, draws, ends_blocked, edge, _scratches(edge), lowest)
 
 
-@_njit()
+@_njit(inline="always")
 def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: tuple,
                  works: tuple, lowest: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, int]:
     """``shortcut_kernel`` with the working arrays ``works`` (``_scratches``); lowest (K - 1,):
@@ -623,7 +623,7 @@ def _shortcut_in(path: np.ndarray, draws: np.ndarray, ends_blocked: bool, edge: 
     return path, proven, EDGE_FREE, samples
 
 
-@_njit()
+@_njit(_nrt=False)
 def _settled_free(qa: np.ndarray, qb: np.ndarray, lowest: float, edge: tuple) -> bool:
     """True when the checker's verdict on qa -> qb (``_edges_in``) is known to be free: the
     segment lies on one proven free with the clearance bound ``lowest`` [m] (its clearance is
