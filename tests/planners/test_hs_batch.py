@@ -319,6 +319,13 @@ def test_first_blocked_gives_the_checkers_verdicts(blocked_problem):
     assert StaticWorld.of(_CountingChecker(p.checker.arm), p.obstacles) is None
 
 
+def _random_segment(p, rng):
+    """A segment inside the joint limits: a uniform start, a normal step of random scale."""
+    a = rng.uniform(p.lower, p.upper)
+    step = rng.normal(0.0, 0.3, 6) * (p.upper - p.lower) * rng.uniform(0.01, 1.0)
+    return a, np.clip(a + step, p.lower, p.upper)
+
+
 def test_breadth_first_edge_check_gives_the_checkers_verdicts(blocked_problem):
     """``hs_kernels``' level-batched bisection decides every segment as the checker's
     depth-first kernel does; a free segment takes the same samples (the whole tree)."""
@@ -327,9 +334,7 @@ def test_breadth_first_edge_check_gives_the_checkers_verdicts(blocked_problem):
     rng = np.random.default_rng(7)
     hits = frees = 0
     for _ in range(300):
-        a = rng.uniform(p.lower, p.upper)
-        step = rng.normal(0.0, 0.3, 6) * (p.upper - p.lower) * rng.uniform(0.01, 1.0)
-        b = np.clip(a + step, p.lower, p.upper)
+        a, b = _random_segment(p, rng)
         n0 = p.checker.n_checks
         ref = p.checker.edge_in_collision(a, b, p.obstacles)
         ref_samples = p.checker.n_checks - n0
@@ -354,9 +359,7 @@ def test_pieces_settled_by_a_proofs_clearance_bound_are_free_by_the_checker(bloc
     rng = np.random.default_rng(5)
     settled = declined = 0
     for _ in range(150):
-        a = rng.uniform(p.lower, p.upper)
-        step = rng.normal(0.0, 0.3, 6) * (p.upper - p.lower) * rng.uniform(0.01, 1.0)
-        b = np.clip(a + step, p.lower, p.upper)
+        a, b = _random_segment(p, rng)
         status, _, lowest = hs_kernels._edge_in(a, b, world.edge, works)
         if status != hs_kernels.EDGE_FREE:
             continue
