@@ -48,6 +48,21 @@ _CEILING_SLACK = 1e-9  # [m] above the clearance that still decides anything (``
 _SETTLED_SLACK = 1e-9  # [m] below a proven clearance bound: the rounding of a piece's points
 
 
+@_njit(inline="always")
+def _query_below(q: np.ndarray, arm: kernel.ArmArrays, obs: kernel.ObstacleArrays,
+                 centers: np.ndarray, margin: float, use_tree: bool, ceiling: np.ndarray,
+                 out: np.ndarray, counters: np.ndarray, work: kernel.Scratch,
+                 work_one: kernel.Scratch) -> None:
+    """``kernel.query_below`` inlined into the bisection: its many small queries call
+    ``kernel.query_core`` directly."""
+    if q.shape[0] >= kernel.PLACE_CHUNK_MIN:
+        kernel.query_core(q, arm, obs, centers, margin, kernel.MODE_MIN, use_tree, out,
+                          counters, work, ceiling)
+    else:
+        kernel.query_core(q, arm, obs, centers, margin, kernel.MODE_MIN, use_tree, out,
+                          counters, work_one, ceiling)
+
+
 @_njit()
 def score_kernel(paths: np.ndarray, seg: np.ndarray, m: np.ndarray, idx: np.ndarray,
                  cost: np.ndarray, penalty: float, margin: float, clearance_objective: bool,
@@ -366,8 +381,8 @@ def _bisect(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple, floats: n
             qs[2 * r, j] = qa[e, j]
             qs[2 * r + 1, j] = qa[e, j] + 1.0 * (qb[e, j] - qa[e, j])  # as the kernel's end
         ceiling[2 * r] = ceiling[2 * r + 1] = 2.0 * lipschitz[e] + _CEILING_SLACK
-    kernel.query_below(qs[:2 * n_rows], arm, obs, centers3, margin, use_tree,
-                       ceiling[:2 * n_rows], value[:2 * n_rows], counters, work, work_one)
+    _query_below(qs[:2 * n_rows], arm, obs, centers3, margin, use_tree, ceiling[:2 * n_rows],
+                 value[:2 * n_rows], counters, work, work_one)
     n_open = 0
     for r in range(n_rows):
         e = rows[r]
@@ -423,8 +438,8 @@ def _bisect(qa: np.ndarray, qb: np.ndarray, edge: tuple, works: tuple, floats: n
                 qs[k, j] = qa[e, j] + sm * (qb[e, j] - qa[e, j])
             # its clearance decides intervals of half this width and less
             ceiling[k] = lipschitz[e] * (iv[k, 1] - iv[k, 0]) + _CEILING_SLACK
-        kernel.query_below(qs[:n_mid], arm, obs, centers3, margin, use_tree, ceiling[:n_mid],
-                           value[:n_mid], counters, work, work_one)
+        _query_below(qs[:n_mid], arm, obs, centers3, margin, use_tree, ceiling[:n_mid],
+                     value[:n_mid], counters, work, work_one)
         for k in range(n_mid):
             used[owner[k]] += 1
         for k in range(n_mid):
