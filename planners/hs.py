@@ -139,19 +139,25 @@ class ImprovedHarmonySearch(Planner):
                 return first
         if kind == "direct" or (kind == "none" and self.direct_edge and path_free(
                 np.array((problem.start, problem.goal)))):
-            return np.array((problem.start, problem.goal))  # (verified again by ``plan``)
+            path = np.array((problem.start, problem.goal))
+            if memo is not None and world is not None:  # proven: for the verification of
+                memo.remember_free(path, obstacles)  # ``plan`` (the memo has it otherwise)
+            return path
         iteration = 0
         run = 0
+        # the first run goes on from ``_first_plan``'s memory ("run"), or takes its draws
+        resume, drawn = (first, None) if kind == "run" else (None, first)
         while not clock.done(iteration):  # restarts with more via points until one run succeeds
             n_via = 1 + run % self.max_via
             run += 1
-            found, iteration = self._run(problem, clock, rng, n_via, iteration, path_free,
-                                         world, first)
-            first = None
+            found, iteration, bounds = self._run(problem, clock, rng, n_via, iteration,
+                                                 path_free, world, resume, drawn)
+            resume = drawn = None
             if found is not None:
                 path = found
                 if self.do_shortcut:
-                    path = self._shortened(found, problem, clock, rng, edge_free, world)
+                    path = self._shortened(found, problem, clock, rng, edge_free, world,
+                                           bounds)
                 if memo is not None and world is not None:  # for the verification of ``plan``
                     memo.remember_free(path, obstacles)
                 clock.record_path(path)  # the cost of the path that is returned
@@ -168,17 +174,17 @@ class ImprovedHarmonySearch(Planner):
         The ends are checked first (``EndsInCollision``: ``checks_ends``). Returns ("direct",
         None): the direct edge is free; ("path", path): the plan;
         ("run", (memory, its _Batch)): the first run found no path, ``_run`` goes on from
-        there (``rng`` as after drawing the memory); ("none", None): the kernel does not apply
-        (only the ends evaluated, ``rng`` untouched)."""
-        state = rng.bit_generator.state
+        there; ("none", (normal, uniform)): the kernel does not apply (only the ends evaluated),
+        the first run is to take these draws of its memory (``_run``'s ``drawn``). ``rng`` is
+        left as after drawing the memory (the shortcutting's draws taken back) where the
+        search goes on."""
         n_line = self.hms // 2
         normal = rng.normal(0.0, 0.25, (n_line, 6))
         n_draws = self.shortcuts if self.do_shortcut else 0
         # rng.uniform(lower, upper, (H2, 6)) is lower + (upper - lower) * rng.random((H2, 6)),
         # and the shortcutting's rng.random((n_draws, 4)) follow: one call, the same numbers
         uniform = rng.random(6 * (self.hms - n_line) + 4 * n_draws)
-        (outcome, path, found, proven, k, evaluated, init, f, free, scored,
-         cost) = hs_kernels.first_plan(
+        outcome, path, k, evaluated, cost, extra = hs_kernels.first_plan(
             problem.start, problem.goal, problem.lower, problem.upper, normal, uniform, n_draws,
             self.direct_edge, self.do_shortcut, COST_WEIGHTS, SWEEP_WEIGHTS, self.resolution,
             self.penalty, self.margin, self.clearance_objective, _CHUNK, world.edge)
@@ -190,34 +196,43 @@ class ImprovedHarmonySearch(Planner):
             return "path", path
         if outcome == hs_kernels.PLAN_DIRECT:
             return "direct", None
-        rng.bit_generator.state = state
+        if n_draws:  # one 64-bit draw per number: rng as after the memory's draws
+            rng.bit_generator.advance(-4 * n_draws)
         if outcome == hs_kernels.PLAN_FALLBACK:
-            return "none", None
-        rng.normal(0.0, 0.25, (n_line, 6))  # the memory's draws again (rng as after them)
-        rng.uniform(problem.lower, problem.upper, (self.hms - n_line, 6))
-        if outcome == hs_kernels.PLAN_NONE:
+            return "none", (normal, uniform[:6 * (self.hms - n_line)])
+        if outcome == hs_kernels.PLAN_NONE:  # extra: the memory, f, free, scored
+            n = self.hms
+            init = extra[:6 * n].reshape(n, 6)
             batch = _Batch(self, problem, init, 1, world)
-            batch.f, batch.free, batch._scored = f, free, scored
+            batch.f = extra[6 * n:7 * n].copy()
+            batch.free, batch._scored = extra[7 * n:8 * n] > 0.5, extra[8 * n:] > 0.5
             return "run", (init, batch)
-        if outcome == hs_kernels.PLAN_SHORTCUT_BEYOND:
-            return "path", self._shortened_by_checker(found, problem, clock, rng, edge_free)
-        # PLAN_VERIFY_BEYOND: ``world.first_blocked`` from segment k on
+        if outcome == hs_kernels.PLAN_SHORTCUT_BEYOND:  # path: the run's verified path
+            return "path", self._shortened_by_checker(path, problem, clock, rng, edge_free)
+        # PLAN_VERIFY_BEYOND: ``world.first_blocked`` from segment k on; extra: the run's
+        # verified path, which segments of ``path`` are proven
+        n_found = len(extra) - (len(path) - 1)
+        found, proven = extra[:n_found].reshape(-1, 6), extra[n_found:] > 0.5
         free_path = edge_free(path[k], path[k + 1]) and world.first_blocked(
             path, proven, edge_free, first=k + 1) < 0
         return "path", path if free_path else found
 
     def _shortened(self, found: np.ndarray, problem: Problem, clock: Clock,
                    rng: np.random.Generator, edge_free: Callable[[np.ndarray, np.ndarray], bool],
-                   world: StaticWorld | None) -> np.ndarray:
+                   world: StaticWorld | None, bounds: np.ndarray | None = None
+                   ) -> np.ndarray:
         """``paths.shortcut`` of the verified path ``found``, compiled when ``world`` is given
         (then not interrupted by the budget: its work is bounded), verified; ``found`` itself
         when the shortened path fails the check (a piece kept from a free segment may be one
-        the conservative checker cannot prove)."""
+        the conservative checker cannot prove). ``bounds``: the clearance bounds of the checks
+        that proved the segments of ``found`` (``hs_kernels.first_verified``), if known."""
         if world is not None:
             state = rng.bit_generator.state
             draws = rng.random((self.shortcuts, 4))
+            if bounds is None:
+                bounds = np.full(len(found) - 1, -np.inf)
             path, proven, status, samples = hs_kernels.shortcut_kernel(
-                found, draws, self.direct_edge, world.edge)
+                found, draws, self.direct_edge, world.edge, bounds)
             world.count(samples)
             if status != hs_kernels.EDGE_BEYOND_LIMITS:
                 return path if world.first_blocked(path, proven, edge_free) < 0 else found
@@ -236,15 +251,19 @@ class ImprovedHarmonySearch(Planner):
 
     def _run(self, problem: Problem, clock: Clock, rng: np.random.Generator, n_via: int,
              iteration: int, path_free: Callable[[np.ndarray], bool],
-             world: StaticWorld | None, first: tuple[np.ndarray, _Batch] | None = None
-             ) -> tuple[np.ndarray | None, int]:
-        """One HS run with ``n_via`` via points; the verified path of its best feasible harmony.
+             world: StaticWorld | None, first: tuple[np.ndarray, _Batch] | None = None,
+             drawn: tuple[np.ndarray, np.ndarray] | None = None
+             ) -> tuple[np.ndarray | None, int, np.ndarray | None]:
+        """One HS run with ``n_via`` via points; the verified path of its best feasible harmony,
+        the iterations so far and the clearance bounds of that path's checks (None: not known).
 
         The initial memory is scored lazily: its best feasible harmonies are found (and verified)
         by scoring harmonies in order of path cost, a lower bound of the objective, and the rest
         is scored only when the search goes on past the first iteration. The result is the same
         as scoring them all first. ``first``: (memory, _Batch) of a start that found no
-        verified path (``_first_plan``), to go on from.
+        verified path (``_first_plan``), to go on from; ``drawn``: (normal (H1, 6 K), u (H2 6 K,))
+        already drawn for the memory (``_first_plan``'s, ``rng`` as after them), the numbers its
+        ``rng.normal`` and ``rng.uniform`` (low + (high - low) u) would give.
         """
         dim = 6 * n_via
         low = np.tile(problem.lower, n_via)
@@ -253,22 +272,25 @@ class ImprovedHarmonySearch(Planner):
         memory = HarmonyMemory(self.hms, dim)
         if first is not None:
             init, batch = first
-            verified, verified_cost = None, np.inf
+            verified, verified_cost, bounds = None, np.inf, None
         else:
             # Initial memory: via points scattered around the straight line and uniformly.
             frac = (np.arange(1, n_via + 1) / (n_via + 1))[:, None]
             line = (problem.start + frac * (problem.goal - problem.start)).ravel()
             n_line = self.hms // 2
-            init = np.vstack([
-                line + rng.normal(0.0, 0.25, (n_line, dim)) * span,
-                rng.uniform(low, high, (self.hms - n_line, dim)),
-            ])
+            if drawn is None:
+                normal = rng.normal(0.0, 0.25, (n_line, dim))
+                uniform = rng.uniform(low, high, (self.hms - n_line, dim))
+            else:
+                normal, u = drawn
+                uniform = low + (high - low) * u.reshape(self.hms - n_line, dim)
+            init = np.vstack([line + normal * span, uniform])
             init = np.clip(init, low, high)
             batch = _Batch(self, problem, init, n_via, world)
-            verified, verified_cost = batch.first_verified(path_free)
+            verified, verified_cost, bounds = batch.first_verified(path_free)
         polish_left = None if verified is None else self.polish
         if polish_left == 0:
-            return verified, iteration
+            return verified, iteration, bounds
         f, _ = batch.objective(np.arange(self.hms))
         memory.consider_many(init, f)
         best_seen = memory.best_fitness
@@ -280,7 +302,7 @@ class ImprovedHarmonySearch(Planner):
                 if fx >= verified_cost:
                     break
                 if path_free(path):
-                    verified, verified_cost = path, fx
+                    verified, verified_cost, bounds = path, fx, None
                     if polish_left is None:
                         polish_left = self.polish
                     break
@@ -307,7 +329,7 @@ class ImprovedHarmonySearch(Planner):
                 stalled += 1
                 if stalled >= self.stall and verified is None:
                     break
-        return verified, iteration
+        return verified, iteration, bounds
 
 
 _CHUNK = 4  # harmonies of a new memory scored at a time
@@ -408,26 +430,29 @@ class _Batch:
         self._scored[idx] = True
 
     def first_verified(self, path_free: Callable[[np.ndarray], bool]
-                       ) -> tuple[np.ndarray | None, float]:
-        """The path of the first harmony of ``feasible_best_first`` that passes ``path_free``
-        and its f, or (None, inf); compiled with a world (``hs_kernels.first_verified``,
-        which decides the segments inside the joint limits itself)."""
+                       ) -> tuple[np.ndarray | None, float, np.ndarray | None]:
+        """The path of the first harmony of ``feasible_best_first`` that passes ``path_free``,
+        its f and the clearance bounds of its segments' checks (None: not known), or
+        (None, inf, None); compiled with a world (``hs_kernels.first_verified``, which decides
+        the segments inside the joint limits itself)."""
         world = self._world
         if world is not None:
             planner = self._planner
-            x, status, evaluated = hs_kernels.first_verified(
+            x, status, evaluated, bounds = hs_kernels.first_verified(
                 self.paths, self._seg, self.m, self.cost, planner.penalty, planner.margin,
                 planner.clearance_objective, _CHUNK, world.query, world.edge, self.f,
                 self.free, self._scored)
             world.count(evaluated)
             if status != hs_kernels.EDGE_BEYOND_LIMITS:
-                return (None, np.inf) if x < 0 else (self.paths[x].copy(), float(self.f[x]))
+                if x < 0:
+                    return None, np.inf, None
+                return self.paths[x].copy(), float(self.f[x]), bounds
             # a segment left the limits: the generator below, from the start
         for fx, x in self.feasible_best_first():
             path = self.paths[x].copy()
             if path_free(path):
-                return path, fx
-        return None, np.inf
+                return path, fx, None
+        return None, np.inf, None
 
     def feasible_best_first(self, chunk: int = _CHUNK) -> Iterator[tuple[float, int]]:
         """(f, index) of the feasible harmonies in increasing f (ties: lower index first), as
